@@ -1,0 +1,553 @@
+"""The robot: a URDF plus a ``robot.yaml`` become one Pinocchio model with a planar base.
+
+The full model is the URDF's tree with a planar root joint ``base`` (x, y, yaw) between the world
+and the URDF's root link. Pinocchio stores that joint as q = (x, y, cos(yaw), sin(yaw)) (nq=4)
+and v = (v_x, v_y, omega) expressed in the base frame (nv=3). Continuous joints likewise have
+nq=2 (cos, sin) and nv=1, so the q and v indices of a joint differ: use :class:`JointGroup`'s
+``idx_q`` / ``idx_v`` or :meth:`Robot.joint_q` rather than counting.
+
+``robot.yaml`` holds what URDF cannot: joint groups, end-effector frame, wheel geometry, base
+limits, named poses keyed by joint name, default gains. Its fields are documented in
+``robots/fetch/robot.yaml``.
+
+Example:
+    >>> import wbc
+    >>> robot = wbc.load_robot("fetch")
+    >>> q = robot.pose("tuck")
+    >>> T_world_gripper = robot.frame_placement(q, "gripper_link")
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import importlib.resources
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+import yaml
+
+from wbc.errors import InvalidInputError, UnknownNameError
+
+BASE_JOINT = "base"  # name of the planar root joint in the full model
+
+
+class RobotDescriptionError(InvalidInputError):
+    """A robot.yaml (or the URDF it names) is missing, malformed or inconsistent."""
+
+
+@dataclass(frozen=True)
+class JointGroup:
+    """Named joints of the full model with their configuration and velocity indices.
+
+    Attributes:
+        name: Group name, e.g. ``"arm"``.
+        joints: Joint names in group order.
+        idx_q: For each joint, the index of its first entry in q (a continuous joint has two).
+        idx_v: For each joint, its index in v.
+        nq: Total configuration size of the group's joints.
+    """
+
+    name: str
+    joints: tuple[str, ...]
+    idx_q: np.ndarray
+    idx_v: np.ndarray
+    nq: int
+
+    @property
+    def nv(self) -> int:
+        return len(self.joints)
+
+
+@dataclass(frozen=True)
+class DiffDriveLimits:
+    """Kinematic limits of a differential-drive base.
+
+    Attributes:
+        v_max: Forward speed limit [m/s].
+        a_max: Forward acceleration limit [m/s^2].
+        omega_max: Yaw rate limit [rad/s].
+        alpha_max: Yaw acceleration limit [rad/s^2].
+        wheel_radius: r [m].
+        wheel_separation: Track b between the wheel contact points [m].
+        wheel_speed_max: Limit on each wheel's speed |v +- omega b/2| / r [rad/s].
+    """
+
+    v_max: float
+    a_max: float
+    omega_max: float
+    alpha_max: float
+    wheel_radius: float
+    wheel_separation: float
+    wheel_speed_max: float
+
+    def __post_init__(self) -> None:
+        for name in ("v_max", "a_max", "omega_max", "alpha_max", "wheel_radius",
+                     "wheel_separation", "wheel_speed_max"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise InvalidInputError(f"DiffDriveLimits.{name}: expected a positive number, "
+                                        f"got {value!r}")
+
+
+@dataclass(frozen=True)
+class DiffDriveBase:
+    """Geometry of a differential-drive base.
+
+    Attributes:
+        right_wheel: Name of the right wheel's joint (at -y in the base frame).
+        left_wheel: Name of the left wheel's joint (at +y).
+        wheel_radius: r [m].
+        wheel_separation: b [m].
+        footprint_radius: Radius of a disc covering the base [m], for grid inflation.
+        limits: The base's :class:`DiffDriveLimits`.
+        right_sign: +1 when a positive right-wheel joint rate drives the base forward, else -1.
+        left_sign: The same for the left wheel.
+    """
+
+    right_wheel: str
+    left_wheel: str
+    wheel_radius: float
+    wheel_separation: float
+    footprint_radius: float
+    limits: DiffDriveLimits
+    right_sign: float = 1.0
+    left_sign: float = 1.0
+
+    def wheel_speeds(self, v: float | np.ndarray, omega: float | np.ndarray) -> np.ndarray:
+        """Wheel joint rates from the base twist.
+
+        w_r = (v + omega b/2) / r,  w_l = (v - omega b/2) / r  (times each wheel's sign).
+
+        Args:
+            v: Forward speed of base_link [m/s].
+            omega: Yaw rate [rad/s].
+
+        Returns:
+            ``[w_right, w_left]`` [rad/s] (arrays broadcast along a leading axis).
+        """
+        half_b = 0.5 * self.wheel_separation
+        w_r = self.right_sign * (np.asarray(v) + np.asarray(omega) * half_b) / self.wheel_radius
+        w_l = self.left_sign * (np.asarray(v) - np.asarray(omega) * half_b) / self.wheel_radius
+        return np.stack([w_r, w_l], axis=-1)
+
+    def twist_from_wheel_speeds(self, w_right, w_left) -> tuple[np.ndarray, np.ndarray]:
+        """Inverse of :meth:`wheel_speeds`: ``(v [m/s], omega [rad/s])``."""
+        u_r = self.right_sign * np.asarray(w_right) * self.wheel_radius
+        u_l = self.left_sign * np.asarray(w_left) * self.wheel_radius
+        return 0.5 * (u_r + u_l), (u_r - u_l) / self.wheel_separation
+
+
+@dataclass(frozen=True)
+class GripperSpec:
+    """Parallel gripper: finger joints and force limit."""
+
+    fingers: tuple[str, ...]
+    max_effort: float  # [N] per finger
+    finger_pad_offset: float = 0.0  # [m] |y| of a finger's zero position in the gripper frame
+
+
+@dataclass
+class Robot:
+    """A mobile manipulator: the full Pinocchio model and its description.
+
+    Build it with :func:`load_robot`. Attributes not documented here are read-only views of the
+    robot.yaml fields.
+
+    Attributes:
+        name: Robot name.
+        model: Pinocchio model of the whole robot, planar root joint ``base`` first.
+        urdf_path: The URDF the model came from.
+        description_path: The robot.yaml (None when built from a bare URDF).
+        groups: Joint groups by name (``base`` holds the wheel joints).
+        base: The differential-drive base, or None for a fixed-base model.
+        end_effector: End-effector frame name.
+        arm_base: Frame the arm chain starts from (IK base).
+        poses: Named poses, each {joint name: position}.
+        gains: Default controller gains as read from robot.yaml.
+        gripper: The gripper's fingers and effort limit, if any.
+    """
+
+    name: str
+    model: pin.Model
+    urdf_path: Path
+    description_path: Path | None
+    groups: dict[str, JointGroup]
+    base: DiffDriveBase | None
+    end_effector: str
+    arm_base: str
+    poses: dict[str, dict[str, float]]
+    gains: dict[str, Any]
+    gripper: GripperSpec | None
+    _data: pin.Data = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self._data = self.model.createData()
+
+    # ----------------------------------------------------------------- sizes and names
+    @property
+    def nq(self) -> int:
+        return self.model.nq
+
+    @property
+    def nv(self) -> int:
+        return self.model.nv
+
+    @cached_property
+    def joint_names(self) -> tuple[str, ...]:
+        """Names of the model's joints with at least one DOF, base first, in model order."""
+        return tuple(self.model.names[j] for j in range(1, self.model.njoints))
+
+    def joint_id(self, joint: str) -> int:
+        """Pinocchio joint id; raises :class:`UnknownNameError` listing the valid joints."""
+        if not self.model.existJointName(joint) or joint == "universe":
+            raise UnknownNameError("joint", joint, self.joint_names)
+        return self.model.getJointId(joint)
+
+    def joint_q(self, joint: str) -> slice:
+        """Slice of q holding ``joint`` (two entries for a continuous joint)."""
+        j = self.model.joints[self.joint_id(joint)]
+        return slice(j.idx_q, j.idx_q + j.nq)
+
+    def joint_v(self, joint: str) -> slice:
+        """Slice of v holding ``joint``."""
+        j = self.model.joints[self.joint_id(joint)]
+        return slice(j.idx_v, j.idx_v + j.nv)
+
+    def is_continuous(self, joint: str) -> bool:
+        """True for a revolute joint without limits (nq=2, nv=1)."""
+        j = self.model.joints[self.joint_id(joint)]
+        return j.nq == 2 and j.nv == 1
+
+    def frame_id(self, frame: str) -> int:
+        """Pinocchio frame id; raises :class:`UnknownNameError` listing the valid frames."""
+        if not self.model.existFrame(frame):
+            raise UnknownNameError("frame", frame, [f.name for f in self.model.frames])
+        return self.model.getFrameId(frame)
+
+    def group(self, name: str) -> JointGroup:
+        """A joint group by name."""
+        if name not in self.groups:
+            raise UnknownNameError("joint group", name, self.groups)
+        return self.groups[name]
+
+    # ----------------------------------------------------------------- configurations
+    def neutral(self) -> np.ndarray:
+        """Neutral configuration: base at the origin facing +x, every joint at 0 or its
+        nearest limit."""
+        q = pin.neutral(self.model)
+        lo, hi = self.model.lowerPositionLimit, self.model.upperPositionLimit
+        for name in self.joint_names:
+            j = self.model.joints[self.model.getJointId(name)]
+            if j.nq == 1:
+                q[j.idx_q] = np.clip(q[j.idx_q], lo[j.idx_q], hi[j.idx_q])
+        return q
+
+    def set_joint(self, q: np.ndarray, joint: str, value: float) -> None:
+        """Write one joint's position [rad or m] into q in place (angle for continuous)."""
+        sl = self.joint_q(joint)
+        if sl.stop - sl.start == 2:
+            q[sl] = (np.cos(value), np.sin(value))
+        else:
+            q[sl.start] = value
+
+    def get_joint(self, q: np.ndarray, joint: str) -> float:
+        """One joint's position (angle in (-pi, pi] for a continuous joint)."""
+        sl = self.joint_q(joint)
+        if sl.stop - sl.start == 2:
+            return float(np.arctan2(q[sl.start + 1], q[sl.start]))
+        return float(q[sl.start])
+
+    def configuration(self, positions: Mapping[str, float], q: np.ndarray | None = None
+                      ) -> np.ndarray:
+        """A full q with the named joints set (keyed by joint name); others from ``q`` or
+        neutral."""
+        out = self.neutral() if q is None else np.array(q, dtype=float)
+        for joint, value in positions.items():
+            self.set_joint(out, joint, float(value))
+        return out
+
+    def pose(self, name: str, q: np.ndarray | None = None) -> np.ndarray:
+        """Full q in the named pose (``tuck``, ``ready``, ``home``...)."""
+        if name not in self.poses:
+            raise UnknownNameError("pose", name, self.poses)
+        return self.configuration(self.poses[name], q)
+
+    def group_positions(self, q: np.ndarray, group: str) -> np.ndarray:
+        """The group's joint positions as a vector in group order (angles for continuous)."""
+        return np.array([self.get_joint(q, j) for j in self.group(group).joints])
+
+    def set_group_positions(self, q: np.ndarray, group: str, values) -> np.ndarray:
+        """A copy of q with the group's joints set from ``values`` (group order)."""
+        out = np.array(q, dtype=float)
+        for joint, value in zip(self.group(group).joints, values, strict=True):
+            self.set_joint(out, joint, float(value))
+        return out
+
+    # ----------------------------------------------------------------- base pose
+    def base_pose(self, q: np.ndarray) -> np.ndarray:
+        """``(x [m], y [m], yaw [rad])`` of base_link in the world."""
+        sl = self.joint_q(BASE_JOINT)
+        x, y, c, s = q[sl]
+        return np.array([x, y, np.arctan2(s, c)])
+
+    def with_base_pose(self, q: np.ndarray, x: float, y: float, yaw: float) -> np.ndarray:
+        """A copy of q with the base at (x, y, yaw) in the world."""
+        out = np.array(q, dtype=float)
+        out[self.joint_q(BASE_JOINT)] = (x, y, np.cos(yaw), np.sin(yaw))
+        return out
+
+    # ----------------------------------------------------------------- limits
+    @cached_property
+    def position_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) over q; +-inf for the base and continuous joints."""
+        lo = np.array(self.model.lowerPositionLimit, dtype=float)
+        hi = np.array(self.model.upperPositionLimit, dtype=float)
+        for name in self.joint_names:
+            j = self.model.joints[self.model.getJointId(name)]
+            if name == BASE_JOINT or j.nq == 2:
+                lo[j.idx_q:j.idx_q + j.nq] = -np.inf
+                hi[j.idx_q:j.idx_q + j.nq] = np.inf
+        return lo, hi
+
+    @property
+    def velocity_limit(self) -> np.ndarray:
+        """Per-v velocity limits [rad/s or m/s] from the URDF."""
+        return np.array(self.model.velocityLimit, dtype=float)
+
+    @property
+    def effort_limit(self) -> np.ndarray:
+        """Per-v effort limits [N m or N] from the URDF (the base entries are unused)."""
+        return np.array(self.model.effortLimit, dtype=float)
+
+    @property
+    def damping(self) -> np.ndarray:
+        """Per-v viscous damping [N m s/rad or N s/m] from the URDF."""
+        return np.array(self.model.damping, dtype=float)
+
+    # ----------------------------------------------------------------- kinematics
+    def frame_placement(self, q: np.ndarray, frame: str) -> pin.SE3:
+        """``T_world_frame`` at configuration q."""
+        fid = self.frame_id(frame)
+        pin.forwardKinematics(self.model, self._data, q)
+        return pin.updateFramePlacement(self.model, self._data, fid).copy()
+
+    @cached_property
+    def geometry(self) -> tuple[pin.GeometryModel, pin.GeometryModel]:
+        """(visual, collision) geometry models built from the URDF's primitives."""
+        search = [str(self.urdf_path.parent)]
+        visual = pin.buildGeomFromUrdf(self.model, str(self.urdf_path), pin.VISUAL, None, search)
+        collision = pin.buildGeomFromUrdf(self.model, str(self.urdf_path), pin.COLLISION, None,
+                                          search)
+        return visual, collision
+
+
+# --------------------------------------------------------------------------- loading
+def robots_dir() -> Path:
+    """Folder of the robot descriptions shipped with wbc (``robots/`` in a clone)."""
+    return Path(str(importlib.resources.files("wbc.robots")))
+
+
+def available_robots() -> list[str]:
+    """Names accepted by :func:`load_robot`."""
+    return sorted(p.parent.name for p in robots_dir().glob("*/robot.yaml"))
+
+
+def load_robot(name_or_path: str | Path) -> Robot:
+    """Load a robot by name (``"fetch"``, ``"tiago"``), robot.yaml path, or bare URDF path.
+
+    Args:
+        name_or_path: A name from :func:`available_robots`, a path to a robot.yaml, or a path to
+            a URDF. A bare URDF gives a fixed-base model with no groups, poses or base.
+
+    Raises:
+        UnknownNameError: Unknown robot name (lists the valid names).
+        RobotDescriptionError: The description is malformed.
+    """
+    text = str(name_or_path)
+    path = Path(text)
+    if path.suffix.lower() == ".urdf":
+        if not path.is_file():
+            raise RobotDescriptionError(f"{path}: URDF file not found")
+        return _robot_from_urdf(path)
+    if path.suffix.lower() in {".yaml", ".yml"}:
+        if not path.is_file():
+            raise RobotDescriptionError(f"{path}: robot description not found")
+        return _robot_from_yaml(path)
+    candidate = robots_dir() / text / "robot.yaml"
+    if candidate.is_file():
+        return _robot_from_yaml(candidate)
+    raise UnknownNameError("robot", text, available_robots())
+
+
+def _robot_from_urdf(urdf: Path) -> Robot:
+    model = pin.buildModelFromUrdf(str(urdf))
+    return Robot(name=model.name, model=model, urdf_path=urdf.resolve(), description_path=None,
+                 groups={}, base=None, end_effector=model.frames[-1].name,
+                 arm_base=model.frames[1].name if len(model.frames) > 1 else "universe",
+                 poses={}, gains={}, gripper=None)
+
+
+def _resolve_urdf(spec: Any, yaml_path: Path) -> Path:
+    """``urdf: file.urdf`` (relative to the yaml) or
+    ``urdf: {distribution: NAME, path: PATH_IN_DISTRIBUTION}`` for a URDF an installed package
+    ships (located through importlib.metadata, never a hard-coded site-packages path)."""
+    if isinstance(spec, str):
+        urdf = (yaml_path.parent / spec).resolve()
+    elif isinstance(spec, Mapping) and set(spec) == {"distribution", "path"}:
+        try:
+            dist = importlib.metadata.distribution(spec["distribution"])
+        except importlib.metadata.PackageNotFoundError as exc:
+            raise RobotDescriptionError(
+                f"{yaml_path}: urdf.distribution: package {spec['distribution']!r} is not "
+                f"installed") from exc
+        wanted = str(spec["path"]).strip("/")
+        matches = [f for f in (dist.files or []) if str(f).replace("\\", "/").endswith(wanted)]
+        if not matches:
+            raise RobotDescriptionError(
+                f"{yaml_path}: urdf.path: {wanted!r} is not among the files of "
+                f"{spec['distribution']}")
+        urdf = Path(str(dist.locate_file(matches[0]))).resolve()
+    else:
+        raise RobotDescriptionError(
+            f"{yaml_path}: urdf: expected a file name or {{distribution, path}}, got {spec!r}")
+    if not urdf.is_file():
+        raise RobotDescriptionError(f"{yaml_path}: urdf: file not found: {urdf}")
+    return urdf
+
+
+def _robot_from_yaml(yaml_path: Path) -> Robot:
+    yaml_path = yaml_path.resolve()
+    try:
+        desc = yaml.safe_load(yaml_path.read_text())
+    except yaml.YAMLError as exc:
+        raise RobotDescriptionError(f"{yaml_path}: not valid YAML: {exc}") from exc
+    if not isinstance(desc, Mapping):
+        raise RobotDescriptionError(f"{yaml_path}: expected a mapping at the top level")
+
+    def need(key: str, where: Mapping = desc, prefix: str = "") -> Any:
+        if key not in where:
+            raise RobotDescriptionError(f"{yaml_path}: {prefix}{key}: missing")
+        return where[key]
+
+    urdf = _resolve_urdf(need("urdf"), yaml_path)
+    model = _build_model(urdf, yaml_path, desc.get("root_link"))
+
+    def check_joint(name: str, field_path: str) -> str:
+        if not model.existJointName(name):
+            valid = [model.names[j] for j in range(1, model.njoints)]
+            raise RobotDescriptionError(
+                f"{yaml_path}: {field_path}: unknown joint {name!r}; valid joints: "
+                f"{', '.join(valid)}")
+        return name
+
+    groups: dict[str, JointGroup] = {}
+    base = None
+    base_desc = desc.get("base")
+    if base_desc is not None:
+        wheels = need("wheels", base_desc, "base.")
+        right = check_joint(need("right", wheels, "base.wheels."), "base.wheels.right")
+        left = check_joint(need("left", wheels, "base.wheels."), "base.wheels.left")
+        lim = need("limits", base_desc, "base.")
+        r = float(need("wheel_radius", base_desc, "base."))
+        b = float(need("wheel_separation", base_desc, "base."))
+        try:
+            limits = DiffDriveLimits(
+                v_max=float(lim["v_max"]), a_max=float(lim["a_max"]),
+                omega_max=float(lim["omega_max"]), alpha_max=float(lim["alpha_max"]),
+                wheel_radius=r, wheel_separation=b,
+                wheel_speed_max=float(lim["wheel_speed_max"]))
+        except KeyError as exc:
+            raise RobotDescriptionError(f"{yaml_path}: base.limits.{exc.args[0]}: missing") from exc
+        except InvalidInputError as exc:
+            raise RobotDescriptionError(f"{yaml_path}: base.limits: {exc}") from exc
+        base = DiffDriveBase(
+            right_wheel=right, left_wheel=left, wheel_radius=r, wheel_separation=b,
+            footprint_radius=float(base_desc.get("footprint_radius", b)), limits=limits,
+            right_sign=_wheel_sign(model, right), left_sign=_wheel_sign(model, left))
+        groups["base"] = _make_group(model, "base", (right, left))
+
+    for gname, joints in (desc.get("groups") or {}).items():
+        if not isinstance(joints, list) or not joints:
+            raise RobotDescriptionError(f"{yaml_path}: groups.{gname}: expected a list of joints")
+        for k, j in enumerate(joints):
+            check_joint(j, f"groups.{gname}[{k}]")
+        groups[gname] = _make_group(model, gname, tuple(joints))
+
+    def check_frame(key: str) -> str:
+        name = need(key)
+        if not model.existFrame(name):
+            raise RobotDescriptionError(
+                f"{yaml_path}: {key}: unknown frame {name!r}; valid frames: "
+                f"{', '.join(f.name for f in model.frames)}")
+        return name
+
+    poses: dict[str, dict[str, float]] = {}
+    for pname, pose in (desc.get("poses") or {}).items():
+        if not isinstance(pose, Mapping):
+            raise RobotDescriptionError(f"{yaml_path}: poses.{pname}: expected joint: value pairs")
+        for joint, value in pose.items():
+            check_joint(joint, f"poses.{pname}.{joint}")
+            if not isinstance(value, (int, float)):
+                raise RobotDescriptionError(
+                    f"{yaml_path}: poses.{pname}.{joint}: expected a number, got {value!r}")
+        poses[pname] = {j: float(v) for j, v in pose.items()}
+
+    gripper = None
+    if "gripper" in desc:
+        g = desc["gripper"]
+        fingers = tuple(check_joint(f, f"gripper.fingers[{k}]")
+                        for k, f in enumerate(need("fingers", g, "gripper.")))
+        gripper = GripperSpec(fingers=fingers, max_effort=float(need("max_effort", g, "gripper.")),
+                              finger_pad_offset=float(g.get("finger_pad_offset", 0.0)))
+
+    return Robot(name=str(need("name")), model=model, urdf_path=urdf,
+                 description_path=yaml_path, groups=groups, base=base,
+                 end_effector=check_frame("end_effector"), arm_base=check_frame("arm_base"),
+                 poses=poses, gains=dict(desc.get("gains") or {}), gripper=gripper)
+
+
+def _build_model(urdf: Path, yaml_path: Path, root_link: str | None) -> pin.Model:
+    """URDF -> model with the planar joint ``base`` between the world and the root link."""
+    try:
+        fixed = pin.buildModelFromUrdf(str(urdf))
+    except Exception as exc:  # pinocchio raises RuntimeError / ValueError for bad URDFs
+        raise RobotDescriptionError(f"{urdf}: could not be parsed: {exc}") from exc
+    if root_link is not None and not fixed.existFrame(root_link):
+        raise RobotDescriptionError(
+            f"{yaml_path}: root_link: unknown link {root_link!r}; valid frames: "
+            f"{', '.join(f.name for f in fixed.frames)}")
+    # Pinocchio attaches the root joint to the URDF's root link; the planar joint is named
+    # "base" so groups, logs and the simulator can find it.
+    model = pin.buildModelFromUrdf(str(urdf), pin.JointModelPlanar(), BASE_JOINT)
+    if model.names[1] != BASE_JOINT:
+        raise RobotDescriptionError(f"{urdf}: the planar root joint could not be named")
+    return model
+
+
+def _make_group(model: pin.Model, name: str, joints: tuple[str, ...]) -> JointGroup:
+    ids = [model.getJointId(j) for j in joints]
+    return JointGroup(
+        name=name, joints=joints,
+        idx_q=np.array([model.joints[i].idx_q for i in ids], dtype=int),
+        idx_v=np.array([model.joints[i].idx_v for i in ids], dtype=int),
+        nq=int(sum(model.joints[i].nq for i in ids)))
+
+
+def _wheel_sign(model: pin.Model, wheel: str) -> float:
+    """+1 if the wheel joint's axis is +y of the base (positive rate rolls forward), -1 if -y."""
+    data = model.createData()
+    q = pin.neutral(model)
+    pin.computeJointJacobians(model, data, q)
+    jid = model.getJointId(wheel)
+    J = pin.getJointJacobian(model, data, jid, pin.ReferenceFrame.WORLD)
+    axis_world = J[3:, model.joints[jid].idx_v]
+    if abs(abs(axis_world[1]) - 1.0) > 1e-6:
+        raise RobotDescriptionError(
+            f"wheel joint {wheel!r}: its axis {axis_world.round(6).tolist()} is not along the "
+            f"base's y axis; a differential drive needs wheel axes along y")
+    return float(np.sign(axis_world[1]))
