@@ -1,0 +1,233 @@
+"""The simulated warehouse: shelves, objects and drop zones in the world frame.
+
+All poses are in the world frame (REP-103, z up, the floor at z = 0). A shelf is a box-shaped
+frame open on one side (its local +x, the side the robot reaches in from) with horizontal boards
+at given heights. Objects are boxes or cylinders (axis along their local z) resting on a surface
+or held by the gripper. A drop zone is an axis-aligned region (a bin's inside) objects are placed
+into.
+
+Objects ride with the gripper while a grasp holds (``attach``) and fall straight down onto the
+highest surface under them when released (``release``): a quasi-static object model, documented
+in wbc/sim/README.md terms as "kinematic attachment" — the held object's inertia loads the arm
+through the simulator's payload, not through contact dynamics.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import pinocchio as pin
+
+from wbc.errors import InvalidInputError
+
+BOARD_THICKNESS = 0.02  # [m]
+
+
+@dataclass(frozen=True)
+class Shelf:
+    """A shelf unit.
+
+    Attributes:
+        name: Identifier.
+        center_xy: Footprint centre in the world [m].
+        yaw: Heading of the open side's outward normal, the shelf's local +x [rad].
+        size: (depth along local x, width along local y, height) [m].
+        boards: Heights of the top surfaces of the boards above the floor [m].
+    """
+
+    name: str
+    center_xy: tuple[float, float]
+    yaw: float
+    size: tuple[float, float, float]
+    boards: tuple[float, ...]
+
+    @property
+    def R_world_shelf(self) -> np.ndarray:
+        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+    def to_local(self, p_world: np.ndarray) -> np.ndarray:
+        """A world point in the shelf frame (origin at the footprint centre on the floor)."""
+        p = np.asarray(p_world, dtype=float)
+        d = p[:2] - np.asarray(self.center_xy)
+        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        local = np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
+        return np.concatenate([local, p[2:]]) if p.shape[0] == 3 else local
+
+    def contains_xy(self, p_world_xy, margin: float = 0.0) -> bool:
+        """True when the point lies over the shelf's footprint (grown by margin)."""
+        lx, ly = self.to_local(np.asarray(p_world_xy, dtype=float)[:2])
+        return abs(lx) <= 0.5 * self.size[0] + margin and abs(ly) <= 0.5 * self.size[1] + margin
+
+    def boxes(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """Solid parts as (centre_world, size, R_world_part): boards, two side panels, back."""
+        depth, width, height = self.size
+        parts = []
+        for h in self.boards:
+            parts.append((np.array([0.0, 0.0, h - 0.5 * BOARD_THICKNESS]),
+                          np.array([depth, width, BOARD_THICKNESS])))
+        t = BOARD_THICKNESS
+        for side in (-1.0, 1.0):
+            parts.append((np.array([0.0, side * (0.5 * width - 0.5 * t), 0.5 * height]),
+                          np.array([depth, t, height])))
+        parts.append((np.array([-0.5 * depth + 0.5 * t, 0.0, 0.5 * height]),
+                      np.array([t, width, height])))
+        R = self.R_world_shelf
+        origin = np.array([*self.center_xy, 0.0])
+        return [(origin + R @ c, s, R) for c, s in parts]
+
+
+@dataclass(frozen=True)
+class WorldObject:
+    """A movable object.
+
+    Attributes:
+        name: Identifier.
+        shape: ``"box"`` (size = (x, y, z) [m]) or ``"cylinder"`` (size = (radius, length) [m],
+            axis along local z).
+        size: Dimensions as above.
+        mass: [kg].
+        friction: Coulomb coefficient mu between the object and the fingers.
+        T_world_object: Pose of the object's centre.
+    """
+
+    name: str
+    shape: str
+    size: tuple[float, ...]
+    mass: float
+    friction: float
+    T_world_object: pin.SE3
+
+    @property
+    def half_height(self) -> float:
+        """Half its extent along local z [m] (the axis standing upright)."""
+        return 0.5 * (self.size[2] if self.shape == "box" else self.size[1])
+
+    def width_across(self, axis_world: np.ndarray) -> float:
+        """Extent of the object along a horizontal world direction [m] (grasp width)."""
+        a = np.asarray(axis_world, dtype=float)
+        a_local = self.T_world_object.rotation.T @ (a / np.linalg.norm(a))
+        if self.shape == "cylinder":
+            return 2.0 * self.size[0]
+        return float(np.sum(np.abs(a_local) * np.asarray(self.size)))
+
+    def inertia(self) -> pin.Inertia:
+        """Spatial inertia about the object's centre, in the object frame."""
+        m = self.mass
+        if self.shape == "box":
+            x, y, z = self.size
+            I = np.diag([y * y + z * z, x * x + z * z, x * x + y * y]) * m / 12.0
+        else:
+            r, h = self.size
+            ixx = m * (3 * r * r + h * h) / 12.0
+            I = np.diag([ixx, ixx, 0.5 * m * r * r])
+        return pin.Inertia(m, np.zeros(3), I)
+
+
+@dataclass(frozen=True)
+class DropZone:
+    """An axis-aligned region objects are placed into.
+
+    Attributes:
+        name: Identifier.
+        center: Centre of the zone's floor [m] (z = the surface objects rest on).
+        size: (x, y) extents [m]; ``wall_height`` [m] for a bin's walls (0: a marked area).
+    """
+
+    name: str
+    center: tuple[float, float, float]
+    size: tuple[float, float]
+    wall_height: float = 0.0
+
+    def contains(self, p_world: np.ndarray, tol: float = 1e-9) -> bool:
+        """True when the point's xy lies inside the zone."""
+        d = np.abs(np.asarray(p_world, dtype=float)[:2] - np.asarray(self.center[:2]))
+        return bool(np.all(d <= 0.5 * np.asarray(self.size) + tol))
+
+
+@dataclass
+class World:
+    """Everything in the warehouse but the robot. Mutable: objects move when carried.
+
+    Attributes:
+        size_xy: Extent of the floor [m]; origin_xy: its lower-left corner in the world.
+        obstacles: Static footprints: ``("rectangle", center_xy, size_xy, yaw)`` or
+            ``("circle", center_xy, radius)``; height is not modelled for them.
+        shelves, objects, zones: By name.
+        held_by: Name of the object currently held, or None.
+        T_gripper_object: Grasp offset of the held object.
+    """
+
+    size_xy: tuple[float, float]
+    origin_xy: tuple[float, float] = (0.0, 0.0)
+    obstacles: list[tuple] = field(default_factory=list)
+    shelves: dict[str, Shelf] = field(default_factory=dict)
+    objects: dict[str, WorldObject] = field(default_factory=dict)
+    zones: dict[str, DropZone] = field(default_factory=dict)
+    held_by: str | None = None
+    T_gripper_object: pin.SE3 | None = None
+
+    def surface_below(self, p_world: np.ndarray) -> float:
+        """Height [m] of the highest supporting surface at or below the point (floor = 0)."""
+        x, y, z = np.asarray(p_world, dtype=float)
+        best = 0.0
+        for shelf in self.shelves.values():
+            if shelf.contains_xy((x, y)):
+                for h in shelf.boards:
+                    if best < h <= z + 1e-6:
+                        best = h
+        for zone in self.zones.values():
+            if zone.contains((x, y)) and best < zone.center[2] <= z + 1e-6:
+                best = zone.center[2]
+        return best
+
+    def attach(self, name: str, T_world_gripper: pin.SE3) -> None:
+        """Start carrying object ``name``: it keeps its pose relative to the gripper."""
+        if name not in self.objects:
+            raise InvalidInputError(f"unknown object {name!r}; objects: {sorted(self.objects)}")
+        self.held_by = name
+        self.T_gripper_object = T_world_gripper.inverse() * self.objects[name].T_world_object
+
+    def carry(self, T_world_gripper: pin.SE3) -> None:
+        """Move the held object with the gripper."""
+        if self.held_by is not None:
+            obj = self.objects[self.held_by]
+            self.objects[self.held_by] = replace(
+                obj, T_world_object=T_world_gripper * self.T_gripper_object)
+
+    def release(self) -> str | None:
+        """Let go of the held object: it drops upright onto the surface below its centre.
+
+        Returns:
+            The released object's name, or None if nothing was held.
+        """
+        name = self.held_by
+        if name is None:
+            return None
+        obj = self.objects[name]
+        p = obj.T_world_object.translation.copy()
+        bottom = p[2] - obj.half_height
+        surface = self.surface_below(np.array([p[0], p[1], bottom]))
+        yaw = _yaw_of(obj.T_world_object.rotation)
+        R = pin.utils.rpyToMatrix(0.0, 0.0, yaw)
+        p[2] = surface + obj.half_height
+        self.objects[name] = replace(obj, T_world_object=pin.SE3(R, p))
+        self.held_by = None
+        self.T_gripper_object = None
+        return name
+
+    def zone_of(self, name: str) -> str | None:
+        """The drop zone the object's centre is in, or None."""
+        p = self.objects[name].T_world_object.translation
+        for zone in self.zones.values():
+            if zone.contains(p):
+                return zone.name
+        return None
+
+
+def _yaw_of(R: np.ndarray) -> float:
+    """Yaw of the object's upright axis frame: the heading of its local x projected on the
+    floor (of its local y if x is vertical)."""
+    x = R[:, 0] if abs(R[2, 0]) < 0.9 else R[:, 1]
+    return float(np.arctan2(x[1], x[0]))
