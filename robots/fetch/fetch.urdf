@@ -311,12 +311,12 @@
       <inertia ixx="0.002" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
     </inertial>
     <visual name="r_gripper_finger_link_finger">
-      <origin xyz="0.0 0.006 0" rpy="0 0 0"/>
+      <origin xyz="0.0 -0.009425 0" rpy="0 0 0"/>
       <geometry><box size="0.06 0.012 0.03"/></geometry>
       <material name="r_gripper_finger_link_finger_colour"><color rgba="0.15 0.15 0.15 1"/></material>
     </visual>
     <collision name="r_gripper_finger_link_finger">
-      <origin xyz="0.0 0.006 0" rpy="0 0 0"/>
+      <origin xyz="0.0 -0.009425 0" rpy="0 0 0"/>
       <geometry><box size="0.06 0.012 0.03"/></geometry>
     </collision>
   </link>
@@ -327,12 +327,12 @@
       <inertia ixx="0.002" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
     </inertial>
     <visual name="l_gripper_finger_link_finger">
-      <origin xyz="0.0 -0.006 0" rpy="0 0 0"/>
+      <origin xyz="0.0 0.009425 0" rpy="0 0 0"/>
       <geometry><box size="0.06 0.012 0.03"/></geometry>
       <material name="l_gripper_finger_link_finger_colour"><color rgba="0.15 0.15 0.15 1"/></material>
     </visual>
     <collision name="l_gripper_finger_link_finger">
-      <origin xyz="0.0 -0.006 0" rpy="0 0 0"/>
+      <origin xyz="0.0 0.009425 0" rpy="0 0 0"/>
       <geometry><box size="0.06 0.012 0.03"/></geometry>
     </collision>
   </link>

@@ -30,7 +30,7 @@ end_effector: gripper_link
 gripper:
   fingers: [r_gripper_finger_joint, l_gripper_finger_joint]
   max_effort: 60.0              # [N] per finger
-  finger_pad_offset: 0.015425   # [m] |y| of each finger's joint origin in gripper_link
+  finger_pad_offset: 0.0        # [m] inner pad face at |y| = offset + q_finger in gripper_link
 
 poses:                          # keyed by joint name; joints not named keep their neutral value
   home:

@@ -1,0 +1,64 @@
+# The main job (what `make demo` runs): Fetch starts in a warehouse aisle, drives around a rack
+# to a shelf, picks a box off its middle board, drives to a bin on the far side and drops it in.
+#
+# Frames and units: the world frame is REP-103 (x east, y north, z up), the floor is z = 0;
+# lengths in metres, angles in radians, masses in kg, times in seconds.
+version: 1
+name: warehouse_pick
+description: Fetch picks a box off a shelf and places it in a bin across the warehouse.
+
+robot:
+  name: fetch                   # a robot under robots/ (fetch, tiago) or a robot.yaml path
+  start: {x: 1.5, y: 1.5, yaw: 0.0}   # base_link in the world; must be free of obstacles
+  pose: tuck                    # initial named pose from robots/fetch/robot.yaml
+
+world:
+  map: {size: [12.0, 9.0], resolution: 0.05, origin: [0.0, 0.0]}   # floor extent [m], [m/cell]
+  obstacles:                    # static footprints that go into the occupancy grid
+    - rectangle: {center: [6.0, 4.5], size: [6.0, 0.8], yaw: 0.0}  # a pallet rack in mid-aisle
+    - rectangle: {center: [10.5, 2.0], size: [1.2, 1.2]}           # stacked pallets
+    - circle: {center: [4.0, 7.8], radius: 0.25}                   # a column
+  shelves:                      # open on their local +x side (yaw = that side's heading)
+    - name: shelf_a
+      center: [9.0, 7.6]
+      yaw: -1.5707963267948966  # open side faces -y, the aisle
+      size: [0.5, 1.2, 1.6]     # depth, width, height
+      boards: [0.35, 0.75, 1.15]  # heights of the boards' top surfaces
+  objects:
+    - name: box_1
+      shape: box                # box: size [x, y, z]; cylinder: size [radius, length]
+      size: [0.06, 0.06, 0.16]
+      mass: 0.5
+      friction: 0.6             # finger-object Coulomb coefficient
+      pose: [9.0, 7.45, 0.83, 0.0]   # x, y, z of its centre, yaw; rests on the 0.75 m board
+  zones:                        # drop zones: a bin's inside, centre at its floor
+    - name: bin_1
+      center: [2.0, 7.0, 0.45]
+      size: [0.4, 0.4]
+      wall_height: 0.15
+
+task:                           # executed in order by the pick-and-place state machine
+  - pick: {object: box_1}       # optional: effort [N] per finger (default control.grasp_effort)
+  - place: {zone: bin_1}
+
+planner:
+  connectivity: 8               # 4 or 8
+  heuristic: octile             # octile | euclidean | manhattan | chebyshev | zero (Dijkstra)
+  inflation: 0.05               # [m] margin on top of the base's footprint radius
+  corner_cutting: false
+
+control:
+  arm: computed_torque          # pid | computed_torque
+  base: kanayama                # pid | kanayama
+  rate_hz: 200                  # trajectory streaming rate [Hz] (joint loops run every sim step)
+  grasp_effort: 60.0            # [N] max effort per finger
+
+sim:
+  dt: 0.001                     # [s] 1 kHz
+  time_limit: 180.0             # [s] of simulated time before the run is called failed
+  seed: 0                       # every random draw (IK restarts) derives from it
+  log_rate_hz: 100.0
+
+output:
+  plots: true
+  playback: true                # playback.html, a self-contained Meshcat animation
