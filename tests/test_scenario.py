@@ -1,0 +1,125 @@
+"""Scenario validation: every kind of mistake gets a message naming file, field and expectation."""
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from wbc import scenario
+from wbc.scenario import ScenarioError
+
+ROOT = Path(__file__).resolve().parents[1]
+DEMO = ROOT / "scenarios" / "warehouse_pick.yaml"
+
+
+def base_doc():
+    return yaml.safe_load(DEMO.read_text())
+
+
+def write(tmp_path, doc, name="x.yaml"):
+    p = tmp_path / name
+    p.write_text(yaml.safe_dump(doc) if not isinstance(doc, str) else doc)
+    return p
+
+
+def test_shipped_scenarios_validate():
+    for path in sorted((ROOT / "scenarios").glob("*.yaml")):
+        s = scenario.load(path)
+        assert s.task, path
+
+
+def test_demo_scenario_fields():
+    s = scenario.load(DEMO)
+    assert s.robot.name == "fetch" and s.robot.start == (1.5, 1.5, 0.0)
+    assert [st.kind for st in s.task] == ["pick", "place"]
+    assert s.objects[0].name == "box_1" and s.objects[0].size == (0.06, 0.06, 0.16)
+    assert s.sim.dt == 0.001 and s.planner.connectivity == 8
+    w = s.world()
+    assert set(w.objects) == {"box_1"} and set(w.zones) == {"bin_1"}
+
+
+def _set(doc, path, value):
+    keys = path.split(".")
+    node = doc
+    for k in keys[:-1]:
+        node = node[int(k)] if k.isdigit() else node[k]
+    last = keys[-1]
+    if value is _DELETE:
+        del node[last]
+    elif last.isdigit():
+        node[int(last)] = value
+    else:
+        node[last] = value
+
+
+_DELETE = object()
+
+MISTAKES = [
+    # (field to change, new value, expected message fragment)
+    ("world.objects.0.size", [0.1, -0.2],
+     "world.objects[0].size: expected 3 positive numbers, got [0.1, -0.2]"),
+    ("version", 2, "version: expected 1, got 2"),
+    ("robot.name", "fetchh", "robot.name: expected one of fetch, tiago"),
+    ("robot.pose", "dance", "robot.pose: expected one of home, ready, tuck, got 'dance'"),
+    ("world.objects.0.shape", "sphere", "world.objects[0].shape: expected one of box, cylinder"),
+    ("world.objects.0.mass", -1, "world.objects[0].mass: expected a number > 0, got -1"),
+    ("world.objects.0.pose", [9.0, 7.45, 1.2, 0.0],
+     "world.objects[0].pose: the object's bottom is at z = 1.120 m"),
+    ("robot.start", {"x": 30.0, "y": 1.0}, "robot.start: (30, 1) is outside the map"),
+    ("robot.start", {"x": 6.0, "y": 4.5}, "robot.start: the robot's footprint"),
+    ("task.0.pick.object", "box_9", "task[0].pick.object: expected one of the world's objects "
+                                    "(box_1), got 'box_9'"),
+    ("task.1.place.zone", "bin_7", "task[1].place.zone: expected one of the world's zones"),
+    ("planner.heuristic", "straight", "planner.heuristic: expected one of octile"),
+    ("sim.dt", 0.0, "sim.dt: expected a number in [1e-05, 0.01], got 0.0"),
+    ("sim.seed", -3, "sim.seed: expected a non-negative integer, got -3"),
+    ("control.arm", "magic", "control.arm: expected one of pid, computed_torque"),
+    ("world.shelves.0.boards", [0.35, 2.0], "world.shelves[0].boards[1]: expected a number in"),
+    ("world.zones.0.size", [0.4], "world.zones[0].size: expected 2 positive numbers, got [0.4]"),
+    ("world.map.size", _DELETE, "world.map.size: missing"),
+    ("task", [], "task: expected at least one step"),
+]
+
+
+@pytest.mark.parametrize("field,value,message", MISTAKES, ids=[m[0] for m in MISTAKES])
+def test_each_mistake_names_file_field_and_expectation(tmp_path, field, value, message):
+    doc = base_doc()
+    _set(doc, field, value)
+    path = write(tmp_path, doc)
+    with pytest.raises(ScenarioError) as err:
+        scenario.load(path)
+    text = str(err.value)
+    assert text.startswith(f"{path}: "), text
+    assert message in text, text
+
+
+def test_typos_in_keys_are_rejected_with_a_suggestion(tmp_path):
+    doc = base_doc()
+    doc["world"]["objects"][0]["frction"] = doc["world"]["objects"][0].pop("friction")
+    path = write(tmp_path, doc)
+    with pytest.raises(ScenarioError, match=r"world\.objects\[0\]\.frction: unknown key "
+                                            r"\(did you mean 'friction'\?\)"):
+        scenario.load(path)
+    doc = base_doc()
+    doc["simulation"] = {}
+    with pytest.raises(ScenarioError, match=r"simulation: unknown key"):
+        scenario.load(write(tmp_path, doc))
+
+
+def test_broken_yaml_and_missing_file(tmp_path):
+    path = write(tmp_path, "version: 1\nrobot: {name: fetch\n")
+    with pytest.raises(ScenarioError, match=r"x\.yaml: not valid YAML: line \d+"):
+        scenario.load(path)
+    with pytest.raises(ScenarioError, match="file not found"):
+        scenario.load(tmp_path / "nope.yaml")
+
+
+def test_place_before_pick_is_rejected(tmp_path):
+    doc = base_doc()
+    doc["task"] = [{"place": {"zone": "bin_1"}}]
+    with pytest.raises(ScenarioError, match=r"task\[0\]\.place: nothing is held"):
+        scenario.load(write(tmp_path, doc))
+
+
+def test_scenario_errors_are_value_errors():
+    assert issubclass(ScenarioError, ValueError)
