@@ -1,0 +1,125 @@
+"""The parallel gripper: the robot's own command (a position and a maximum effort) and the grasp.
+
+Command semantics follow control_msgs/GripperCommand as Fetch uses it: ``position`` is the gap
+between the finger pads [m] (0 closed, 0.1 open), ``max_effort`` the largest force each finger
+may push with [N] (at most the hardware's 60 N). Each finger runs a PD position loop toward half
+the gap, saturated at ``max_effort``:
+
+    F_i = clip(kp (gap/2 - q_i) - kd q_i_dot, -max_effort, max_effort).
+
+Grasp physics (quasi-static). The object stops a closing finger at its surface, so a finger
+pressed against the object pushes with the saturated force F. The grasp holds while
+
+    2 mu F >= margin * m (g + a_up),
+
+the friction of the two pads against the object's weight (with the upward acceleration of the
+gripper when lifting). :func:`grasp_check` evaluates it; the task fails honestly when it does not
+hold (the object slips).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from wbc.errors import InvalidInputError
+from wbc.robot import Robot
+from wbc.sim.state import State
+from wbc.sim.world import WorldObject
+
+GRAVITY = 9.81  # [m/s^2]
+HARDWARE_MAX_EFFORT = 60.0  # [N] per finger (Fetch)
+
+
+@dataclass(frozen=True)
+class GripperCommand:
+    """Gap between the pads [m] and the maximum effort per finger [N]."""
+
+    position: float
+    max_effort: float
+
+
+class GripperController:
+    """PD position control of both fingers with the effort saturated at the command's limit.
+
+    Args:
+        robot: The robot; its ``gripper`` spec names the finger joints.
+        kp: Position gain [N/m].
+        kd: Velocity gain [N s/m].
+    """
+
+    def __init__(self, robot: Robot, kp: float = 3000.0, kd: float = 20.0):
+        if robot.gripper is None:
+            raise InvalidInputError(f"robot {robot.name!r} has no gripper")
+        if kp <= 0 or kd < 0:
+            raise InvalidInputError(f"gripper gains: expected kp > 0 and kd >= 0, got "
+                                    f"kp={kp}, kd={kd}")
+        self.robot = robot
+        self.kp, self.kd = kp, kd
+        self.idx_q = np.array([robot.joint_q(f).start for f in robot.gripper.fingers])
+        self.idx_v = np.array([robot.joint_v(f).start for f in robot.gripper.fingers])
+        lo, hi = robot.position_limits
+        self.max_gap = 2.0 * float(np.min(hi[self.idx_q]))
+        self.limit = min(robot.gripper.max_effort, HARDWARE_MAX_EFFORT)
+        self.cmd = GripperCommand(self.max_gap, self.limit)
+        self.last_force = np.zeros(len(self.idx_v))  # [N] per finger, + opens
+
+    def set_command(self, position: float, max_effort: float) -> None:
+        """Command a pad gap [m] (clipped to what the fingers allow) and an effort limit [N]."""
+        if not (np.isfinite(position) and np.isfinite(max_effort) and max_effort > 0):
+            raise InvalidInputError(f"gripper command: expected a finite position and a "
+                                    f"positive max_effort, got {position}, {max_effort}")
+        self.cmd = GripperCommand(float(np.clip(position, 0.0, self.max_gap)),
+                                  float(min(max_effort, self.limit)))
+
+    def open(self, max_effort: float | None = None) -> None:
+        self.set_command(self.max_gap, max_effort or self.limit)
+
+    def close(self, max_effort: float) -> None:
+        self.set_command(0.0, max_effort)
+
+    def reset(self) -> None:
+        self.last_force[:] = 0.0
+
+    def command(self, t: float, state: State) -> np.ndarray:
+        """Finger forces as a full-model effort vector [N]."""
+        q = state.q[self.idx_q]
+        qd = state.v[self.idx_v]
+        force = self.kp * (0.5 * self.cmd.position - q) - self.kd * qd
+        force = np.clip(force, -self.cmd.max_effort, self.cmd.max_effort)
+        self.last_force = force
+        tau = np.zeros(self.robot.nv)
+        tau[self.idx_v] = force
+        return tau
+
+    def gap(self, q: np.ndarray) -> float:
+        """Current gap between the pads [m]."""
+        return float(np.sum(q[self.idx_q]))
+
+    def squeeze_force(self) -> float:
+        """Force [N] with which the pads press inward (0 when opening), the smaller finger's."""
+        return float(max(0.0, -np.max(self.last_force)))
+
+
+@dataclass(frozen=True)
+class GraspCheck:
+    """Whether a grasp holds, and why."""
+
+    holds: bool
+    friction_force: float  # 2 mu F [N]
+    required_force: float  # margin * m (g + a_up) [N]
+    reason: str
+
+
+def grasp_check(obj: WorldObject, squeeze_force: float, a_up: float = 0.0,
+                margin: float = 1.5) -> GraspCheck:
+    """Friction of two pads against the object's weight: 2 mu F >= margin m (g + a_up)."""
+    friction = 2.0 * obj.friction * squeeze_force
+    required = margin * obj.mass * (GRAVITY + max(0.0, a_up))
+    holds = friction >= required
+    reason = ("" if holds else
+              f"object {obj.name!r} slipped: friction 2*mu*F = 2*{obj.friction:g}*"
+              f"{squeeze_force:.1f} N = {friction:.1f} N < {margin:g} x weight = "
+              f"{required:.1f} N")
+    return GraspCheck(holds, friction, required, reason)
