@@ -295,12 +295,12 @@
       <inertia ixx="0.0013" ixy="-0.0" ixz="0.0" iyy="0.0019" iyz="-0.0" izz="0.0024"/>
     </inertial>
     <visual name="gripper_link_palm">
-      <origin xyz="-0.075 0 0" rpy="0 0 0"/>
+      <origin xyz="-0.085 0 0" rpy="0 0 0"/>
       <geometry><box size="0.1 0.12 0.06"/></geometry>
       <material name="gripper_link_palm_colour"><color rgba="0.356 0.361 0.376 1"/></material>
     </visual>
     <collision name="gripper_link_palm">
-      <origin xyz="-0.075 0 0" rpy="0 0 0"/>
+      <origin xyz="-0.085 0 0" rpy="0 0 0"/>
       <geometry><box size="0.1 0.12 0.06"/></geometry>
     </collision>
   </link>
