@@ -84,3 +84,13 @@ def test_bad_tables_are_rejected():
         StateMachine.of([Counter("a", 1, {"next": "nowhere"})])
     with pytest.raises(InvalidInputError, match="duplicate"):
         StateMachine.of([Counter("a", 1, {}), Counter("a", 1, {})])
+
+
+def test_abort_ends_in_failed_with_the_reason():
+    a = Counter("a", 10, {"next": DONE})
+    fsm = StateMachine.of([a])
+    fsm.step(None, 0.0)
+    fsm.abort(None, 0.5, "object slipped")
+    assert fsm.current == FAILED and fsm.failure_reason == "object slipped"
+    assert fsm.log[0].outcome == "abort" and fsm.log[0].t_end == 0.5
+    assert a.calls[-1] == ("exit", 0.5)

@@ -117,6 +117,17 @@ class StateMachine:
         self.failure_reason = reason
         return "fail"
 
+    def abort(self, ctx: Any, t: float, reason: str) -> None:
+        """End the run now in FAILED with ``reason`` (e.g. a monitor saw the object slip)."""
+        if self.finished:
+            return
+        self.failure_reason = reason
+        if self.current in self.states:
+            self.states[self.current].exit(ctx, t)
+            self.log[-1].t_end = t
+            self.log[-1].outcome = "abort"
+        self._enter(FAILED, ctx, t)
+
     def step(self, ctx: Any, t: float) -> None:
         """Update the active state and follow at most one transition."""
         if self.current is None:

@@ -1,0 +1,115 @@
+"""The run directory a person opens: report.json, report.md (and report.html), plots, log.
+
+``report.json``::
+
+    {"scenario", "robot", "seed", "success", "failure_reason",
+     "fsm": [{"state", "t_start", "t_end", "outcome"}],
+     "metrics": {...}, "objects": {"<id>": {"final_pose": [x, y, z, qx, qy, qz, qw],
+                                            "in_zone": "<zone or null>"}},
+     "wall_time_s"}
+
+``report.md`` has the summary, the state machine's timeline, the metrics and the plots, and links
+the playback.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+@dataclass
+class RunReport:
+    """What a run produced, in JSON-able form (see the module docstring)."""
+
+    scenario: str
+    robot: str
+    seed: int
+    success: bool
+    failure_reason: str | None
+    fsm: list[dict[str, Any]]
+    metrics: dict[str, Any]
+    objects: dict[str, dict[str, Any]]
+    wall_time_s: float
+    events: list[tuple[float, str]] = field(default_factory=list)
+    plots: list[str] = field(default_factory=list)
+    playback: str | None = None
+    sim_time_s: float = 0.0
+
+    def to_json(self) -> dict[str, Any]:
+        return {"scenario": self.scenario, "robot": self.robot, "seed": self.seed,
+                "success": self.success, "failure_reason": self.failure_reason,
+                "fsm": self.fsm, "metrics": _jsonable(self.metrics), "objects": self.objects,
+                "wall_time_s": round(self.wall_time_s, 3), "sim_time_s": round(self.sim_time_s, 4),
+                "events": [{"t": t, "text": s} for t, s in self.events]}
+
+
+def _jsonable(x: Any) -> Any:
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, (np.floating, float)):
+        v = float(x)
+        return v if np.isfinite(v) else None
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    return x
+
+
+def write_json(report: RunReport, run_dir: Path) -> Path:
+    path = run_dir / "report.json"
+    path.write_text(json.dumps(report.to_json(), indent=2) + "\n")
+    return path
+
+
+def write_markdown(report: RunReport, run_dir: Path) -> Path:
+    """report.md: summary, timeline, metrics, plots, playback link."""
+    status = "**succeeded**" if report.success else f"**failed**: {report.failure_reason}"
+    lines = [f"# Run of `{report.scenario}`", "",
+             f"The task {status}.", "",
+             f"- robot: `{report.robot}`, seed {report.seed}",
+             f"- simulated time: {report.sim_time_s:.2f} s, wall time: {report.wall_time_s:.1f} s"]
+    for name, obj in report.objects.items():
+        p = obj["final_pose"]
+        where = f"in zone `{obj['in_zone']}`" if obj["in_zone"] else "in no drop zone"
+        lines.append(f"- object `{name}` ends at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m, {where}")
+    if report.playback:
+        lines += ["", f"**Playback**: open [{report.playback}]({report.playback}) in a browser "
+                      "(self-contained, no network needed)."]
+    lines += ["", "## Timeline", "", "| state | start [s] | end [s] | outcome |",
+              "|---|---:|---:|---|"]
+    for row in report.fsm:
+        end = "" if row["t_end"] is None else f"{row['t_end']:.2f}"
+        lines.append(f"| {row['state']} | {row['t_start']:.2f} | {end} | {row['outcome'] or ''} |")
+    if report.events:
+        lines += ["", "## Events", ""]
+        lines += [f"- t = {t:.2f} s: {text}" for t, text in report.events]
+    lines += ["", "## Metrics", ""]
+    lines += _metric_lines(report.metrics)
+    if report.plots:
+        lines += ["", "## Plots", ""]
+        for plot in report.plots:
+            lines += [f"![{Path(plot).stem}]({plot})", ""]
+    path = run_dir / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _metric_lines(metrics: dict[str, Any], indent: str = "") -> list[str]:
+    out = []
+    for key, value in metrics.items():
+        if isinstance(value, dict):
+            out.append(f"{indent}- {key}:")
+            out += _metric_lines(value, indent + "  ")
+        elif isinstance(value, float):
+            out.append(f"{indent}- {key}: {value:.6g}")
+        else:
+            out.append(f"{indent}- {key}: {value}")
+    return out

@@ -1,0 +1,373 @@
+"""Run a scenario: a pure function of (scenario, seed) that writes a run directory.
+
+    scenario.yaml --load--> Scenario --> Robot, World, grid, task state machine
+    loop at the sim rate (1 kHz):
+        every control period (1 / control.rate_hz): the state machine updates the plans
+        controllers -> efforts; simulator.step(dt); the world follows the gripper
+        every log period: RunLog.record(...)
+    then report.json, report.md (+ .html), plots/*.png, log.npz, playback.html
+
+Nothing in the loop reads the wall clock (except ``--viz``, which only sleeps), so the same
+scenario and seed give the same result.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from wbc import scenario as scenario_mod
+from wbc.control.gripper import GripperController, grasp_check
+from wbc.controllers import build_controller
+from wbc.errors import SimulationDiverged
+from wbc.log import RunLog
+from wbc.planning.world_grid import grid_from_world
+from wbc.report import RunReport, write_json, write_markdown
+from wbc.robot import Robot, load_robot
+from wbc.scenario import Scenario
+from wbc.sim.simulator import SimOptions, Simulator
+from wbc.task.fsm import FAILED
+from wbc.task.pick_place import TaskContext, build_task
+from wbc.task.references import BaseReference, JointReference
+
+GRASP_REGION = (0.035, 0.02, 0.02)  # [m] |x|, |z| of the object centre in the gripper frame,
+# and the slack on |y| beyond the pads' half gap, for the object to count as between the pads
+
+
+@dataclass
+class RunResult:
+    """What :func:`run` returns: the report, the log and where they were written."""
+
+    report: RunReport
+    log: RunLog
+    run_dir: Path | None
+    context: TaskContext
+
+
+class _Grasping:
+    """Finger-object contact: the object stops the closing fingers at its surface.
+
+    While an object lies between the pads, each finger's lower position bound becomes the
+    object's half width (the pads meet at q = 0), so the simulator's inelastic hard stop is the
+    contact; the finger motor then presses with its saturated effort.
+    """
+
+    def __init__(self, ctx: TaskContext, sim: Simulator):
+        self.ctx, self.sim = ctx, sim
+        self.fingers = ctx.robot.gripper.fingers
+        self.contact_with: str | None = None
+
+    def between_pads(self, name: str) -> float | None:
+        """Half width of the object if its centre is between the pads, else None."""
+        ctx = self.ctx
+        T_world_gripper = ctx.T_world(ctx.robot.end_effector)
+        obj = ctx.world.objects[name]
+        p = T_world_gripper.actInv(obj.T_world_object.translation)
+        half = 0.5 * obj.width_across(T_world_gripper.rotation[:, 1])
+        gap = ctx.gripper.gap(ctx.state.q)
+        ok = (abs(p[0]) <= GRASP_REGION[0] and abs(p[2]) <= GRASP_REGION[1]
+              and abs(p[1]) + half <= 0.5 * gap + GRASP_REGION[2])
+        return half if ok else None
+
+    def update(self) -> None:
+        ctx = self.ctx
+        candidate = ctx.held
+        if candidate is None:
+            for name in ctx.world.objects:
+                if self.between_pads(name) is not None:
+                    candidate = name
+                    break
+        half = None
+        if candidate is not None:
+            obj = ctx.world.objects[candidate]
+            half = 0.5 * obj.width_across(ctx.T_world(ctx.robot.end_effector).rotation[:, 1])
+        if half is not None and ctx.gripper.gap(ctx.state.q) >= 2 * half - 1e-4:
+            if self.contact_with != candidate:
+                for f in self.fingers:
+                    self.sim.set_joint_bounds(f, lower=half)
+                self.contact_with = candidate
+        elif self.contact_with is not None:
+            for f in self.fingers:
+                self.sim.set_joint_bounds(f)
+            self.contact_with = None
+
+    def in_contact(self, name: str) -> bool:
+        if self.contact_with != name:
+            return False
+        q = self.ctx.state.q
+        lo = [self.sim.joint_bounds(f)[0] for f in self.fingers]
+        return all(q[self.ctx.robot.joint_q(f).start] <= b + 2e-3 for f, b in
+                   zip(self.fingers, lo, strict=True))
+
+
+def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None,
+        viewer=None, progress=None) -> RunResult:
+    """Simulate a validated scenario.
+
+    Args:
+        scenario: From :func:`wbc.scenario.load`.
+        run_dir: Where to write the outputs (None: write nothing).
+        seed: Overrides ``scenario.sim.seed``.
+        viewer: Optional live viewer with ``update(t, q, world)``.
+        progress: Optional callable ``progress(t, time_limit, state_name)``.
+
+    Returns:
+        The :class:`RunResult`. A diverged simulation or a failed task is a report with
+        ``success = False``, not an exception; the log up to that point is kept.
+    """
+    wall0 = time.perf_counter()
+    if seed is not None:
+        scenario = scenario.with_seed(seed)
+    robot = load_robot(scenario.robot.name)
+    world = scenario.world()
+    grid = grid_from_world(world, scenario.map.resolution or 0.05, scenario.map.file)
+    x0, y0, yaw0 = scenario.robot.start
+    q0 = robot.with_base_pose(robot.pose(scenario.robot.pose), x0, y0, yaw0)
+
+    sim_dt = scenario.sim.dt
+    sim = Simulator(robot, q0, options=SimOptions(dt=sim_dt))
+    arm_joints = tuple(j for g in ("torso", "arm", "head") for j in robot.groups[g].joints)
+    arm_ref = JointReference(arm_joints, np.array([robot.get_joint(q0, j) for j in arm_joints]))
+    base_ref = BaseReference(np.array([x0, y0, yaw0]))
+    gripper = GripperController(robot)
+    gripper.set_command(gripper.gap(q0), gripper.limit)
+    ctx = TaskContext(robot=robot, scenario=scenario, world=world, grid=grid,
+                      arm_joints=arm_joints, arm_ref=arm_ref, base_ref=base_ref,
+                      gripper=gripper, rng=np.random.default_rng(scenario.sim.seed))
+    ctx.sim = sim
+    ctx.state = sim.state
+    fsm = build_task(ctx)
+    ctx.fsm = fsm
+    grasping = _Grasping(ctx, sim)
+    _bind_world_actions(ctx, sim, grasping)
+
+    controller = build_controller(robot, scenario.control, arm_ref, base_ref, gripper)
+    log = RunLog(decimation=max(1, int(round(1.0 / (scenario.sim.log_rate_hz * sim_dt)))),
+                 meta=_meta(robot, scenario, fsm, arm_joints))
+    state_index = {name: k for k, name in enumerate(fsm.states)}
+    state_index[FAILED] = -1
+    control_every = max(1, int(round(1.0 / (scenario.control.rate_hz * sim_dt))))
+    n_steps = int(round(scenario.sim.time_limit / sim_dt))
+    error = None
+    k = 0
+    state = sim.state
+    try:
+        fsm.start(ctx, state.t)
+        for k in range(n_steps):
+            if k % control_every == 0:
+                ctx.state = state
+                fsm.step(ctx, state.t)
+                _monitor_grasp(ctx)
+                if fsm.finished:
+                    break
+                grasping.update()
+            tau = controller.command(state.t, state)
+            if log.due():
+                _record(log, ctx, state, sim.tau_applied, state_index)
+            state = sim.step(tau)
+            if ctx.held is not None:
+                world.carry(robot.frame_placement(state.q, robot.end_effector))
+            if viewer is not None and k % 33 == 0:
+                viewer.update(state.t, state.q, world)
+            if progress is not None and k % 2000 == 0:
+                progress(state.t, scenario.sim.time_limit, fsm.current)
+        else:
+            if not fsm.finished:
+                fsm.failure_reason = (f"time limit of {scenario.sim.time_limit:g} s reached in "
+                                      f"state {fsm.current!r}")
+    except SimulationDiverged as exc:
+        error = str(exc)
+    ctx.state = state
+    _record(log, ctx, state, sim.tau_applied, state_index, force=True)
+    success = fsm.succeeded and error is None
+    reason = None if success else (error or fsm.failure_reason or "unknown")
+    log.meta["success"] = success
+    log.meta["failure_reason"] = reason
+    report = _report(scenario, ctx, fsm, log, success, reason, time.perf_counter() - wall0,
+                     state.t)
+    result = RunResult(report=report, log=log, run_dir=run_dir, context=ctx)
+    if run_dir is not None:
+        write_outputs(result)
+        report.wall_time_s = time.perf_counter() - wall0
+        write_json(report, run_dir)
+    return result
+
+
+def _bind_world_actions(ctx: TaskContext, sim: Simulator, grasping: _Grasping) -> None:
+    """Give the task context its hooks into the simulated world."""
+    robot = ctx.robot
+
+    def attach(name: str) -> None:
+        T_world_gripper = robot.frame_placement(ctx.state.q, robot.end_effector)
+        ctx.world.attach(name, T_world_gripper)
+        obj = ctx.world.objects[name]
+        sim.set_payload(robot.end_effector, obj.inertia(), ctx.world.T_gripper_object)
+        ctx.held = name
+
+    def detach() -> str | None:
+        name = ctx.world.release()
+        sim.clear_payload()
+        ctx.held = None
+        return name
+
+    ctx.attach = attach
+    ctx.detach = detach
+    ctx.sim_contact = grasping.in_contact
+
+
+def _monitor_grasp(ctx: TaskContext) -> None:
+    """While holding: the grasp must keep holding (the effort may be too small)."""
+    if ctx.held is None or ctx.fsm.finished:
+        return
+    obj = ctx.world.objects[ctx.held]
+    check = grasp_check(obj, ctx.gripper.squeeze_force())
+    if not check.holds:
+        name = ctx.detach()
+        ctx.note(ctx.state.t, f"{name!r} slipped out of the gripper")
+        ctx.fsm.abort(ctx, ctx.state.t, check.reason)
+
+
+def _meta(robot: Robot, scenario: Scenario, fsm, arm_joints) -> dict:
+    return {"robot": robot.name, "scenario": str(scenario.path), "seed": scenario.sim.seed,
+            "dt": scenario.sim.dt, "joint_names": list(robot.joint_names), "nq": robot.nq,
+            "nv": robot.nv, "arm_joints": list(arm_joints), "states": list(fsm.states),
+            "objects": sorted(scenario.world().objects)}
+
+
+def _record(log: RunLog, ctx: TaskContext, state, tau, state_index, force: bool = False):
+    if force and len(log) and log.t[-1] == state.t:
+        return
+    t = state.t
+    q_ref, _, _ = ctx.arm_ref.sample(t)
+    x, y, yaw, v_ref, w_ref = ctx.base_ref.sample(t)
+    base = ctx.robot.base
+    wheels = np.array([state.v[ctx.robot.joint_v(base.right_wheel).start],
+                       state.v[ctx.robot.joint_v(base.left_wheel).start]])
+    channels = {"arm_ref": np.asarray(q_ref), "base_ref": np.array([x, y, yaw, v_ref, w_ref]),
+                "wheel_speed": wheels, "held": np.array([0.0 if ctx.held is None else 1.0]),
+                "state_index": np.array([float(state_index.get(ctx.fsm.current, -1))]),
+                "gripper_force": np.array([ctx.gripper.squeeze_force()])}
+    for name, obj in ctx.world.objects.items():
+        T = obj.T_world_object
+        channels[f"object/{name}"] = np.concatenate([T.translation,
+                                                     pin.Quaternion(T.rotation).coeffs()])
+    log.record(t, state.q, state.v, tau, **channels)
+
+
+def _report(scenario: Scenario, ctx: TaskContext, fsm, log: RunLog, success: bool,
+            reason: str | None, wall: float, t_end: float) -> RunReport:
+    from wbc.run_metrics import task_metrics
+
+    objects = {}
+    for name, obj in ctx.world.objects.items():
+        T = obj.T_world_object
+        pose = np.concatenate([T.translation, pin.Quaternion(T.rotation).coeffs()])
+        objects[name] = {"final_pose": [round(float(x), 6) for x in pose],
+                         "in_zone": ctx.world.zone_of(name)}
+    fsm_rows = [{"state": tr.state, "t_start": round(tr.t_start, 4),
+                 "t_end": None if tr.t_end is None else round(tr.t_end, 4),
+                 "outcome": tr.outcome} for tr in fsm.log]
+    return RunReport(scenario=str(scenario.path), robot=ctx.robot.name, seed=scenario.sim.seed,
+                     success=success, failure_reason=reason, fsm=fsm_rows,
+                     metrics=task_metrics(ctx, log), objects=objects, wall_time_s=wall,
+                     events=list(ctx.events), sim_time_s=t_end)
+
+
+def write_outputs(result: RunResult) -> None:
+    """log.npz, plots, report.md / .html, playback.html (unless disabled)."""
+    run_dir = result.run_dir
+    run_dir.mkdir(parents=True, exist_ok=True)
+    ctx, report, log = result.context, result.report, result.log
+    log.save(run_dir / "log.npz")
+    if ctx.scenario.output.csv:
+        log.to_csv(run_dir / "log.csv")
+    write_json(report, run_dir)  # early: a crash in plotting keeps the report
+    if ctx.scenario.output.plots:
+        from wbc.run_plots import write_plots
+
+        report.plots = write_plots(ctx, log, run_dir / "plots")
+    if ctx.scenario.output.playback:
+        from viz.playback import write_playback
+
+        write_playback(log, ctx.robot, ctx.scenario.world(), run_dir / "playback.html",
+                       grid=ctx.grid_inflated(), base_paths=[tr.path_xy for tr in ctx.base_plans],
+                       targets=ctx.targets)
+        report.playback = "playback.html"
+    write_markdown(report, run_dir)
+    try:
+        from viz.report_html import write_report_html
+
+        write_report_html(run_dir)
+    except ImportError:
+        pass
+
+
+def run_cli(path: str, out: str | None = None, seed: int | None = None, viz: bool = False,
+            realtime_factor: float = 1.0, progress: bool = True) -> int:
+    """``wbc run``: exit 0 on success, 1 when the task failed (2 is raised as invalid input)."""
+    scenario = scenario_mod.load(path)
+    run_dir = Path(out) if out else Path("runs") / scenario.name
+    viewer = None
+    if viz:
+        from viz.live import LiveViewer
+
+        viewer = LiveViewer(load_robot(scenario.robot.name), scenario.world(),
+                            realtime_factor=realtime_factor)
+        print(f"live view: {viewer.url}", flush=True)
+    bar = _ProgressBar() if progress else None
+    try:
+        result = run(scenario, run_dir, seed=seed, viewer=viewer, progress=bar)
+    finally:
+        if viewer is not None:
+            viewer.close()
+        if bar is not None:
+            bar.close()
+    r = result.report
+    print(_summary(r, run_dir))
+    return 0 if r.success else 1
+
+
+def _summary(r: RunReport, run_dir: Path) -> str:
+    m = r.metrics
+    lines = [("SUCCESS" if r.success else f"FAILED: {r.failure_reason}"),
+             f"  task time {r.sim_time_s:.2f} s simulated, {r.wall_time_s:.1f} s wall"]
+    for key in ("arm_rms_error_rad", "base_rms_cross_track_m", "base_final_pos_err_m"):
+        if key in m and m[key] is not None:
+            lines.append(f"  {key} = {m[key]:.4g}")
+    for name, obj in r.objects.items():
+        lines.append(f"  {name}: in zone {obj['in_zone']}")
+    lines.append(f"  report:   {run_dir / 'report.md'}")
+    if r.playback:
+        lines.append(f"  playback: {run_dir / 'playback.html'}")
+    return "\n".join(lines)
+
+
+class _ProgressBar:
+    """One line on stderr: simulated time against the limit, and the current state."""
+
+    def __init__(self, width: int = 30):
+        self.width = width
+        self.tty = sys.stderr.isatty()
+        self.last = ""
+
+    def __call__(self, t: float, t_max: float, state: str | None) -> None:
+        frac = min(1.0, t / t_max) if t_max > 0 else 1.0
+        n = int(frac * self.width)
+        line = f"[{'#' * n}{'.' * (self.width - n)}] t = {t:6.1f} s  {state or ''}"
+        if self.tty:
+            sys.stderr.write("\r" + line.ljust(len(self.last)))
+        elif state != getattr(self, "_state", None):
+            sys.stderr.write(line + "\n")
+        self._state = state
+        self.last = line
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.tty and self.last:
+            sys.stderr.write("\n")
+            sys.stderr.flush()

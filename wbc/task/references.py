@@ -1,0 +1,92 @@
+"""Switchable references: what the controllers track, swapped by the task's states.
+
+Controllers only ever call ``sample(t)``. The task hands them one of these objects once, and its
+states swap the plan underneath: a new :class:`~wbc.planning.quintic.JointTrajectory` for the
+arm, a new :class:`~wbc.planning.base_path.BaseTrajectory` for the base, or a hold (the last
+point, at rest).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class JointReference:
+    """Reference of a set of joints: a trajectory, then a hold at its end.
+
+    Args:
+        joint_names: The controlled joints (the column order of every sample).
+        q_hold: Initial hold position (n,) [rad | m].
+    """
+
+    def __init__(self, joint_names: tuple[str, ...], q_hold: np.ndarray):
+        self.joint_names = tuple(joint_names)
+        self.trajectory = None
+        self._q_hold = np.array(q_hold, dtype=float)
+        self._zero = np.zeros(len(self.joint_names))
+
+    def set(self, trajectory) -> None:
+        """Track ``trajectory`` (a JointTrajectory over exactly these joints)."""
+        if tuple(trajectory.joint_names) != self.joint_names:
+            raise ValueError(f"trajectory joints {trajectory.joint_names} differ from the "
+                             f"reference's {self.joint_names}")
+        self.trajectory = trajectory
+        self._q_hold = np.array(trajectory.q_end, dtype=float)
+
+    def hold(self, q: np.ndarray) -> None:
+        """Hold still at q (n,)."""
+        self.trajectory = None
+        self._q_hold = np.array(q, dtype=float)
+
+    @property
+    def t_end(self) -> float:
+        """End time of the current trajectory [s] (-inf when holding)."""
+        return -np.inf if self.trajectory is None else self.trajectory.t_end
+
+    @property
+    def q_final(self) -> np.ndarray:
+        """Where the reference ends up (n,)."""
+        return self._q_hold.copy()
+
+    def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, v, a) at time t [s]; a hold has v = a = 0."""
+        if self.trajectory is None or t >= self.trajectory.t_end:
+            return self._q_hold, self._zero, self._zero
+        return self.trajectory.sample(t)
+
+
+class BaseReference:
+    """Reference of the base: a BaseTrajectory, or a hold pose (x, y, yaw) at rest."""
+
+    def __init__(self, pose_hold: np.ndarray):
+        self.trajectory = None
+        self._pose = np.array(pose_hold, dtype=float)
+
+    def set(self, trajectory) -> None:
+        self.trajectory = trajectory
+        x, y, yaw, _, _ = trajectory.sample(trajectory.t_end)
+        self._pose = np.array([float(x), float(y), float(yaw)])
+
+    def hold(self, pose: np.ndarray) -> None:
+        self.trajectory = None
+        self._pose = np.array(pose, dtype=float)
+
+    @property
+    def t_end(self) -> float:
+        return -np.inf if self.trajectory is None else self.trajectory.t_end
+
+    @property
+    def pose_final(self) -> np.ndarray:
+        return self._pose.copy()
+
+    @property
+    def moving(self) -> bool:
+        return self.trajectory is not None
+
+    def sample(self, t: float) -> tuple[float, float, float, float, float]:
+        """(x [m], y [m], yaw [rad], v [m/s], omega [rad/s]) at time t."""
+        if self.trajectory is None or t >= self.trajectory.t_end:
+            x, y, yaw = self._pose
+            return x, y, yaw, 0.0, 0.0
+        x, y, yaw, v, omega = self.trajectory.sample(t)
+        return float(x), float(y), float(yaw), float(v), float(omega)
