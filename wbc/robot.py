@@ -67,31 +67,52 @@ class JointGroup:
 class DiffDriveLimits:
     """Kinematic limits of a differential-drive base.
 
+    Wheel speeds: ``w_r = (v + omega b/2) / r`` and ``w_l = (v - omega b/2) / r`` [rad/s].
+
     Attributes:
         v_max: Forward speed limit [m/s].
         a_max: Forward acceleration limit [m/s^2].
         omega_max: Yaw rate limit [rad/s].
         alpha_max: Yaw acceleration limit [rad/s^2].
-        wheel_radius: r [m].
-        wheel_separation: Track b between the wheel contact points [m].
-        wheel_speed_max: Limit on each wheel's speed |v +- omega b/2| / r [rad/s].
+        wheel_radius: r [m] (default: Fetch's 0.0613).
+        wheel_separation: b, distance between the wheel contact points [m] (Fetch: 0.37476).
+        wheel_speed_max: Limit on each wheel's speed |v +- omega b/2| / r [rad/s] (Fetch: 17.4).
+        lateral_accel_max: Optional centripetal acceleration limit ``|kappa| v^2`` [m/s^2].
     """
 
     v_max: float
     a_max: float
     omega_max: float
     alpha_max: float
-    wheel_radius: float
-    wheel_separation: float
-    wheel_speed_max: float
+    wheel_radius: float = 0.0613
+    wheel_separation: float = 0.37476
+    wheel_speed_max: float = 17.4
+    lateral_accel_max: float | None = None
 
     def __post_init__(self) -> None:
-        for name in ("v_max", "a_max", "omega_max", "alpha_max", "wheel_radius",
-                     "wheel_separation", "wheel_speed_max"):
+        names = ["v_max", "a_max", "omega_max", "alpha_max", "wheel_radius",
+                 "wheel_separation", "wheel_speed_max"]
+        if self.lateral_accel_max is not None:
+            names.append("lateral_accel_max")
+        for name in names:
             value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
+            ok = isinstance(value, (int, float, np.floating)) and np.isfinite(value) and value > 0
+            if not ok:
                 raise InvalidInputError(f"DiffDriveLimits.{name}: expected a positive number, "
                                         f"got {value!r}")
+            object.__setattr__(self, name, float(value))
+
+    @property
+    def omega_turn_max(self) -> float:
+        """Largest yaw rate of a turn in place [rad/s]: ``min(omega_max, 2 r w_max / b)``."""
+        return min(self.omega_max,
+                   2.0 * self.wheel_radius * self.wheel_speed_max / self.wheel_separation)
+
+    def wheel_speeds(self, v, omega) -> tuple[np.ndarray, np.ndarray]:
+        """(left, right) wheel speeds [rad/s] for forward speed v [m/s] and yaw rate [rad/s]."""
+        v = np.asarray(v, dtype=float)
+        half = 0.5 * self.wheel_separation * np.asarray(omega, dtype=float)
+        return (v - half) / self.wheel_radius, (v + half) / self.wheel_radius
 
 
 @dataclass(frozen=True)
@@ -173,7 +194,7 @@ class Robot:
     """
 
     name: str
-    model: pin.Model
+    model: pin.Model = field(repr=False)
     urdf_path: Path
     description_path: Path | None
     groups: dict[str, JointGroup]

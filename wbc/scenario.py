@@ -324,7 +324,8 @@ def _obstacle(r: _Reader, raw: Any, where: str) -> tuple:
                 r.number(e.get("yaw", 0.0), f"{w}.yaw"))
     w = f"{where}.circle"
     e = r.mapping(d["circle"], w, {"center", "radius"}, {"center", "radius"})
-    return ("circle", r.vector(e["center"], f"{w}.center", 2), r.positive(e["radius"], f"{w}.radius"))
+    return ("circle", r.vector(e["center"], f"{w}.center", 2),
+            r.positive(e["radius"], f"{w}.radius"))
 
 
 def _shelf(r: _Reader, raw: Any, where: str) -> Shelf:

@@ -193,7 +193,6 @@ class TaskContext:
     def cartesian_path(self, T_a: pin.SE3, T_b: pin.SE3) -> list[np.ndarray] | str:
         """Arm waypoints (arm-joint vectors) along the straight line T_a -> T_b, or a reason."""
         waypoints, seed = [], None
-        arm = self.robot.groups["arm"].joints
         for s in np.linspace(0.0, 1.0, CARTESIAN_WAYPOINTS + 1)[1:]:
             T = pin.SE3(T_a.rotation, (1 - s) * T_a.translation + s * T_b.translation)
             result = self.solve_ik(T, q_seed_chain=seed)

@@ -1,0 +1,186 @@
+"""Rigid-body dynamics of the robot: thin, documented wrappers over Pinocchio.
+
+The equation of motion in the model's tangent coordinates (v, nv entries; see wbc.robot for the
+planar base's v = (v_x, v_y, omega) in the base frame and a continuous joint's single rate) is
+
+    M(q) a + C(q, v) v + g(q) = tau,
+
+with M the joint-space inertia matrix [kg, kg m, kg m^2], C the Coriolis/centrifugal matrix (the
+Christoffel-consistent one: dM/dt - 2C is skew-symmetric), g(q) = dP/dq the generalised gravity
+and tau the generalised forces [N | N m]. The kinetic energy is T = 1/2 v^T M v and the potential
+energy P(q) = -sum_i m_i g^T c_i(q) [J] over the bodies' centres of mass c_i in the world, with
+``model.gravity`` (Pinocchio's default, and every model wbc builds: g = (0, 0, -9.81) m/s^2, so
+P = sum_i m_i 9.81 z_i). No joint friction, damping or rotor inertia is included (``robot.damping``
+holds the URDF's viscous damping for the simulator to add).
+
+Every function accepts a :class:`wbc.robot.Robot` (its ``robot.model`` is used) or a
+``pin.Model``, and reuses one cached ``pin.Data`` per model (not thread-safe: do not call these
+for the same model from several threads at once). Results are fresh arrays, never views into the
+cached Data.
+
+An independent construction of M, g and C from the bodies' Jacobians and energies, for
+verification, lives in :mod:`wbc.dynamics_lagrange`.
+"""
+
+from __future__ import annotations
+
+import weakref
+from collections.abc import Iterable
+
+import numpy as np
+import pinocchio as pin
+
+from wbc.errors import InvalidInputError, UnknownNameError
+
+_DATA: dict[int, tuple[weakref.ref, pin.Data]] = {}
+
+
+def model_of(robot_or_model) -> pin.Model:
+    """The ``pin.Model`` of a Robot (``robot.model``) or the model itself."""
+    model = getattr(robot_or_model, "model", robot_or_model)
+    if not isinstance(model, pin.Model):
+        raise InvalidInputError(f"expected a wbc Robot or a pin.Model, got "
+                                f"{type(robot_or_model).__name__}")
+    return model
+
+
+def _model_data(robot_or_model) -> tuple[pin.Model, pin.Data]:
+    """The model and its cached Data (created once per model object, dropped with it)."""
+    model = model_of(robot_or_model)
+    key = id(model)
+    entry = _DATA.get(key)
+    if entry is not None and entry[0]() is model:
+        return model, entry[1]
+    data = model.createData()
+    _DATA[key] = (weakref.ref(model), data)
+    weakref.finalize(model, _DATA.pop, key, None)
+    return model, data
+
+
+def _vec(x, n: int, name: str) -> np.ndarray:
+    arr = np.asarray(x, dtype=float)
+    if arr.shape != (n,):
+        raise InvalidInputError(f"{name}: expected shape ({n},), got {arr.shape}")
+    return arr
+
+
+def mass_matrix(robot_or_model, q) -> np.ndarray:
+    """Joint-space inertia matrix M(q), (nv, nv), symmetric positive definite.
+
+    Computed by the Composite Rigid Body Algorithm: M_ij = S_i^T I^c_{max(i,j)} S_j (I^c the
+    composite inertia of the subtree). ``pin.crba`` fills the upper triangle only; the lower one
+    is mirrored here.
+
+    Args:
+        q: Configuration (nq,).
+    """
+    model, data = _model_data(robot_or_model)
+    M = pin.crba(model, data, _vec(q, model.nq, "q"))
+    return np.triu(M) + np.triu(M, 1).T
+
+
+def coriolis_matrix(robot_or_model, q, v) -> np.ndarray:
+    """Coriolis/centrifugal matrix C(q, v), (nv, nv), with C v = h(q, v) - g(q) and
+    dM/dt - 2C skew-symmetric (``pin.computeCoriolisMatrix``).
+
+    Args:
+        q: Configuration (nq,).
+        v: Velocity (nv,).
+    """
+    model, data = _model_data(robot_or_model)
+    return np.array(pin.computeCoriolisMatrix(model, data, _vec(q, model.nq, "q"),
+                                              _vec(v, model.nv, "v")))
+
+
+def gravity(robot_or_model, q) -> np.ndarray:
+    """Generalised gravity g(q) = dP/dq (nv,) [N | N m] (``pin.computeGeneralizedGravity``):
+    the effort that holds the robot still at q."""
+    model, data = _model_data(robot_or_model)
+    return np.array(pin.computeGeneralizedGravity(model, data, _vec(q, model.nq, "q")))
+
+
+def nonlinear_effects(robot_or_model, q, v) -> np.ndarray:
+    """h(q, v) = C(q, v) v + g(q) (nv,) (``pin.nonLinearEffects``, RNEA with a = 0)."""
+    model, data = _model_data(robot_or_model)
+    return np.array(pin.nonLinearEffects(model, data, _vec(q, model.nq, "q"),
+                                         _vec(v, model.nv, "v")))
+
+
+def inverse_dynamics(robot_or_model, q, v, a) -> np.ndarray:
+    """tau = M(q) a + C(q, v) v + g(q) (nv,) by the Recursive Newton-Euler Algorithm.
+
+    Args:
+        q: Configuration (nq,).
+        v: Velocity (nv,).
+        a: Acceleration (nv,), the time derivative of v.
+    """
+    model, data = _model_data(robot_or_model)
+    return np.array(pin.rnea(model, data, _vec(q, model.nq, "q"), _vec(v, model.nv, "v"),
+                             _vec(a, model.nv, "a")))
+
+
+def forward_dynamics(robot_or_model, q, v, tau) -> np.ndarray:
+    """a = M(q)^-1 (tau - C(q, v) v - g(q)) (nv,) by the Articulated Body Algorithm (O(n),
+    no M is formed).
+
+    Args:
+        q: Configuration (nq,).
+        v: Velocity (nv,).
+        tau: Generalised forces (nv,) [N | N m].
+    """
+    model, data = _model_data(robot_or_model)
+    return np.array(pin.aba(model, data, _vec(q, model.nq, "q"), _vec(v, model.nv, "v"),
+                            _vec(tau, model.nv, "tau")))
+
+
+def kinetic_energy(robot_or_model, q, v) -> float:
+    """T = 1/2 v^T M(q) v [J] = sum_i 1/2 (m_i |v_ci|^2 + w_i^T I_i w_i)."""
+    model, data = _model_data(robot_or_model)
+    return float(pin.computeKineticEnergy(model, data, _vec(q, model.nq, "q"),
+                                          _vec(v, model.nv, "v")))
+
+
+def potential_energy(robot_or_model, q) -> float:
+    """P(q) = -sum_i m_i g^T c_i(q) [J] (``pin.computePotentialEnergy``; with the default
+    gravity (0, 0, -9.81) this is sum_i m_i 9.81 z_i, zero at z = 0 of the world)."""
+    model, data = _model_data(robot_or_model)
+    return float(pin.computePotentialEnergy(model, data, _vec(q, model.nq, "q")))
+
+
+def reduced_model(robot_or_model, keep: Iterable[str], q_locked=None) -> pin.Model:
+    """The model with every joint except ``keep`` locked (``pin.buildReducedModel``).
+
+    Locked joints become rigid at their value in ``q_locked``; their bodies' inertias are merged
+    into their parents. Locking the planar joint ``base`` gives a fixed-base model whose world
+    frame is where q_locked puts the base.
+
+    Args:
+        keep: Names of the joints that stay free (in any order; the model order is kept).
+        q_locked: Full configuration giving the locked joints' values (default: the robot's
+            ``neutral()``, or ``pin.neutral`` for a bare model: base at the origin, joints at 0
+            or their nearest limit).
+
+    Raises:
+        UnknownNameError: A name in ``keep`` is not a joint of the model.
+    """
+    model = model_of(robot_or_model)
+    keep = list(keep)
+    names = [model.names[j] for j in range(1, model.njoints)]
+    for name in keep:
+        if name not in names:
+            raise UnknownNameError("joint", name, names)
+    if q_locked is None:
+        neutral = getattr(robot_or_model, "neutral", None)
+        q_locked = neutral() if callable(neutral) else pin.neutral(model)
+    q_locked = _vec(q_locked, model.nq, "q_locked")
+    locked = [model.getJointId(n) for n in names if n not in keep]
+    return pin.buildReducedModel(model, locked, q_locked)
+
+
+def fixed_base_arm_model(robot, q_locked=None) -> pin.Model:
+    """The fixed-base torso + arm model of a Robot (groups ``torso`` and ``arm`` free, base,
+    wheels, head and gripper locked at ``q_locked``, default ``robot.neutral()``)."""
+    joints = [j for g in ("torso", "arm") if g in robot.groups for j in robot.groups[g].joints]
+    if not joints:
+        raise InvalidInputError(f"robot {robot.name!r} has no 'torso' or 'arm' group")
+    return reduced_model(robot, joints, q_locked)
