@@ -268,8 +268,31 @@ class Robot:
                 q[j.idx_q] = np.clip(q[j.idx_q], lo[j.idx_q], hi[j.idx_q])
         return q
 
+    def random_configuration(self, rng: np.random.Generator, group: str | None = None
+                             ) -> np.ndarray:
+        """A configuration drawn uniformly within the joint limits (continuous joints in
+        [-pi, pi]); the base stays at the neutral pose. With ``group``, only that group's joints
+        are drawn and the others stay neutral.
+
+        Args:
+            rng: The random generator (seeded by the caller: wbc draws nothing unseeded).
+            group: Optional joint group name.
+        """
+        q = self.neutral()
+        joints = self.group(group).joints if group else self.joint_names[1:]
+        lo, hi = self.position_limits
+        for name in joints:
+            sl = self.joint_q(name)
+            if sl.stop - sl.start == 2:
+                self.set_joint(q, name, rng.uniform(-np.pi, np.pi))
+            elif np.isfinite(lo[sl.start]) and np.isfinite(hi[sl.start]):
+                q[sl.start] = rng.uniform(lo[sl.start], hi[sl.start])
+        return q
+
     def set_joint(self, q: np.ndarray, joint: str, value: float) -> None:
         """Write one joint's position [rad or m] into q in place (angle for continuous)."""
+        if joint == BASE_JOINT:
+            raise InvalidInputError("the base is a planar joint: use with_base_pose(q, x, y, yaw)")
         sl = self.joint_q(joint)
         if sl.stop - sl.start == 2:
             q[sl] = (np.cos(value), np.sin(value))
@@ -278,6 +301,8 @@ class Robot:
 
     def get_joint(self, q: np.ndarray, joint: str) -> float:
         """One joint's position (angle in (-pi, pi] for a continuous joint)."""
+        if joint == BASE_JOINT:
+            raise InvalidInputError("the base is a planar joint: use base_pose(q)")
         sl = self.joint_q(joint)
         if sl.stop - sl.start == 2:
             return float(np.arctan2(q[sl.start + 1], q[sl.start]))
@@ -538,10 +563,11 @@ def _build_model(urdf: Path, yaml_path: Path, root_link: str | None) -> pin.Mode
         fixed = pin.buildModelFromUrdf(str(urdf))
     except Exception as exc:  # pinocchio raises RuntimeError / ValueError for bad URDFs
         raise RobotDescriptionError(f"{urdf}: could not be parsed: {exc}") from exc
-    if root_link is not None and not fixed.existFrame(root_link):
+    urdf_root = fixed.frames[1].name if len(fixed.frames) > 1 else "universe"
+    if root_link is not None and root_link != urdf_root:
         raise RobotDescriptionError(
-            f"{yaml_path}: root_link: unknown link {root_link!r}; valid frames: "
-            f"{', '.join(f.name for f in fixed.frames)}")
+            f"{yaml_path}: root_link: the planar base joint attaches to the URDF's root link "
+            f"{urdf_root!r}, got {root_link!r}")
     # Pinocchio attaches the root joint to the URDF's root link; the planar joint is named
     # "base" so groups, logs and the simulator can find it.
     model = pin.buildModelFromUrdf(str(urdf), pin.JointModelPlanar(), BASE_JOINT)
