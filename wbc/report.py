@@ -113,3 +113,55 @@ def _metric_lines(metrics: dict[str, Any], indent: str = "") -> list[str]:
         else:
             out.append(f"{indent}- {key}: {value}")
     return out
+
+
+# ------------------------------------------------------------------ metrics and plots of a run
+def task_metrics(ctx, log) -> dict[str, Any]:
+    """Tracking metrics of a task run (see :mod:`wbc.metrics` for the definitions).
+
+    ``tracking`` uses the same keys as ``wbc bench sim``: ``<law>_rms_rad`` for the arm
+    (torso + arm + head joints, over the whole run), the base's RMS cross-track error, final position
+    and heading errors, and the largest lateral velocity (0 for a diff drive).
+    """
+    from wbc import metrics
+
+    if len(log) < 2:
+        return {}
+    robot = ctx.robot
+    joints = list(ctx.arm_joints)  # the columns of the q_ref channel
+    arm = metrics.joint_tracking(robot, log, joints, "q_ref")
+    base = metrics.base_tracking(robot, log, "base_ref")
+    law = ctx.scenario.control.arm
+    return {
+        "tracking": {f"{law}_rms_rad": arm["rms"],
+                     "base_rms_cross_track_m": base["rms_cross_track_m"],
+                     "base_final_pos_err_m": base["final_pos_err_m"],
+                     "base_final_yaw_err_rad": abs(base["final_yaw_err_rad"]),
+                     "max_lateral_velocity_mps": base["max_lateral_velocity_mps"]},
+        "arm": arm,
+        "base": base,
+        "saturation": metrics.saturation(robot, log),
+        "base_route_m": float(sum(r.cost_m for r in ctx.astar_results)),
+    }
+
+
+def write_plots(ctx, log, out_dir: Path) -> list[str]:
+    """The run's figures (PNG): arm joints against their references, base path on the map,
+    tracking errors. Returns paths relative to the run directory."""
+    from wbc import plots
+
+    if len(log) < 2:
+        return []
+    out_dir.mkdir(parents=True, exist_ok=True)
+    robot = ctx.robot
+    joints = list(ctx.arm_joints)
+    paths = plots.plot_joints(robot, log, joints, out_dir, prefix="arm", ref_channel="q_ref",
+                              v_ref_channel="v_ref", a_ref_channel="a_ref")
+    planned = (np.concatenate([tr.path_xy for tr in ctx.base_plans])
+               if ctx.base_plans else None)
+    paths.append(plots.plot_base_path(robot, log, out_dir / "base_path.png",
+                                      planned_xy=planned, grid=ctx.grid))
+    paths.append(plots.plot_tracking_error(robot, log, out_dir / "tracking_error.png",
+                                           joints=joints))
+    run_dir = out_dir.parent
+    return [str(Path(p).relative_to(run_dir)) for p in paths]

@@ -385,7 +385,10 @@ class Robot:
     @cached_property
     def geometry(self) -> tuple[pin.GeometryModel, pin.GeometryModel]:
         """(visual, collision) geometry models built from the URDF's primitives."""
-        search = [str(self.urdf_path.parent)]
+        # package:// URIs resolve against the URDF's folder and any installed "share" folder above
+        # it (example-robot-data's meshes live under cmeel.prefix/share/<package>/...).
+        search = [str(self.urdf_path.parent)] + [str(p) for p in self.urdf_path.parents
+                                                 if p.name == "share"]
         visual = pin.buildGeomFromUrdf(self.model, str(self.urdf_path), pin.VISUAL, None, search)
         collision = pin.buildGeomFromUrdf(self.model, str(self.urdf_path), pin.COLLISION, None,
                                           search)

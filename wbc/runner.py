@@ -27,7 +27,7 @@ from wbc.controllers import build_controller
 from wbc.errors import SimulationDiverged
 from wbc.log import RunLog
 from wbc.planning.world_grid import grid_from_world
-from wbc.report import RunReport, write_json, write_markdown
+from wbc.report import RunReport, task_metrics, write_json, write_markdown, write_plots
 from wbc.robot import Robot, load_robot
 from wbc.scenario import Scenario
 from wbc.sim.simulator import SimOptions, Simulator
@@ -243,12 +243,13 @@ def _record(log: RunLog, ctx: TaskContext, state, tau, state_index, force: bool 
     if force and len(log) and log.t[-1] == state.t:
         return
     t = state.t
-    q_ref, _, _ = ctx.arm_ref.sample(t)
-    x, y, yaw, v_ref, w_ref = ctx.base_ref.sample(t)
+    q_ref, v_ref, a_ref = ctx.arm_ref.sample(t)
+    x, y, yaw, v_b, w_b = ctx.base_ref.sample(t)
     base = ctx.robot.base
     wheels = np.array([state.v[ctx.robot.joint_v(base.right_wheel).start],
                        state.v[ctx.robot.joint_v(base.left_wheel).start]])
-    channels = {"arm_ref": np.asarray(q_ref), "base_ref": np.array([x, y, yaw, v_ref, w_ref]),
+    channels = {"q_ref": np.asarray(q_ref), "v_ref": np.asarray(v_ref),
+                "a_ref": np.asarray(a_ref), "base_ref": np.array([x, y, yaw, v_b, w_b]),
                 "wheel_speed": wheels, "held": np.array([0.0 if ctx.held is None else 1.0]),
                 "state_index": np.array([float(state_index.get(ctx.fsm.current, -1))]),
                 "gripper_force": np.array([ctx.gripper.squeeze_force()])}
@@ -261,8 +262,6 @@ def _record(log: RunLog, ctx: TaskContext, state, tau, state_index, force: bool 
 
 def _report(scenario: Scenario, ctx: TaskContext, fsm, log: RunLog, success: bool,
             reason: str | None, wall: float, t_end: float) -> RunReport:
-    from wbc.run_metrics import task_metrics
-
     objects = {}
     for name, obj in ctx.world.objects.items():
         T = obj.T_world_object
@@ -288,8 +287,6 @@ def write_outputs(result: RunResult) -> None:
         log.to_csv(run_dir / "log.csv")
     write_json(report, run_dir)  # early: a crash in plotting keeps the report
     if ctx.scenario.output.plots:
-        from wbc.run_plots import write_plots
-
         report.plots = write_plots(ctx, log, run_dir / "plots")
     if ctx.scenario.output.playback:
         from viz.playback import write_playback

@@ -1,0 +1,153 @@
+"""viz.scene: the robot's nested joint nodes reproduce Pinocchio's geometry placements, shapes
+and colours come from the URDF, the occupancy texture is oriented with +y up."""
+
+from __future__ import annotations
+
+import base64
+import io
+
+import meshcat
+import numpy as np
+import pinocchio as pin
+import pytest
+import umsgpack
+from PIL import Image
+
+from viz import scene as sc
+from viz.playback import RecordingWindow
+from wbc.errors import InvalidInputError
+
+FETCH_BLUE = (0.086, 0.506, 0.767)
+
+
+def compose(robot_scene: sc.RobotScene, q: np.ndarray) -> dict[str, np.ndarray]:
+    """T_world_geom of every geometry by walking the joint nodes like the viewer does."""
+    local = dict(zip(robot_scene.moving_joints, robot_scene.joint_transforms(q), strict=True))
+    model = robot_scene.model
+    world = {0: np.eye(4)}
+    for j in range(1, model.njoints):
+        world[j] = world[model.parents[j]] @ local[j]
+    return {node.path: world[node.parent_joint] @ node.T_joint_geom
+            for node in robot_scene.geometries}
+
+
+def random_q(robot, rng) -> np.ndarray:
+    q = robot.with_base_pose(robot.pose("ready"), *rng.uniform(-3, 3, 2), rng.uniform(-np.pi,
+                                                                                     np.pi))
+    lo, hi = robot.position_limits
+    for name in robot.joint_names[1:]:
+        if robot.is_continuous(name):
+            robot.set_joint(q, name, rng.uniform(-np.pi, np.pi))
+        else:
+            sl = robot.joint_q(name)
+            robot.set_joint(q, name, rng.uniform(lo[sl.start], hi[sl.start]))
+    return q
+
+
+def test_nested_joint_nodes_compose_to_pinocchio_geometry_placements(robot):
+    robot_scene = sc.RobotScene(robot)
+    rng = np.random.default_rng(3)
+    assert len(robot_scene.geometries) == len(robot.geometry[0].geometryObjects)
+    for _ in range(5):
+        q = random_q(robot, rng)
+        expected = robot_scene.geometry_placements(q)
+        got = compose(robot_scene, q)
+        assert expected.keys() == got.keys()
+        for path, T in expected.items():
+            np.testing.assert_allclose(got[path], T, atol=1e-12, err_msg=path)
+
+
+def test_geometry_paths_follow_the_kinematic_tree(robot):
+    robot_scene = sc.RobotScene(robot)
+    paths = {node.name: node.path for node in robot_scene.geometries}
+    assert paths["base_link_0"] == "wbc/robot/base/base_link_0"
+    assert paths["gripper_link_0"].startswith("wbc/robot/base/torso_lift_joint/shoulder_pan_joint/")
+    assert "/wrist_roll_joint/gripper_link_0" in paths["gripper_link_0"]
+
+
+def test_shapes_sizes_and_colours_come_from_the_urdf(robot):
+    rec = RecordingWindow()
+    robot_scene = sc.RobotScene(robot)
+    robot_scene.add_to(meshcat.Visualizer(window=rec))
+
+    objects = {}
+    for raw in rec.commands:
+        cmd = umsgpack.unpackb(raw)
+        if cmd["type"] == "set_object":
+            objects[cmd["path"]] = cmd["object"]
+    base = objects["/meshcat/wbc/robot/base/base_link_0"]
+    geom, mat = base["geometries"][0], base["materials"][0]
+    assert geom["type"] == "CylinderGeometry"
+    assert geom["radiusTop"] == pytest.approx(0.28) and geom["height"] == pytest.approx(0.33)
+    wheel = next(v for k, v in objects.items() if k.endswith("/r_wheel_link_0"))
+    assert wheel["materials"][0]["color"] == sc.colour_int(FETCH_BLUE)
+    assert mat["color"] == sc.colour_int((0.356, 0.361, 0.376))
+    column = next(v for k, v in objects.items() if k.endswith("/torso_lift_link_0"))
+    assert column["geometries"][0]["type"] == "BoxGeometry"
+    assert [column["geometries"][0][k] for k in ("width", "height", "depth")] == pytest.approx(
+        [0.21, 0.29, 0.64])
+
+
+def test_cylinder_correction_turns_threejs_y_axis_into_z():
+    T = sc.T_Z_CYLINDER_Y_CYLINDER
+    np.testing.assert_allclose(T[:3, :3] @ [0, 1, 0], [0, 0, 1], atol=1e-15)
+    assert np.linalg.det(T[:3, :3]) == pytest.approx(1.0)
+
+
+def test_png_round_trip_and_occupancy_orientation():
+    rgba = np.zeros((2, 3, 4), np.uint8)
+    rgba[..., 3] = 255
+    rgba[0, 2] = (255, 0, 0, 255)
+    img = np.asarray(Image.open(io.BytesIO(sc.png_bytes(rgba))).convert("RGBA"))
+    np.testing.assert_array_equal(img, rgba)
+
+    class Grid:
+        occupied = np.zeros((2, 3), bool)  # occupied[iy, ix]
+        resolution = 0.5
+        origin_xy = np.array([1.0, 2.0])
+
+    Grid.occupied[0, 1] = True  # ix = 1, iy = 0: low y, so the bottom row of the image
+    rec = RecordingWindow()
+    sc.add_occupancy(meshcat.Visualizer(window=rec), Grid())
+
+    cmds = [umsgpack.unpackb(c) for c in rec.commands]
+    obj = next(c for c in cmds if c["type"] == "set_object")["object"]
+    url = obj["images"][0]["url"]
+    png = base64.b64decode(url.split(",", 1)[1])
+    tex = np.asarray(Image.open(io.BytesIO(png)).convert("RGBA"))
+    assert tex.shape == (2, 3, 4)
+    assert tuple(tex[1, 1]) == sc.OCCUPIED_CELL_RGBA
+    assert (tex[0] == sc.FREE_CELL_RGBA).all() and tuple(tex[1, 0]) == sc.FREE_CELL_RGBA
+    plane = obj["geometries"][0]
+    assert (plane["width"], plane["height"]) == (1.5, 1.0)
+    T = np.array(next(c for c in cmds if c["type"] == "set_transform")["matrix"]).reshape(4, 4).T
+    np.testing.assert_allclose(T[:2, 3], [1.75, 2.5])
+
+
+def test_unsupported_inputs_are_rejected_with_the_valid_choices(robot):
+    import coal
+
+    with pytest.raises(InvalidInputError, match="supported: Box, Cylinder"):
+        sc.shape_geometry(coal.Cone(0.1, 0.2))
+    with pytest.raises(InvalidInputError, match="expected an existing"):
+        sc.mesh_geometry("/nonexistent/part.ply", np.ones(3))
+    with pytest.raises(InvalidInputError, match=r"\(N, 2\)"):
+        sc.path_points(np.zeros(3))
+    with pytest.raises(InvalidInputError, match=r"expected shape \(23,\)"):
+        sc.RobotScene(robot).joint_transforms(np.zeros(3))
+
+
+def test_view_is_centred_on_the_start_pose(robot):
+    q0 = robot.with_base_pose(robot.pose("tuck"), 4.0, -2.0, 0.5)
+    T = sc.view_offset(robot, q0)
+    np.testing.assert_allclose(T @ [4.0, -2.0, sc.LOOK_HEIGHT, 1.0], [0, 0, 0, 1], atol=1e-12)
+    assert isinstance(sc.se3_matrix(pin.SE3.Identity()), np.ndarray)
+
+
+def test_a_world_without_extent_still_gets_a_floor(robot):
+    from wbc.sim.world import World
+
+    rec = RecordingWindow()
+    sc.add_floor(meshcat.Visualizer(window=rec), World(size_xy=(0.0, 0.0)))
+    cmds = [umsgpack.unpackb(c) for c in rec.commands]
+    assert [c["path"] for c in cmds] == ["/Grid"] and cmds[0]["value"] is True
