@@ -79,6 +79,7 @@ gains:                          # default controller gains, keyed by joint name 
     head_tilt_joint:     {kp: 20.0, ki: 0.0, kd: 1.0}
     r_gripper_finger_joint: {kp: 3000.0, ki: 0.0, kd: 100.0}
     l_gripper_finger_joint: {kp: 3000.0, ki: 0.0, kd: 100.0}
-  computed_torque: {kp: 400.0, kd: 40.0}    # [1/s^2], [1/s]: critically damped, omega_n = 20 rad/s
+  computed_torque: {kp: 400.0, kd: 40.0, ki: 2000.0}  # [1/s^2], [1/s], [1/s^3]: kp, kd critically
+                                # damped (omega_n = 20 rad/s); ki < kd kp removes model-error offsets
   base: {kx: 3.0, ky: 30.0, ktheta: 6.0}    # Kanayama tracking law gains
   wheel_velocity: {kp: 8.0, ki: 20.0}       # wheel speed loop [N m s/rad], [N m/rad]

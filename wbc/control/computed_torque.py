@@ -1,0 +1,316 @@
+"""Computed-torque (inverse dynamics) control of a set of joints.
+
+For the controlled joints c, with the tracking errors ``e = q_ref - q`` (wrapped for continuous
+joints) and ``e_dot = v_ref - v``::
+
+    a_c   = a_ref + Kd e_dot + Kp e (+ Ki int(e) dt)                [rad/s^2 | m/s^2]
+    tau_c = [M(q) a + C(q, v) v + g(q)]_c + D_c v_c                 [N m | N]
+
+The bracket is ONE recursive Newton-Euler pass over the full model (``pin.rnea(q, v, a)``) whose
+rows c are kept; ``D_c v_c`` cancels the joints' own viscous damping (from the URDF). With an
+exact model this makes each joint's error obey ``e_ddot + Kd e_dot + Kp e = 0`` (critically
+damped for ``Kd = 2 sqrt(Kp)``; the defaults 400 / 40 give omega_n = 20 rad/s).
+
+Optional integral action (``Ki``, default ``robot.gains["computed_torque"].get("ki", 0)``):
+with a wrong model (an unknown or mis-estimated payload) the error settles where ``M Kp e``
+balances the unmodelled torque, and ``M`` is tiny for the wrist and forearm rolls (a 0.5 kg
+object 5 cm off their axes costs several centiradians). The integral removes that offset; the
+error dynamics ``e^(3) + Kd e'' + Kp e' + Ki e = 0`` are stable for ``Ki < Kd Kp`` (Routh), and
+with an exact model the integral stays at 0 and changes nothing. Anti-windup: frozen while the
+output saturates, and ``|Ki int(e)| <= integral_limit`` [rad/s^2].
+
+Acceleration of the uncontrolled DOFs
+-------------------------------------
+Rows c of ``M a`` include the coupling ``M_cu a_u`` with the UNCONTROLLED DOFs u (the base, its
+wheels, joints other controllers drive): an arm on an accelerating base needs torque to ride
+along. The controlled joints' rows of the model's dynamics hold exactly (the floor's constraint
+forces act on the base and wheel rows only), so the TRUE ``a_u`` linearises them exactly. But
+``a_u`` depends on the torques being computed (the arm pushes the base back), so it cannot just
+be measured one step late: feeding ``a_u(k-1)`` closes a loop whose gain is the share of the
+base's inertia the arm carries, which for Fetch's yaw exceeds the stability bound (1/2) and
+oscillates. ``uncontrolled_acceleration=`` chooses:
+
+* ``"estimate"`` (default): a consistent prediction in the reduced coordinates nu
+  (:class:`wbc.kinematics.ReducedCoordinates`, ``v = S nu``). With ``M_r = S^T M S``, the rows U
+  of the uncontrolled reduced coordinates read ``M_UU a_U + M_UC a_C + h_U = f_U`` where ``f_U``
+  (wheel torques from the base controller, damping...) is unknown to this controller but varies
+  slowly. Estimating it from the accelerations measured over the last period, ``a_hat = (nu_k -
+  nu_{k-1}) / dt``, gives for the new command ``a_C``::
+
+      a_U = a_hat_U + M_UU^{-1} M_UC (a_hat_C - a_C)
+
+  (M_r at the current state; the change of h over one period is neglected). Then
+  ``a = S (a_U, a_C)`` goes to RNEA. Cost: one CRBA and a small Cholesky solve per call.
+* ``"zero"``: ``a_u = 0`` (the base treated as unaccelerated): cheaper, exact for a parked base,
+  a tracking error of about ``|M_cc^{-1} M_cu a_u| / Kp`` while the base accelerates.
+
+Robustness: the controller has its own copy of the model; :meth:`set_payload` updates it with
+the payload the controller BELIEVES is held (which may differ from the simulated one).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numba
+import numpy as np
+import pinocchio as pin
+
+from wbc.control._joints import JointSelection
+from wbc.control.reference import RateLimited
+from wbc.errors import InvalidInputError
+from wbc.robot import Robot
+from wbc.sim.simulator import (
+    PayloadMixin,
+    cholesky,
+    cholesky_solve,
+    reduced_map,
+    sparse_columns,
+)
+from wbc.sim.state import State
+
+__all__ = ["ComputedTorque"]
+
+_ACC_MODES = ("estimate", "zero")
+
+
+def _gain_vector(name: str, value, joints: tuple[str, ...]) -> np.ndarray:
+    """A per-joint gain vector from a scalar, a sequence, or a {joint: value} mapping."""
+    if isinstance(value, Mapping):
+        missing = [j for j in joints if j not in value]
+        if missing:
+            raise InvalidInputError(f"{name}: no gain for joints {missing}; given for "
+                                    f"{sorted(value)}")
+        arr = np.array([float(value[j]) for j in joints])
+    else:
+        try:
+            arr = np.broadcast_to(np.asarray(value, dtype=float), (len(joints),)).copy()
+        except (TypeError, ValueError) as exc:
+            raise InvalidInputError(f"{name}: expected a scalar, {len(joints)} values or a "
+                                    f"{{joint: gain}} mapping, got {value!r}") from exc
+    if not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise InvalidInputError(f"{name}: gains must be finite and >= 0, got {arr.tolist()}")
+    return arr
+
+
+class ComputedTorque(PayloadMixin):
+    """Inverse-dynamics tracking of a joint reference (see the module docstring).
+
+    Args:
+        robot: The robot (its model is copied).
+        joints: Controlled joints: names, a group (``"arm"``) or groups (``"torso+arm"``).
+        reference: ``sample(t) -> (q, v, a)`` in the order of ``joints`` (a JointTrajectory,
+            a :class:`~wbc.control.reference.Hold`...).
+        kp: Position gain(s) [1/s^2]: scalar, per joint, or {joint: kp}; default
+            ``robot.gains["computed_torque"]["kp"]``.
+        kd: Rate gain(s) [1/s]; default ``robot.gains["computed_torque"]["kd"]``.
+        ki: Integral gain(s) [1/s^3]; default ``robot.gains["computed_torque"].get("ki", 0)``;
+            must satisfy ``ki < kd kp`` (stability).
+        integral_limit: Bound on ``|Ki int(e)|`` [rad/s^2 | m/s^2].
+        rate_hz: Rate at which the reference is sampled (200 Hz like the robot's command
+            stream); ``math.inf`` samples every call.
+        reference_mode: ``"extrapolate"`` (default) or ``"hold"`` between reference samples
+            (:class:`~wbc.control.reference.RateLimited`).
+        uncontrolled_acceleration: ``"estimate"`` or ``"zero"`` (module docstring).
+        compensate_damping: Add ``D_c v_c`` to cancel the URDF joint damping.
+        saturate: Clip the output at the effort limits.
+    """
+
+    def __init__(self, robot: Robot, joints: Sequence[str] | str, reference, kp=None, kd=None,
+                 ki=None, integral_limit: float = 20.0, rate_hz: float = 200.0,
+                 reference_mode: str = "extrapolate",
+                 uncontrolled_acceleration: str = "estimate", compensate_damping: bool = True,
+                 saturate: bool = True):
+        self.joints = JointSelection(robot, joints)
+        names = self.joints.names
+        defaults = robot.gains.get("computed_torque", {})
+        if (kp is None or kd is None) and not {"kp", "kd"} <= set(defaults):
+            raise InvalidInputError(f"robot {robot.name!r} has no gains.computed_torque "
+                                    "{kp, kd}; pass kp and kd")
+        self.kp = _gain_vector("ComputedTorque.kp", defaults["kp"] if kp is None else kp, names)
+        self.kd = _gain_vector("ComputedTorque.kd", defaults["kd"] if kd is None else kd, names)
+        self.ki = _gain_vector("ComputedTorque.ki", defaults.get("ki", 0.0) if ki is None else ki,
+                               names)
+        unstable = (self.ki > 0) & (self.ki >= self.kd * self.kp)
+        if np.any(unstable):
+            raise InvalidInputError(
+                f"ComputedTorque: ki must be < kd kp for stability (Routh); got ki = "
+                f"{self.ki.tolist()}, kd kp = {(self.kd * self.kp).tolist()}")
+        if not integral_limit >= 0:
+            raise InvalidInputError(f"ComputedTorque.integral_limit must be >= 0, got "
+                                    f"{integral_limit!r}")
+        self._i_bound = np.divide(float(integral_limit), self.ki,
+                                  out=np.full_like(self.ki, np.inf), where=self.ki > 0)
+        if uncontrolled_acceleration not in _ACC_MODES:
+            raise InvalidInputError(f"ComputedTorque: unknown uncontrolled_acceleration "
+                                    f"{uncontrolled_acceleration!r}; valid: "
+                                    f"{', '.join(_ACC_MODES)}")
+        if not hasattr(reference, "sample"):
+            raise InvalidInputError(f"ComputedTorque: reference {reference!r} has no sample(t)")
+        self.reference = RateLimited(reference, rate_hz, reference_mode)
+        self.uncontrolled_acceleration = uncontrolled_acceleration
+        self.model = pin.Model(robot.model)
+        self.data = self.model.createData()
+        self.idx_v = self.joints.idx_v
+        damping = np.array(robot.damping, dtype=float)[self.idx_v]
+        self._damping = damping if compensate_damping else np.zeros_like(damping)
+        lim = np.array(robot.effort_limit, dtype=float)[self.idx_v]
+        self._limit = lim if saturate else np.full_like(lim, np.inf)
+        # Reduced coordinates for the consistent estimate of the uncontrolled accelerations.
+        S, _ = reduced_map(robot)
+        self._rows, self._vals, self._cnt = sparse_columns(S)
+        col_of_v = {int(self._rows[i, 0]): i for i in range(S.shape[1])}
+        self._C = np.array([col_of_v[int(iv)] for iv in self.idx_v], dtype=np.int64)
+        self._U = np.array(sorted(set(range(S.shape[1])) - set(self._C.tolist())),
+                           dtype=np.int64)
+        nU = self._U.shape[0]
+        self._no_M = np.zeros((self.model.nv, self.model.nv))
+        self._A = np.zeros((nU, nU))
+        self._L = np.zeros((nU, nU))
+        self._payload_original: dict[int, pin.Inertia] = {}
+        self.reset()
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return self.joints.names
+
+    def set_reference(self, reference) -> None:
+        """Track a new reference (``sample(t) -> (q, v, a)``) from now on."""
+        if not hasattr(reference, "sample"):
+            raise InvalidInputError(f"ComputedTorque: reference {reference!r} has no sample(t)")
+        self.reference = RateLimited(reference, self.reference.rate_hz, self.reference.mode)
+
+    def reset(self) -> None:
+        """Forget the previous state (acceleration estimate) and the held reference."""
+        self.reference.reset()
+        self._v_prev = None
+        self._t_prev = None
+        self.last_error = np.zeros(self.joints.n)
+        self.last_acceleration = np.zeros(self.model.nv)  #: the ``a`` given to RNEA
+        self._integral = np.zeros(self.joints.n)
+        self._saturated = np.zeros(self.joints.n, dtype=np.bool_)
+
+    def command(self, t: float, state: State) -> np.ndarray:
+        """Effort (nv,) with the controlled joints' entries set, zeros elsewhere."""
+        q, v = state.q, state.v
+        (q_ref, v_ref, a_ref), age = self.reference.held(t)
+        if self.reference.mode == "hold":
+            age = 0.0
+        nv = v.shape[0]
+        j = self.joints
+        a = np.zeros(nv)
+        estimate = (self.uncontrolled_acceleration == "estimate" and self._v_prev is not None
+                    and t > self._t_prev)
+        if estimate:
+            M = pin.crba(self.model, self.data, q)
+            inv_dt = 1.0 / (t - self._t_prev)
+            v_prev = self._v_prev
+        else:
+            M, inv_dt, v_prev = self._no_M, 0.0, v
+        ok = _commanded_acceleration(
+            q, v, np.asarray(q_ref, dtype=float), np.asarray(v_ref, dtype=float),
+            np.asarray(a_ref, dtype=float), age, j.idx_q, self.idx_v, j.continuous, self.kp,
+            self.kd, self.ki, self._integral, self._i_bound, self._saturated,
+            0.0 if self._t_prev is None else t - self._t_prev,
+            self.last_error, estimate, M, self._rows, self._vals, self._cnt, self._U,
+            self._C, v_prev, inv_dt, self._A, self._L, a)
+        if not ok:
+            raise InvalidInputError("ComputedTorque: the reduced mass matrix of the "
+                                    "uncontrolled DOFs is not positive definite")
+        self._v_prev, self._t_prev = v, t
+        self.last_acceleration = a
+        tau_full = pin.rnea(self.model, self.data, q, v, a)
+        tau = np.zeros(nv)
+        _select_torque(tau_full, v, self.idx_v, self._damping, self._limit, tau, self._saturated)
+        return tau
+
+
+@numba.njit(cache=True)
+def _commanded_acceleration(q, v, q0, v0, a0, age, idx_q, idx_v, continuous, kp, kd, ki,
+                            integral, i_bound, saturated, dt, err,
+                            estimate, M, rows, vals, cnt, U, C, v_prev, inv_dt, A, L, a):
+    """The acceleration a (nv) given to RNEA.
+
+    The reference is the held sample extrapolated by ``age`` [s]; a_c = a_ref + Kd (v_ref - v_c)
+    + Kp e (e wrapped for continuous joints); the uncontrolled DOFs get 0 or, with
+    ``estimate``, the consistent prediction of the module docstring. False if M_UU is not
+    positive definite.
+    """
+    two_pi = 2.0 * np.pi
+    n_c = idx_q.shape[0]
+    a_c = np.empty(n_c)
+    for i in range(n_c):
+        q_ref = q0[i] + age * (v0[i] + 0.5 * age * a0[i])
+        v_ref = v0[i] + age * a0[i]
+        k = idx_q[i]
+        if continuous[i]:
+            e = q_ref - np.arctan2(q[k + 1], q[k])
+            e = e - two_pi * np.floor((e + np.pi) / two_pi)
+        else:
+            e = q_ref - q[k]
+        err[i] = e
+        iv = idx_v[i]
+        if ki[i] > 0.0 and dt > 0.0 and not saturated[i]:
+            integral[i] = min(max(integral[i] + dt * e, -i_bound[i]), i_bound[i])
+        a_c[i] = a0[i] + kd[i] * (v_ref - v[iv]) + kp[i] * e + ki[i] * integral[i]
+    if not estimate:
+        for i in range(n_c):
+            a[idx_v[i]] = a_c[i]
+        return True
+    return _consistent_acceleration(M, rows, vals, cnt, U, C, v, v_prev, inv_dt, a_c, A, L, a)
+
+
+@numba.njit(cache=True)
+def _mr(M, rows, vals, cnt, i, j):
+    """Entry (i, j) of S^T M S from S's sparse columns."""
+    s = 0.0
+    for a in range(cnt[i]):
+        for b in range(cnt[j]):
+            s += vals[i, a] * vals[j, b] * M[rows[i, a], rows[j, b]]
+    return s
+
+
+@numba.njit(cache=True)
+def _consistent_acceleration(M, rows, vals, cnt, U, C, v, v_prev, inv_dt, a_c, A, L, a):
+    """a = S (a_U, a_C), a_U = a_hat_U + M_UU^-1 M_UC (a_hat_C - a_C) (module docstring)."""
+    n = rows.shape[0]
+    a_hat = np.empty(n)
+    for i in range(n):  # reduced rates from v: each column's first row is its own entry
+        r = rows[i, 0]
+        a_hat[i] = (v[r] - v_prev[r]) * inv_dt / vals[i, 0]
+    nU = U.shape[0]
+    rhs = np.empty(nU)
+    x = np.empty(nU)
+    for ii in range(nU):
+        for jj in range(ii + 1):
+            m = _mr(M, rows, vals, cnt, U[ii], U[jj])
+            A[ii, jj] = m
+            A[jj, ii] = m
+        s = 0.0
+        for jj in range(C.shape[0]):
+            s += _mr(M, rows, vals, cnt, U[ii], C[jj]) * (a_hat[C[jj]] - a_c[jj])
+        rhs[ii] = s
+    if nU > 0:
+        if not cholesky(A, L):
+            return False
+        cholesky_solve(L, rhs, x)
+    a_nu = np.empty(n)
+    for ii in range(nU):
+        a_nu[U[ii]] = a_hat[U[ii]] + x[ii]
+    for jj in range(C.shape[0]):
+        a_nu[C[jj]] = a_c[jj]
+    for r in range(a.shape[0]):
+        a[r] = 0.0
+    for i in range(n):
+        for k in range(cnt[i]):
+            a[rows[i, k]] += vals[i, k] * a_nu[i]
+    return True
+
+
+@numba.njit(cache=True)
+def _select_torque(tau_full, v, idx_v, damping, lim, tau, saturated):
+    for i in range(idx_v.shape[0]):
+        iv = idx_v[i]
+        u = tau_full[iv] + damping[i] * v[iv]
+        saturated[i] = abs(u) >= lim[i]
+        tau[iv] = min(max(u, -lim[i]), lim[i])

@@ -1,0 +1,189 @@
+"""Independent-joint PID control with gravity feed-forward.
+
+For each controlled joint i, with ``e = q_ref - q`` (wrapped for continuous joints)::
+
+    tau_i = Kp e + Ki I - Kd (v_f - v_ref) [+ g_i(q)]                     [N m | N]
+    I     = integral of e dt  (anti-windup: conditional integration and |Ki I| <= I_max)
+    v_f   = first-order low-pass of the measured joint rate, time constant T_f:
+            v_f <- v_f + dt / (T_f + dt) (v - v_f)
+
+The derivative acts on the MEASUREMENT (the filtered joint rate), never on a differentiated
+reference, so a step or a held (200 Hz) reference causes no derivative kick; ``v_ref`` is the
+reference's own rate (a feed-forward), 0 for a held position. ``g(q)`` is the gravity torque of
+the controller's model (``pin.computeGeneralizedGravity``; the seed's eq. 12 PD plus gravity
+compensation), optional. The output saturates at the URDF effort limits.
+
+Anti-windup (clamping): the integral is frozen while the output is saturated and the error would
+push it further into saturation, and ``|Ki I|`` never exceeds ``I_max`` (default: the joint's
+effort limit).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numba
+import numpy as np
+import pinocchio as pin
+
+from wbc.control._joints import JointSelection
+from wbc.control.reference import Hold, RateLimited
+from wbc.errors import InvalidInputError
+from wbc.robot import Robot
+from wbc.sim.simulator import PayloadMixin
+from wbc.sim.state import State
+
+__all__ = ["JointPID"]
+
+
+def _pid_gains(gains: Mapping, joints: tuple[str, ...]) -> tuple[np.ndarray, ...]:
+    missing = [j for j in joints if j not in gains]
+    if missing:
+        raise InvalidInputError(f"JointPID: no gains for joints {missing}; gains are given for "
+                                f"{sorted(gains)}")
+    out = []
+    for key in ("kp", "ki", "kd"):
+        vals = []
+        for j in joints:
+            g = gains[j]
+            if not isinstance(g, Mapping) or key not in g:
+                raise InvalidInputError(f"JointPID: gains[{j!r}] must be a mapping with kp, ki, "
+                                        f"kd; got {g!r}")
+            x = float(g[key])
+            if not (np.isfinite(x) and x >= 0):
+                raise InvalidInputError(f"JointPID: gains[{j!r}].{key} must be finite and >= 0, "
+                                        f"got {x}")
+            vals.append(x)
+        out.append(np.array(vals))
+    return tuple(out)
+
+
+class JointPID(PayloadMixin):
+    """PID tracking of a joint reference (see the module docstring).
+
+    Args:
+        robot: The robot (its model is copied for the gravity feed-forward).
+        joints: Controlled joints: names, a group or ``"g1+g2"``.
+        reference: ``sample(t) -> (q, v, a)`` in the order of ``joints``; None holds the
+            positions of the first state seen.
+        gains: {joint: {kp, ki, kd}}; default ``robot.gains["pid"]``. Units: kp [N m/rad],
+            ki [N m/(rad s)], kd [N m s/rad] (N/m... for prismatic joints).
+        gravity_feedforward: Add ``g(q)`` for the controlled joints.
+        velocity_feedforward: Use the reference rate in the D term (else ``-Kd v_f``).
+        derivative_filter: Time constant T_f [s] of the rate filter (0: none).
+        integral_limit: Bound on ``|Ki I|`` per joint [N m | N]; default the effort limits.
+        rate_hz: Rate at which the reference is sampled (held in between).
+        reference_mode: ``"hold"`` or ``"extrapolate"``.
+    """
+
+    def __init__(self, robot: Robot, joints: Sequence[str] | str, reference=None,
+                 gains: Mapping | None = None, gravity_feedforward: bool = True,
+                 velocity_feedforward: bool = True, derivative_filter: float = 0.002,
+                 integral_limit=None, rate_hz: float = 200.0, reference_mode: str = "hold"):
+        self.joints = JointSelection(robot, joints)
+        names = self.joints.names
+        if gains is None:
+            gains = robot.gains.get("pid")
+            if not gains:
+                raise InvalidInputError(f"robot {robot.name!r} has no gains.pid; pass gains")
+        self.kp, self.ki, self.kd = _pid_gains(gains, names)
+        if not (np.isfinite(derivative_filter) and derivative_filter >= 0):
+            raise InvalidInputError(f"JointPID.derivative_filter must be >= 0 [s], got "
+                                    f"{derivative_filter!r}")
+        self.derivative_filter = float(derivative_filter)
+        self.idx_v = self.joints.idx_v
+        self._limit = np.array(robot.effort_limit, dtype=float)[self.idx_v]
+        if integral_limit is None:
+            self._i_max = self._limit.copy()
+        else:
+            self._i_max = np.broadcast_to(np.asarray(integral_limit, dtype=float),
+                                          (self.joints.n,)).copy()
+            if np.any(~(self._i_max >= 0)):
+                raise InvalidInputError(f"JointPID.integral_limit must be >= 0, got "
+                                        f"{self._i_max.tolist()}")
+        self._base_reference = reference
+        self._rate = rate_hz
+        self._mode = reference_mode
+        self.reference = None if reference is None else RateLimited(reference, rate_hz,
+                                                                    reference_mode)
+        self.gravity_feedforward = bool(gravity_feedforward)
+        self.velocity_feedforward = bool(velocity_feedforward)
+        self.model = pin.Model(robot.model)
+        self.data = self.model.createData()
+        self._no_gravity = np.zeros(self.model.nv)
+        self._i_bound = np.divide(self._i_max, self.ki, out=np.full_like(self.ki, np.inf),
+                                  where=self.ki > 0)
+        self._payload_original: dict[int, pin.Inertia] = {}
+        self.reset()
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return self.joints.names
+
+    def set_reference(self, reference) -> None:
+        """Track a new reference (``sample(t) -> (q, v, a)``, None: hold the next state seen)
+        from now on; the integral and the rate filter carry over (bumpless switch)."""
+        if reference is not None and not hasattr(reference, "sample"):
+            raise InvalidInputError(f"JointPID: reference {reference!r} has no sample(t)")
+        self._base_reference = reference
+        self.reference = (None if reference is None
+                          else RateLimited(reference, self._rate, self._mode))
+
+    def reset(self) -> None:
+        """Zero the integral and the filter; forget the held reference."""
+        self._integral = np.zeros(self.joints.n)
+        self._v_f = None
+        self._t_prev = None
+        self.last_error = np.zeros(self.joints.n)
+        if self._base_reference is None:
+            self.reference = None
+        else:
+            self.reference.reset()
+
+    def command(self, t: float, state: State) -> np.ndarray:
+        """Effort (nv,) with the controlled joints' entries set, zeros elsewhere."""
+        q, v = state.q, state.v
+        if self.reference is None:  # hold where we are
+            self.reference = RateLimited(Hold(self.joints.positions(q)), self._rate, self._mode)
+        q_ref, v_ref, _ = self.reference.sample(t)
+        dt = 0.0 if self._t_prev is None else t - self._t_prev
+        self._t_prev = t
+        if self._v_f is None:
+            self._v_f = v[self.idx_v]
+        alpha = 1.0 if self.derivative_filter == 0.0 else dt / (self.derivative_filter + dt)
+        if self.gravity_feedforward:
+            g = pin.computeGeneralizedGravity(self.model, self.data, q)
+        else:
+            g = self._no_gravity
+        tau = np.zeros(v.shape[0])
+        _pid_kernel(q, v, np.asarray(q_ref, dtype=float), np.asarray(v_ref, dtype=float), g,
+                    self.joints.idx_q, self.idx_v, self.joints.continuous, self.kp, self.ki,
+                    self.kd, self._limit, self._i_bound, self._integral, self._v_f, self.last_error,
+                    dt, alpha, self.velocity_feedforward, tau)
+        return tau
+
+
+@numba.njit(cache=True)
+def _pid_kernel(q, v, q_ref, v_ref, g, idx_q, idx_v, continuous, kp, ki, kd, lim, i_bound,
+                integral, v_f, err, dt, alpha, velocity_ff, tau):
+    """The PID law of the module docstring for every joint; updates integral, v_f, err."""
+    two_pi = 2.0 * np.pi
+    for i in range(idx_q.shape[0]):
+        k = idx_q[i]
+        if continuous[i]:
+            e = q_ref[i] - np.arctan2(q[k + 1], q[k])
+            e = e - two_pi * np.floor((e + np.pi) / two_pi)
+        else:
+            e = q_ref[i] - q[k]
+        err[i] = e
+        iv = idx_v[i]
+        v_f[i] += alpha * (v[iv] - v_f[i])
+        rate = (v_ref[i] - v_f[i]) if velocity_ff else -v_f[i]
+        u = kp[i] * e + kd[i] * rate + g[iv]
+        if dt > 0.0:
+            trial = u + ki[i] * (integral[i] + dt * e)
+            frozen = (trial > lim[i] and e > 0.0) or (trial < -lim[i] and e < 0.0)
+            if not frozen:
+                integral[i] = min(max(integral[i] + dt * e, -i_bound[i]), i_bound[i])
+        u += ki[i] * integral[i]
+        tau[iv] = min(max(u, -lim[i]), lim[i])

@@ -1,0 +1,658 @@
+"""Forward simulation of the whole robot: base and arm coupled, wheels rolling without slip.
+
+Model and constraint
+--------------------
+The state is the full Pinocchio model's ``(q, v)`` (planar base, wheels, torso, arm, head,
+fingers). Its unconstrained dynamics are ``M(q) v_dot + h(q, v) = tau + A(q)^T lambda`` with
+``h = C(q, v) v + g(q)`` (Pinocchio's nonLinearEffects) and ``lambda`` the contact forces of the
+floor on the wheels. A differential drive cannot slip sideways (the lateral velocity of base_link
+in the base frame, ``v_y``, is 0) and its wheels roll without slipping (each wheel's rate is
+fixed by the base's forward speed v and yaw rate omega). In Pinocchio's local tangent space both
+constraints are linear with CONSTANT coefficients, so every admissible velocity is
+``v = S nu`` with ``nu = (v, omega, rates of the other joints)`` and a constant ``S`` (nv x n_nu,
+:class:`wbc.kinematics.ReducedCoordinates`), hence ``v_dot = S nu_dot`` (``S_dot = 0``).
+
+The constraint forces act only along the forbidden directions: ``A S = 0`` (A spans the lateral
+slip and the wheel slips), so ``S^T A^T lambda = 0``. They do no work on any admissible motion
+(power ``lambda^T A v = lambda^T A S nu = 0``), which is the d'Alembert principle. Projecting the
+dynamics onto the admissible directions removes lambda exactly:
+
+    S^T M S nu_dot = S^T (tau - h)                                   (reduced dynamics)
+
+M_r = S^T M S is symmetric positive definite (S has full column rank), so nu_dot is unique.
+Integrating nu and mapping back with ``v = S nu`` keeps ``v_y = 0`` and the wheel rates equal to
+``(v +- omega b/2) / r`` at every step, to round-off: no lateral slip and rolling without
+slipping hold by construction, not by a penalty or a stabilisation. The wheel torques drive the
+base through ``S^T tau`` (their column entries in S are the wheel rates per unit v and omega), and
+the arm and the base push on each other through the off-diagonal blocks of M_r (e.g. a fast arm
+swing yaws the base). The constraint is imposed at base_link's origin, as in
+:mod:`wbc.kinematics` (the wheel axle of the Fetch model sits 1.3 mm ahead of it).
+
+A model without a differential-drive base (a bare URDF, fixed to the world) uses ``S = I``.
+
+Integration: semi-implicit (symplectic) Euler
+---------------------------------------------
+With the effort ``tau_k`` held over the step::
+
+    (M_r(q_k) + dt S^T D S) nu_dot = S^T (sat(tau_k) - h(q_k, v_k) - D v_k)
+    nu_{k+1} = nu_k + dt nu_dot
+    q_{k+1}  = pin.integrate(q_k, S nu_{k+1} dt)
+
+``D`` is the URDF's viscous joint damping (``tau_damp = -D v``), treated linearly implicitly (the
+``dt S^T D S`` term, i.e. the damping force at ``v_{k+1}``) so stiff damping (the fingers: 100 N s/m
+on 0.08 kg) cannot make the explicit step unstable; it is switchable (``SimOptions.damping``).
+Semi-implicit Euler is first order (O(dt) error in the trajectory) but, unlike explicit Euler,
+keeps the energy of a conservative system bounded instead of drifting: the energy error
+oscillates at O(dt).
+
+Actuators, limits, payload
+--------------------------
+* Efforts saturate at the URDF's effort limits (wheels 8.85 N m, shoulder lift 131.76 N m, ...);
+  the base's own entries of tau (the planar joint is not actuated) are ignored.
+* Joint position limits are hard stops: a joint that would leave its range is clamped to the
+  limit and its velocity into the limit is removed by an INELASTIC impulse
+  ``Delta nu = -(nu_j / (M_r^{-1})_jj) M_r^{-1} e_j`` (coefficient of restitution 0). The impulse
+  is the one a stop exerting a pure joint torque would apply: the other joints and the base react
+  to it through M_r, momentum along the other directions is conserved, and kinetic energy is
+  only lost. Several stops engaged at once are resolved by projected Gauss-Seidel sweeps (each
+  stop's impulse in turn, repeated until none has a rate into it; at most 20 sweeps). The
+  positions are integrated with the pre-impulse rates, then clamped onto the limits.
+* A held object adds its inertia to the body of the joint that carries the gripper frame
+  (:meth:`Simulator.set_payload`); :meth:`Simulator.clear_payload` restores the original.
+* A guard stops the run with :class:`wbc.errors.SimulationDiverged` (time and joint named) when
+  the effort command or the state becomes NaN/inf or a rate exceeds ``SimOptions.max_speed``;
+  the state stays the last good one and a log kept by the caller keeps what was recorded.
+
+Speed: the inner step is one Pinocchio CRBA, one nonLinearEffects, one numba kernel (M_r by index
+arithmetic on S's sparse columns, linearly implicit damping, Cholesky, solve, hard stops, guard)
+and one pin.integrate: 11 to 16 us for Fetch (nv = 17, n_nu = 14; more while stops are engaged)
+on the benchmark machine, against about 25 us for the dense NumPy formulation
+(``S.T @ M @ S``, ``np.linalg.solve``) without hard stops or guard.
+
+Example:
+    >>> sim = Simulator(robot, robot.pose("tuck"))
+    >>> log = RunLog.for_robot(robot, dt=sim.dt, decimation=10)
+    >>> state = sim.run(controller, 5.0, log=log)   # controller.command(t, state) -> tau
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import pinocchio as pin
+
+from wbc.errors import InvalidInputError, SimulationDiverged
+from wbc.kinematics import ReducedCoordinates
+from wbc.robot import BASE_JOINT, Robot
+from wbc.sim.state import State
+
+__all__ = ["PayloadMixin", "SimOptions", "Simulator", "attach_payload", "reduced_map",
+           "sparse_columns"]
+
+_STATUS_OK, _STATUS_NONFINITE_TAU, _STATUS_NOT_PD, _STATUS_NONFINITE, _STATUS_FAST = range(5)
+
+
+@dataclass(frozen=True)
+class SimOptions:
+    """Options of the :class:`Simulator`.
+
+    Attributes:
+        dt: Time step [s].
+        gravity: Apply gravity (9.81 m/s^2 along -z of the world).
+        damping: Apply the URDF's viscous joint damping.
+        effort_limits: Saturate efforts at the URDF's effort limits.
+        hard_stops: Treat joint position limits as inelastic hard stops.
+        max_speed: Guard: any reduced rate |nu_i| above this [rad/s or m/s] stops the run.
+    """
+
+    dt: float = 1e-3
+    gravity: bool = True
+    damping: bool = True
+    effort_limits: bool = True
+    hard_stops: bool = True
+    max_speed: float = 1e3
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.dt) and self.dt > 0):
+            raise InvalidInputError(f"SimOptions.dt: expected a positive time step [s], got "
+                                    f"{self.dt!r}")
+        if not self.max_speed > 0:
+            raise InvalidInputError(f"SimOptions.max_speed: expected a positive bound, got "
+                                    f"{self.max_speed!r}")
+
+
+def attach_payload(model: pin.Model, frame: str, inertia: pin.Inertia,
+                   T_frame_payload: pin.SE3) -> tuple[int, pin.Inertia]:
+    """Add a rigid payload's inertia to the body that carries ``frame``, in place.
+
+    The payload's spatial inertia, given about its own frame, is expressed in the parent
+    joint's frame, ``(T_joint_frame * T_frame_payload).act(inertia)``, and added to
+    ``model.inertias[joint]``.
+
+    Args:
+        model: Model to modify (a copy owned by the caller).
+        frame: Frame the payload is rigidly attached to, e.g. ``"gripper_link"``.
+        inertia: Spatial inertia of the payload in its frame (mass [kg], CoM [m], rotational
+            inertia [kg m^2] about the CoM).
+        T_frame_payload: Pose of the payload's frame in ``frame``.
+
+    Returns:
+        ``(joint_id, original_inertia)`` so the caller can restore the body.
+    """
+    if not model.existFrame(frame):
+        raise InvalidInputError(f"unknown frame {frame!r} for the payload; valid frames: "
+                                f"{', '.join(f.name for f in model.frames)}")
+    f = model.frames[model.getFrameId(frame)]
+    jid = f.parentJoint
+    original = pin.Inertia(model.inertias[jid])
+    model.inertias[jid] = original + (f.placement * T_frame_payload).act(inertia)
+    return jid, original
+
+
+class PayloadMixin:
+    """``set_payload`` / ``clear_payload`` for a class that owns a copy ``self.model``.
+
+    The class must initialise ``self._payload_original = {}``.
+    """
+
+    model: pin.Model
+    _payload_original: dict[int, pin.Inertia]
+
+    def set_payload(self, frame: str = "gripper_link", inertia: pin.Inertia | None = None,
+                    T_frame_payload: pin.SE3 | None = None) -> None:
+        """Rigidly attach a payload (a held object) to ``frame``; replaces a previous one.
+
+        Args:
+            frame: Frame holding the payload.
+            inertia: Payload's spatial inertia about its own frame.
+            T_frame_payload: Pose of the payload's frame in ``frame`` (identity by default).
+        """
+        if not isinstance(inertia, pin.Inertia):
+            raise InvalidInputError(f"set_payload: inertia must be a pin.Inertia, got "
+                                    f"{inertia!r}")
+        self.clear_payload()
+        T = pin.SE3.Identity() if T_frame_payload is None else T_frame_payload
+        jid, original = attach_payload(self.model, frame, inertia, T)
+        self._payload_original[jid] = original
+
+    def clear_payload(self) -> None:
+        """Remove the payload: restore the bodies' original inertias."""
+        for jid, original in self._payload_original.items():
+            self.model.inertias[jid] = original
+        self._payload_original.clear()
+
+
+def sparse_columns(S: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The nonzeros of each column of S: ``rows (n, w)``, ``vals (n, w)``, ``count (n,)``.
+
+    Rows are in increasing order, so the first row of a column is its own joint's (or the base's
+    v_x / omega) entry, with value 1.
+    """
+    n = S.shape[1]
+    cnt = np.count_nonzero(S, axis=0).astype(np.int64)
+    width = int(cnt.max()) if n else 0
+    rows = np.zeros((n, width), dtype=np.int64)
+    vals = np.zeros((n, width))
+    for i in range(n):
+        r = np.flatnonzero(S[:, i])
+        rows[i, :r.size] = r
+        vals[i, :r.size] = S[r, i]
+    return rows, vals, cnt
+
+
+def reduced_map(robot: Robot) -> tuple[np.ndarray, tuple[str, ...]]:
+    """(S, names of nu): the diff-drive map of :class:`ReducedCoordinates`, or the identity
+    (names of the v entries) for a robot without a differential-drive base."""
+    if robot.base is not None:
+        red = ReducedCoordinates.of(robot)
+        return np.array(red.S), red.names
+    m = robot.model
+    names = tuple(m.names[j] for j in range(1, m.njoints) for _ in range(m.joints[j].nv))
+    return np.eye(m.nv), names
+
+
+# --------------------------------------------------------------------------- numba kernel
+@numba.njit(cache=True)
+def cholesky_solve(L, b, x):
+    n = b.shape[0]
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s -= L[i, k] * x[k]
+        x[i] = s / L[i, i]
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        for k in range(i + 1, n):
+            s -= L[k, i] * x[k]
+        x[i] = s / L[i, i]
+
+
+@numba.njit(cache=True)
+def cholesky(A, L):
+    """Lower Cholesky factor of A into L; False if A is not positive definite (or NaN)."""
+    n = A.shape[0]
+    for j in range(n):
+        s = A[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        if not s > 0.0:
+            return False
+        d = np.sqrt(s)
+        L[j, j] = d
+        for i in range(j + 1, n):
+            s = A[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / d
+    return True
+
+
+@numba.njit(cache=True)
+def _step_kernel(M, h, tau_cmd, v, nu, q, nu_out, v_out,
+                 tau_lim, damp, rows, vals, cnt, dt, max_speed, lim_nu, lim_q, lim_lo, lim_hi,
+                 hard_stops, Mr, A, L, rhs, x, tau_sat, v_step, hit, side):
+    """One semi-implicit Euler step of the reduced dynamics (see the module docstring).
+
+    Returns (status, index): status 0 ok, -1 ok with a hard stop hit (``hit`` flags which);
+    1 non-finite effort command at v-index; 2 M_r not positive definite; 3 non-finite rate at
+    nu-index; 4 rate above max_speed at nu-index.
+    """
+    nv = M.shape[0]
+    n = nu.shape[0]
+    f = np.empty(nv)
+    for i in range(nv):
+        t = tau_cmd[i]
+        if not np.isfinite(t):
+            return 1, i
+        lim = tau_lim[i]
+        if t > lim:
+            t = lim
+        elif t < -lim:
+            t = -lim
+        tau_sat[i] = t
+        f[i] = t - h[i] - damp[i] * v[i]
+    # rhs = S^T f, Mr = S^T M S, A = Mr + dt S^T D S, by S's sparse columns.
+    for i in range(n):
+        s = 0.0
+        for a in range(cnt[i]):
+            s += vals[i, a] * f[rows[i, a]]
+        rhs[i] = s
+        for j in range(i + 1):
+            s = 0.0
+            d = 0.0
+            for a in range(cnt[i]):
+                ra = rows[i, a]
+                va = vals[i, a]
+                for b in range(cnt[j]):
+                    rb = rows[j, b]
+                    s += va * vals[j, b] * M[ra, rb]
+                    if ra == rb:
+                        d += va * vals[j, b] * damp[ra]
+            Mr[i, j] = s
+            Mr[j, i] = s
+            A[i, j] = s + dt * d
+            A[j, i] = s + dt * d
+    if not cholesky(A, L):
+        return 2, 0
+    cholesky_solve(L, rhs, x)
+    for i in range(n):
+        w = nu[i] + dt * x[i]
+        if not np.isfinite(w):
+            return 3, i
+        if abs(w) > max_speed:
+            return 4, i
+        nu_out[i] = w
+    for r in range(nv):
+        v_step[r] = 0.0
+    for i in range(n):
+        for a in range(cnt[i]):
+            v_step[rows[i, a]] += vals[i, a] * nu_out[i] * dt
+    any_hit = False
+    if hard_stops:
+        # Projected Gauss-Seidel over the stops: an impulse at one stop changes the others'
+        # rates, so sweep until no stop has a rate into it (restitution 0, no adhesion).
+        factored = False
+        for l in range(lim_nu.shape[0]):
+            qp = q[lim_q[l]] + dt * nu_out[lim_nu[l]]
+            side[l] = -1 if qp < lim_lo[l] else (1 if qp > lim_hi[l] else 0)
+            hit[l] = side[l] != 0  # the integrated position crosses: clamp it afterwards
+            any_hit = any_hit or hit[l]
+        for _ in range(20):
+            changed = False
+            for l in range(lim_nu.shape[0]):
+                k = lim_nu[l]
+                w = nu_out[k]
+                if side[l] == 0 or w * side[l] <= 1e-12:
+                    continue
+                changed = True
+                if not factored:  # the impulse sees the inertia alone (no dt S^T D S)
+                    cholesky(Mr, L)
+                    factored = True
+                for i in range(n):
+                    rhs[i] = 0.0
+                rhs[k] = 1.0
+                cholesky_solve(L, rhs, x)
+                lam = w / x[k]
+                for i in range(n):
+                    nu_out[i] -= lam * x[i]
+                nu_out[k] = 0.0
+            if not changed:
+                break
+    for r in range(nv):
+        v_out[r] = 0.0
+    for i in range(n):
+        for a in range(cnt[i]):
+            v_out[rows[i, a]] += vals[i, a] * nu_out[i]
+    return (-1 if any_hit else 0), 0
+
+
+@numba.njit(cache=True)
+def _clamp_hits(q, lim_q, lim_lo, lim_hi, hit):
+    for l in range(lim_q.shape[0]):
+        if hit[l]:
+            iq = lim_q[l]
+            q[iq] = min(max(q[iq], lim_lo[l]), lim_hi[l])
+
+
+# --------------------------------------------------------------------------- simulator
+class Simulator(PayloadMixin):
+    """Semi-implicit Euler simulation of a robot's reduced (nonholonomic) dynamics.
+
+    Args:
+        robot: The robot; the simulator works on its own copy of ``robot.model``.
+        q: Initial configuration (nq,); default ``robot.neutral()``.
+        v: Initial velocity (nv,), made admissible (see :meth:`reset`); default 0.
+        options: :class:`SimOptions`.
+        t: Initial time [s].
+
+    Example:
+        >>> sim = Simulator(robot, robot.pose("tuck"))
+        >>> state = sim.step(np.zeros(robot.nv))
+    """
+
+    def __init__(self, robot: Robot, q: np.ndarray | None = None, v: np.ndarray | None = None,
+                 options: SimOptions | None = None, t: float = 0.0):
+        self.robot = robot
+        self.options = options if options is not None else SimOptions()
+        self.model = pin.Model(robot.model)
+        if not self.options.gravity:
+            self.model.gravity = pin.Motion.Zero()
+        self.data = self.model.createData()
+        nv = self.model.nv
+        self.S, self.nu_names = reduced_map(robot)
+        n = self.S.shape[1]
+        # Sparse columns of S: at most 3 nonzeros each (v: v_x and both wheels).
+        self._rows, self._vals, self._cnt = sparse_columns(self.S)
+        # Actuators: every v entry but the base's; limits.
+        lim = np.array(robot.effort_limit, dtype=float)
+        if BASE_JOINT in robot.joint_names and robot.base is not None:
+            lim[robot.joint_v(BASE_JOINT)] = 0.0
+        if not self.options.effort_limits:
+            lim[lim > 0] = np.inf
+        self.effort_limit = lim
+        self._damp = (np.array(robot.damping, dtype=float) if self.options.damping
+                      else np.zeros(nv))
+        # Hard stops on joints with finite limits (revolute/prismatic, nq = nv = 1).
+        lo, hi = robot.position_limits
+        lim_q, lim_nu, lim_lo, lim_hi, self._lim_names = [], [], [], [], []
+        for name in robot.joint_names:
+            jm = robot.model.joints[robot.model.getJointId(name)]
+            if jm.nq == 1 and np.isfinite(lo[jm.idx_q]) and np.isfinite(hi[jm.idx_q]):
+                cols = np.flatnonzero(self.S[jm.idx_v])
+                lim_q.append(jm.idx_q)
+                lim_nu.append(int(cols[0]))
+                lim_lo.append(lo[jm.idx_q])
+                lim_hi.append(hi[jm.idx_q])
+                self._lim_names.append(name)
+        self._lim_q = np.array(lim_q, dtype=np.int64)
+        self._lim_nu = np.array(lim_nu, dtype=np.int64)
+        self._lim_lo = np.array(lim_lo, dtype=float)
+        self._lim_hi = np.array(lim_hi, dtype=float)
+        self._urdf_bounds = list(zip(lim_lo, lim_hi, strict=True))
+        self._hit = np.zeros(len(lim_q), dtype=np.bool_)
+        self._side = np.zeros(len(lim_q), dtype=np.int64)
+        # Work buffers.
+        self._Mr = np.zeros((n, n))
+        self._A = np.zeros((n, n))
+        self._L = np.zeros((n, n))
+        self._rhs = np.zeros(n)
+        self._x = np.zeros(n)
+        self._v_step = np.zeros(nv)
+        self._tau_applied = np.zeros(nv)
+        self._payload_original: dict[int, pin.Inertia] = {}
+        # constant arguments of the kernel (buffers it writes in place included)
+        self._kargs = (self.effort_limit, self._damp, self._rows, self._vals, self._cnt,
+                       self.options.dt, self.options.max_speed, self._lim_nu, self._lim_q,
+                       self._lim_lo, self._lim_hi, self.options.hard_stops, self._Mr, self._A,
+                       self._L, self._rhs, self._x, self._tau_applied, self._v_step, self._hit,
+                       self._side)
+        self.reset(q, v, t)
+
+    # ----------------------------------------------------------------- state
+    @property
+    def n_nu(self) -> int:
+        """Number of reduced velocities."""
+        return self.S.shape[1]
+
+    @property
+    def dt(self) -> float:
+        return self.options.dt
+
+    @property
+    def t(self) -> float:
+        """Current time [s]."""
+        return self._t0 + self._k * self.options.dt
+
+    @property
+    def q(self) -> np.ndarray:
+        return self._q.copy()
+
+    @property
+    def v(self) -> np.ndarray:
+        return self._v.copy()
+
+    @property
+    def nu(self) -> np.ndarray:
+        """Reduced velocity (v, omega, joint rates)."""
+        return self._nu.copy()
+
+    @property
+    def tau_applied(self) -> np.ndarray:
+        """The effort applied over the last step (saturated; base entries 0) [N m | N]."""
+        return self._tau_applied.copy()
+
+    @property
+    def state(self) -> State:
+        """The current :class:`State` (its arrays are never modified by later steps)."""
+        if self._state is None:
+            self._state = State(self.t, self._q, self._v)
+        return self._state
+
+    def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None,
+              t: float = 0.0) -> State:
+        """Set the state. v is made admissible: the base's (v_x, omega) and the joints' rates
+        are kept, v_y is dropped and the wheel rates follow from (v_x, omega).
+
+        Raises:
+            InvalidInputError: Wrong sizes, non-finite values, or q beyond a joint limit by
+                more than 1e-6 (within that it is clamped).
+        """
+        model = self.model
+        q = self.robot.neutral() if q is None else np.array(q, dtype=float)
+        v = np.zeros(model.nv) if v is None else np.array(v, dtype=float)
+        if q.shape != (model.nq,) or v.shape != (model.nv,):
+            raise InvalidInputError(f"Simulator.reset: expected q ({model.nq},) and v "
+                                    f"({model.nv},), got {q.shape} and {v.shape}")
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            raise InvalidInputError("Simulator.reset: q and v must be finite")
+        q = pin.normalize(model, q)
+        for name, iq, lo, hi in zip(self._lim_names, self._lim_q, self._lim_lo, self._lim_hi,
+                                    strict=True):
+            if not lo - 1e-6 <= q[iq] <= hi + 1e-6:
+                raise InvalidInputError(f"Simulator.reset: joint {name!r} at {q[iq]:.6g} is "
+                                        f"outside its limits [{lo:.6g}, {hi:.6g}]")
+            q[iq] = min(max(q[iq], lo), hi)
+        self._nu = v[self._rows[:, 0]] / self._vals[:, 0]
+        self._q = q
+        self._v = self.S @ self._nu
+        self._t0 = float(t)
+        self._k = 0
+        self._state = None
+        return self.state
+
+    # ----------------------------------------------------------------- dynamics
+    def step(self, tau: np.ndarray) -> State:
+        """Advance one time step with the effort ``tau`` held over it.
+
+        Args:
+            tau: Effort command (nv,) [N m | N]; the base entries are ignored, the rest are
+                saturated at the effort limits.
+
+        Returns:
+            The new :class:`State`.
+
+        Raises:
+            SimulationDiverged: NaN/inf in the command or the state, or a rate beyond
+                ``options.max_speed``. The state is left at the last good step.
+        """
+        model, data, q, v = self.model, self.data, self._q, self._v
+        if type(tau) is not np.ndarray or tau.dtype != np.float64:
+            tau = np.asarray(tau, dtype=float)
+        if tau.shape != (model.nv,):
+            raise InvalidInputError(f"Simulator.step: tau must have shape ({model.nv},), got "
+                                    f"{tau.shape}")
+        M = pin.crba(model, data, q)
+        h = pin.nonLinearEffects(model, data, q, v)
+        nu_out = np.empty(self._nu.shape[0])
+        v_out = np.empty(model.nv)
+        status, index = _step_kernel(M, h, tau, v, self._nu, q, nu_out, v_out, *self._kargs)
+        if status > 0:
+            self._diverged(status, index, tau)
+        q_new = pin.integrate(model, q, self._v_step)
+        if status < 0:  # a hard stop was hit: clamp those joints onto their limits
+            _clamp_hits(q_new, self._lim_q, self._lim_lo, self._lim_hi, self._hit)
+        self._q, self._v, self._nu = q_new, v_out, nu_out
+        self._k += 1
+        self._state = State(self._t0 + self._k * self.options.dt, q_new, v_out)
+        return self._state
+
+    def _diverged(self, status: int, index: int, tau: np.ndarray) -> None:
+        t = self.t
+        if status == _STATUS_NONFINITE_TAU:
+            joint = self._v_name(index)
+            msg = f"effort command for {joint!r} is {tau[index]} (NaN/inf)"
+        elif status == _STATUS_NOT_PD:
+            msg = "the reduced mass matrix is not positive definite (NaN in the state?)"
+        elif status == _STATUS_NONFINITE:
+            msg = f"the rate of {self.nu_names[index]!r} became NaN/inf"
+        else:
+            msg = (f"the rate of {self.nu_names[index]!r} exceeded the guard "
+                   f"max_speed={self.options.max_speed:g} (state exploding)")
+        raise SimulationDiverged(f"simulation diverged at t = {t:.6f} s (step {self._k}): {msg}; "
+                                 "the state is left at the last good step")
+
+    def _v_name(self, iv: int) -> str:
+        for j in range(1, self.model.njoints):
+            jm = self.model.joints[j]
+            if jm.idx_v <= iv < jm.idx_v + jm.nv:
+                return self.model.names[j]
+        return str(iv)
+
+    def acceleration(self, tau: np.ndarray, q: np.ndarray | None = None,
+                     v: np.ndarray | None = None) -> np.ndarray:
+        """Model acceleration ``v_dot = S nu_dot`` of the reduced dynamics (no step taken).
+
+        Uses saturation and damping (explicitly, at v) as configured; no hard stops.
+        """
+        q = self._q if q is None else np.asarray(q, dtype=float)
+        v = self._v if v is None else np.asarray(v, dtype=float)
+        M = pin.crba(self.model, self.data, q)
+        h = pin.nonLinearEffects(self.model, self.data, q, v)
+        lim = self.effort_limit
+        f = np.clip(np.asarray(tau, dtype=float), -lim, lim) - h - self._damp * v
+        Mr = self.S.T @ M @ self.S
+        return self.S @ np.linalg.solve(Mr, self.S.T @ f)
+
+    def energy(self, q: np.ndarray | None = None, v: np.ndarray | None = None
+               ) -> tuple[float, float]:
+        """(kinetic, potential) energy [J] of the robot (payload included); potential from
+        the world's z = 0 with the simulator's gravity."""
+        q = self._q if q is None else np.asarray(q, dtype=float)
+        v = self._v if v is None else np.asarray(v, dtype=float)
+        ke = pin.computeKineticEnergy(self.model, self.data, q, v)
+        pe = pin.computePotentialEnergy(self.model, self.data, q)
+        return float(ke), float(pe)
+
+    # ----------------------------------------------------------------- hard stops
+    def _stop_index(self, joint: str) -> int:
+        if joint not in self._lim_names:
+            raise InvalidInputError(f"joint {joint!r} has no position limits (hard stops); "
+                                    f"joints with stops: {', '.join(self._lim_names)}")
+        return self._lim_names.index(joint)
+
+    def joint_bounds(self, joint: str) -> tuple[float, float]:
+        """(lower, upper) position of the joint's hard stops now [rad | m]."""
+        i = self._stop_index(joint)
+        return float(self._lim_lo[i]), float(self._lim_hi[i])
+
+    def set_joint_bounds(self, joint: str, lower: float | None = None,
+                         upper: float | None = None) -> None:
+        """Move a joint's hard stops (e.g. a finger stopped by a grasped object's surface).
+
+        Each bound not given returns to the URDF limit, so ``set_joint_bounds(joint)`` restores
+        both. The stops act from the next step on; a joint already beyond a new bound is stopped
+        there as soon as it moves further out (it is not teleported).
+
+        Raises:
+            InvalidInputError: Unknown joint or one without limits, or lower > upper.
+        """
+        i = self._stop_index(joint)
+        lo_urdf, hi_urdf = self._urdf_bounds[i]
+        lo = lo_urdf if lower is None else float(lower)
+        hi = hi_urdf if upper is None else float(upper)
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
+            raise InvalidInputError(f"set_joint_bounds({joint!r}): need finite lower <= upper, "
+                                    f"got [{lo}, {hi}]")
+        self._lim_lo[i] = lo  # in place: the kernel reads these arrays
+        self._lim_hi[i] = hi
+
+    # ----------------------------------------------------------------- loop
+    def run(self, controller, duration: float, log=None,
+            channels: Callable[[State], Mapping[str, np.ndarray]] | None = None,
+            record_initial: bool = True) -> State:
+        """Step under ``controller.command(t, state)`` for ``duration`` [s].
+
+        Args:
+            controller: Any object with ``command(t, state) -> tau (nv,)``.
+            duration: Simulated time [s] (rounded to whole steps).
+            log: Optional :class:`wbc.log.RunLog`; records (t, q, v, tau applied) at its
+                decimation (``log.due()`` is asked once for the initial state and once per
+                step, so rows fall on every ``decimation``-th step from the start). On
+                :class:`SimulationDiverged` it keeps what was recorded and its
+                ``meta["error"]`` holds the message.
+            channels: Optional ``f(state) -> {name: array}`` of extra channels to record.
+            record_initial: Record the initial state (with a zero effort) first.
+
+        Returns:
+            The final state.
+        """
+        steps = int(round(duration / self.options.dt))
+        state = self.state
+        if log is not None and record_initial and len(log) == 0 and log.due():
+            extra = channels(state) if channels is not None else {}
+            log.record(state.t, state.q, state.v, np.zeros(self.model.nv), **extra)
+        try:
+            for _ in range(steps):
+                tau = controller.command(state.t, state)
+                state = self.step(tau)
+                if log is not None and log.due():
+                    extra = channels(state) if channels is not None else {}
+                    log.record(state.t, state.q, state.v, self._tau_applied, **extra)
+        except SimulationDiverged as exc:
+            if log is not None:
+                log.meta["error"] = str(exc)
+            raise
+        return state
