@@ -144,9 +144,8 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
     fsm = build_task(ctx)
     ctx.fsm = fsm
     grasping = _Grasping(ctx, sim)
-    _bind_world_actions(ctx, sim, grasping)
-
     controller = build_controller(robot, scenario.control, arm_ref, base_ref, gripper)
+    _bind_world_actions(ctx, sim, controller.arm, grasping)
     log = RunLog(decimation=max(1, int(round(1.0 / (scenario.sim.log_rate_hz * sim_dt)))),
                  meta=_meta(robot, scenario, fsm, arm_joints))
     state_index = {name: k for k, name in enumerate(fsm.states)}
@@ -198,8 +197,11 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
     return result
 
 
-def _bind_world_actions(ctx: TaskContext, sim: Simulator, grasping: _Grasping) -> None:
-    """Give the task context its hooks into the simulated world."""
+def _bind_world_actions(ctx: TaskContext, sim: Simulator, arm_controller,
+                        grasping: _Grasping) -> None:
+    """Give the task context its hooks into the simulated world. A grasped object loads the
+    simulated arm with its inertia, and the arm controller's model with the object's nominal
+    inertia (the scenario's mass)."""
     robot = ctx.robot
 
     def attach(name: str) -> None:
@@ -207,11 +209,13 @@ def _bind_world_actions(ctx: TaskContext, sim: Simulator, grasping: _Grasping) -
         ctx.world.attach(name, T_world_gripper)
         obj = ctx.world.objects[name]
         sim.set_payload(robot.end_effector, obj.inertia(), ctx.world.T_gripper_object)
+        arm_controller.set_payload(robot.end_effector, obj.inertia(), ctx.world.T_gripper_object)
         ctx.held = name
 
     def detach() -> str | None:
         name = ctx.world.release()
         sim.clear_payload()
+        arm_controller.clear_payload()
         ctx.held = None
         return name
 
@@ -221,8 +225,9 @@ def _bind_world_actions(ctx: TaskContext, sim: Simulator, grasping: _Grasping) -
 
 
 def _monitor_grasp(ctx: TaskContext) -> None:
-    """While holding: the grasp must keep holding (the effort may be too small)."""
-    if ctx.held is None or ctx.fsm.finished:
+    """While holding: the grasp must keep holding (the effort may be too small). A commanded
+    opening is a release, not a slip."""
+    if ctx.held is None or ctx.fsm.finished or ctx.gripper.cmd.position > 0.0:
         return
     obj = ctx.world.objects[ctx.held]
     check = grasp_check(obj, ctx.gripper.squeeze_force())

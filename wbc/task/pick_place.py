@@ -49,7 +49,7 @@ from wbc.task.references import BaseReference, JointReference
 
 PRE_GRASP_DISTANCE = 0.15  # [m] back from the grasp along the approach axis
 LIFT_HEIGHT = 0.05  # [m]
-RETREAT_DISTANCE = 0.25  # [m]
+RETREAT_DISTANCE = 0.15  # [m] back out of the shelf (the arm folds no closer at board height)
 REACH_DISTANCE = 0.72  # [m] horizontal distance base -> object the standoff aims for
 STANDOFF_CLEARANCE = 0.08  # [m] on top of the inflated footprint, base to shelf face
 PLACE_CLEARANCE = 0.05  # [m] object bottom above a bin's walls when released
@@ -561,11 +561,12 @@ def _pick_states(step: Step, p: str, ctx: TaskContext) -> list[State]:
 
 
 def _stow_pose(ctx: TaskContext) -> pin.SE3:
-    """Carry pose: the gripper close in front of the torso, level, at the shoulder's height."""
+    """Carry pose: the gripper level, 0.55 m ahead of the base and 0.19 m below the shoulder
+    (about as close in as the arm folds with a level gripper)."""
     x, y, yaw = ctx.base_ref.pose_final
     T_world_base = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, yaw), np.array([x, y, 0.0]))
     torso = ctx.arm_ref.q_final[ctx.arm_joints.index("torso_lift_joint")]
-    p_base = np.array([0.45, 0.0, 0.80 + torso])
+    p_base = np.array([0.55, 0.0, 0.60 + torso])
     T_base = pin.SE3(np.eye(3), p_base)
     return T_world_base * T_base
 
