@@ -18,7 +18,7 @@ world:
 
 task:
   # A world pose for the gripper: x, y, z [m], roll, pitch, yaw [rad] (gripper x forward).
-  - reach: {pose: [2.65, 2.0, 0.95, 0.0, 0.0, 0.0]}
+  - reach: {pose: [2.65, 2.0, 0.95, 0.0, 0.0, 0.0], torso: 0.3}   # torso: lift height [m]
   - reach: {named: tuck}
 
 control: {arm: computed_torque, base: kanayama}

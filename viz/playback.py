@@ -19,13 +19,16 @@ its position. Tracks whose value never changes are dropped; the others are thinn
 reduction: a key is dropped when linear interpolation (slerp for rotations, as THREE.js does)
 between the kept neighbours reproduces it within ``KeyframeTolerance`` (default 0.5 mm, 1 mrad).
 First and last frames are always kept, so every track spans the whole run. By default the scene
-root follows the base (translation only), so the orbit camera stays on the robot. Keys are float32
-typed arrays (msgpack ext 0x17) instead of meshcat.animation's per-key float64 dicts.
+root is animated as a chase camera (:mod:`viz.camera`): the view follows the base and turns with
+its smoothed heading, so the orbit camera stays on the robot and on what its arm does. Keys are
+float32 typed arrays (msgpack ext 0x17) instead of meshcat.animation's per-key float64 dicts.
 
 The HTML inlines meshcat's viewer JavaScript and the scene as base64 msgpack commands that are
 replayed synchronously on load, the same as ``meshcat.Visualizer.static_html()`` but without a
 server: no network access is needed to write or to open it. ``window.viewer`` is the meshcat
-viewer; ``window.wbcPlayback`` holds {fps, frames, duration, t0}.
+viewer; ``window.wbcPlayback`` holds {fps, frames, duration, t0, robot, states} where states
+lists the task state machine's [t_start, name] changes (from the log's ``state_index`` channel and
+``meta["states"]``; empty without them), shown next to the clock.
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ import numpy as np
 import pinocchio as pin
 import umsgpack
 
+from viz import camera as cam
 from viz import scene as sc
 from viz.keyframes import reduce_keys, slerp
 from wbc.errors import InvalidInputError
@@ -264,22 +268,22 @@ def _pose_matrices(pose: np.ndarray) -> np.ndarray:
 
 
 def build_animation(frames: Frames, robot_scene: sc.RobotScene, world: World,
-                    follow_robot: bool = True) -> PlaybackAnimation:
+                    camera: str = "chase",
+                    chase: cam.ChaseOptions | None = None) -> PlaybackAnimation:
     """One NodeTrack per joint node (data.liMi[j] per frame) and per logged object that is in
-    the world (T_world_object per frame); nodes that never move get no track. With
-    ``follow_robot`` the scene root also moves, T_view_world = translation(-x, -y,
-    -LOOK_HEIGHT) of the base, so the camera (which orbits the viewer's origin) stays on the
-    robot as it drives."""
+    the world (T_world_object per frame); nodes that never move get no track. The scene root
+    gets T_view_world per frame for the ``camera`` mode (:func:`viz.camera.view_transforms`):
+    "chase" (default) follows the base and turns with its smoothed heading, "follow" only
+    translates with it, "fixed" keeps the start's view."""
     n_joints = len(robot_scene.moving_joints)
     Ts = np.empty((frames.n_frames, n_joints, 4, 4))
     for k, q in enumerate(frames.q):
         Ts[k] = robot_scene.joint_transforms(q)
     tracks = {}
-    if follow_robot:
-        offsets = np.array([sc.view_offset(robot_scene.robot, q) for q in frames.q])
-        track = _matrices_to_tracks(offsets)
-        if track.position is not None:
-            tracks[sc.ROOT] = track
+    views = cam.view_transforms(robot_scene.robot, frames.q, frames.fps, camera, chase)
+    track = _matrices_to_tracks(views)
+    if track.position is not None or track.quaternion is not None:
+        tracks[sc.ROOT] = track
     for col, j in enumerate(robot_scene.moving_joints):
         track = _matrices_to_tracks(Ts[:, col])
         if track.position is not None or track.quaternion is not None:
@@ -379,11 +383,21 @@ window.wbcPlayback = {info};
     viewer.handle_command_bytearray(bytes);
   }}
   viewer.gui.open();
+  // keep the controls panel short (play / pause / time); the scene tree opens on a click
+  var sceneFolder = viewer.gui.__folders && viewer.gui.__folders["Scene"];
+  if (sceneFolder) sceneFolder.close();
   var clock = document.getElementById("wbc-clock");
   var label = {label};
+  var states = window.wbcPlayback.states || [];
+  function stateAt(t) {{
+    var name = "";
+    for (var s = 0; s < states.length && states[s][0] <= t + 1e-6; s++) name = states[s][1];
+    return name;
+  }}
   function tick() {{
     var t = window.wbcPlayback.t0 + (viewer.animator ? viewer.animator.time : 0);
-    clock.textContent = label + "  t = " + t.toFixed(2) + " s";
+    var state = stateAt(t);
+    clock.textContent = label + "  t = " + t.toFixed(2) + " s" + (state ? "  " + state : "");
     requestAnimationFrame(tick);
   }}
   tick();
@@ -412,6 +426,33 @@ def read_commands(page: str) -> list[dict]:
     return [umsgpack.unpackb(base64.b64decode(m)) for m in _COMMAND_LINE.findall(page)]
 
 
+def state_changes(log) -> list[list]:
+    """[[t_start, name], ...] of the task state machine from a log's ``state_index`` channel
+    (index into ``meta["states"]``; -1 after the last state: "done", or "failed" when
+    ``meta["success"]`` is False). Empty when the log has neither."""
+    meta = getattr(log, "meta", None) or {}
+    names = list(meta.get("states") or [])
+    values = (getattr(log, "channels", None) or {}).get("state_index")
+    t = np.asarray(log.t, dtype=float).reshape(-1)
+    if not names or values is None or np.shape(values)[:1] != t.shape or len(t) == 0:
+        return []
+    index = np.asarray(values, dtype=float).reshape(len(t), -1)[:, 0]
+    ok = np.isfinite(index) & np.isfinite(t)
+    t, index = t[ok], np.round(index[ok]).astype(int)
+    changes, last = [], None
+    for tk, i in zip(t, index, strict=True):
+        if 0 <= i < len(names):
+            name = str(names[i])
+        elif i == -1 and changes:
+            name = "failed" if meta.get("success") is False else "done"
+        else:
+            name = ""
+        if name != last:
+            changes.append([round(float(tk), 4), name])
+            last = name
+    return changes
+
+
 def _executed_path(frames: Frames, robot: Robot) -> np.ndarray:
     step = max(1, frames.n_frames // MAX_EXECUTED_PATH_POINTS)
     idx = np.unique(np.r_[np.arange(0, frames.n_frames, step), frames.n_frames - 1])
@@ -436,23 +477,27 @@ class Playback:
 def build_playback(log, robot: Robot, world: World, fps: float = 30.0, grid=None,
                    base_path=None, targets=None, base_paths=None,
                    tolerance: KeyframeTolerance | None = KeyframeTolerance(),  # noqa: B008
-                   show_executed_path: bool = True, follow_robot: bool = True,
-                   title: str | None = None) -> Playback:
+                   show_executed_path: bool = True, camera: str = "chase",
+                   title: str | None = None, inflated_grid=None,
+                   chase: cam.ChaseOptions | None = None) -> Playback:
     """The playback page of a run (see :func:`write_playback`) without writing it."""
     frames = resample(log, robot, fps)
     rec = RecordingWindow()
     vis = meshcat.Visualizer(window=rec)
     executed = _executed_path(frames, robot) if show_executed_path else None
     robot_scene = sc.build_scene(vis, robot, world, frames.q[0], grid=grid, base_path=base_path,
-                                 targets=targets, executed_path=executed, base_paths=base_paths)
+                                 targets=targets, executed_path=executed, base_paths=base_paths,
+                                 inflated_grid=inflated_grid)
     for name, pose in frames.objects.items():  # the logged start pose wins over the world's
         if name in world.objects:
             vis[sc.object_path(name)].set_transform(_pose_matrices(pose[:1])[0])
-    anim = build_animation(frames, robot_scene, world, follow_robot=follow_robot)
+    anim = build_animation(frames, robot_scene, world, camera=camera, chase=chase)
+    if sc.ROOT in anim.tracks:  # the view before the animation starts: its first frame
+        vis[sc.ROOT].set_transform(anim.tracks[sc.ROOT].transform(0))
     if anim.tracks:
         rec.send_data(animation_command(anim, tolerance))
     info = {"fps": frames.fps, "frames": frames.n_frames, "duration": anim.duration,
-            "t0": float(frames.t[0]), "robot": robot.name}
+            "t0": float(frames.t[0]), "robot": robot.name, "states": state_changes(log)}
     html = render_html(rec.commands, info, title or f"wbc playback: {robot.name}")
     return Playback(html=html, animation=anim, frames=frames)
 
@@ -460,7 +505,8 @@ def build_playback(log, robot: Robot, world: World, fps: float = 30.0, grid=None
 def write_playback(log, robot: Robot, world: World, path, fps: float = 30.0, grid=None,
                    base_path=None, targets=None, base_paths=None,
                    tolerance: KeyframeTolerance | None = KeyframeTolerance(),  # noqa: B008
-                   show_executed_path: bool = True, follow_robot: bool = True) -> Path:
+                   show_executed_path: bool = True, camera: str = "chase",
+                   inflated_grid=None, chase: cam.ChaseOptions | None = None) -> Path:
     """Write a run's animation as one self-contained HTML file.
 
     Args:
@@ -471,7 +517,10 @@ def write_playback(log, robot: Robot, world: World, path, fps: float = 30.0, gri
         world: The world at the start of the run (shelves, zones, objects' shapes).
         path: Output file (``.../playback.html``); a directory gets ``playback.html`` inside.
         fps: Frame rate of the animation [1/s]; the log is resampled to it.
-        grid: Optional occupancy grid drawn as the floor texture.
+        grid: Optional occupancy grid of the real footprints (not inflated), drawn as the
+            floor texture: occupied cells dark, under the obstacles that occupy them.
+        inflated_grid: Optional inflated copy of ``grid`` (what the base planner searched):
+            the cells it adds are tinted, showing the margin the base's centre keeps.
         base_path: Optional planned base path (N, 2|3), world x, y[, yaw] [m].
         base_paths: Optional sequence of such paths (one per planned leg; None entries
             skipped), drawn like ``base_path``.
@@ -479,9 +528,13 @@ def write_playback(log, robot: Robot, world: World, path, fps: float = 30.0, gri
             name -> pose or a sequence.
         tolerance: Keyframe reduction tolerance; None keeps every frame (larger file).
         show_executed_path: Also draw the base path the log followed.
-        follow_robot: Keep the robot's base in the middle of the view as it drives (the world
-            slides under it; the camera still orbits and zooms freely). False: a fixed world,
-            the view centred on the start pose.
+        camera: "chase" (default): keep the robot's base (a little ahead of it) in the
+            middle of the view and turn the view with its smoothed heading, so the camera
+            stays behind-left of the robot and sees what the arm does; "follow": only slide
+            the world under the camera (the view's direction stays the start's); "fixed": a
+            fixed world, the view centred on the start pose. The camera still orbits and
+            zooms freely in every mode.
+        chase: Parameters of the chase camera (:class:`viz.camera.ChaseOptions`).
 
     Returns:
         The file written.
@@ -491,7 +544,8 @@ def write_playback(log, robot: Robot, world: World, path, fps: float = 30.0, gri
         out = out / PLAYBACK_FILE
     playback = build_playback(log, robot, world, fps=fps, grid=grid, base_path=base_path,
                               targets=targets, base_paths=base_paths, tolerance=tolerance,
-                              show_executed_path=show_executed_path, follow_robot=follow_robot)
+                              show_executed_path=show_executed_path, camera=camera,
+                              inflated_grid=inflated_grid, chase=chase)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(playback.html, encoding="utf-8")
     return out

@@ -4,10 +4,13 @@ Scene tree (paths under meshcat's ``/meshcat`` root)::
 
     wbc                          T_view_world: shifts the world so the robot's base (at the
                                  start, or at every frame when following the robot),
-                                 LOOK_HEIGHT above the floor, sits at the viewer's origin
-    wbc/floor/...                floor, 1 m grid lines, occupancy-grid texture
+                                 LOOK_HEIGHT above the floor, sits at the viewer's origin (and,
+                                 for the playback's chase camera, turns it: viz.camera)
+    wbc/floor/...                floor, 1 m grid lines, occupancy-grid texture (obstacle cells
+                                 dark, the planner's inflation margin tinted)
     wbc/shelves/<name>/<k>       the solid parts of each shelf (Shelf.boxes())
-    wbc/zones/<name>/...         drop zones: flat coloured rectangle (+ walls)
+    wbc/zones/<name>/...         drop zones: flat coloured rectangle (+ walls; a raised zone
+                                 stands on a solid stand from the floor up to its floor)
     wbc/obstacles/<k>            static footprints, drawn as OBSTACLE_HEIGHT tall prisms
     wbc/objects/<name>           T_world_object (animated); child "shape" holds the geometry
     wbc/path/planned, executed   base paths as lines
@@ -41,6 +44,7 @@ import meshcat.geometry as g
 import numpy as np
 import pinocchio as pin
 
+from viz.keyframes import reduce_keys
 from wbc.errors import InvalidInputError
 from wbc.robot import Robot
 from wbc.sim.world import World, WorldObject
@@ -48,8 +52,11 @@ from wbc.sim.world import World, WorldObject
 ROOT = "wbc"
 ROBOT_ROOT = f"{ROOT}/robot"
 LOOK_HEIGHT = 0.6  # [m] height above the floor the camera looks at (the robot's middle)
-CAMERA_OFFSET_BASE = (-2.3, 1.8, 1.5)  # [m] camera position relative to the look point, in the
-#                                         start base frame: behind-left of the robot, above
+CAMERA_OFFSET_BASE = (-1.75, 3.0, 1.75)  # [m] camera position relative to the look point, in the
+#                           start base frame: 60 deg to the left of straight behind the robot,
+#                           3.9 m away, 27 deg above the horizon: the arm working in front of the
+#                           base (into a shelf's open side, over a bin) is not hidden by the torso
+CAMERA_FOV = 50.0  # [deg] vertical field of view (meshcat's 75 distorts the edges of the view)
 OBSTACLE_HEIGHT = 0.5  # [m] footprint obstacles have no height in World; drawn this tall
 FLOOR_Z = -0.004  # [m] the floor plane sits a little below z=0, the grid lines above it
 OCCUPANCY_Z = -0.002
@@ -63,12 +70,18 @@ SHELF_BOARD_COLOUR = (0.76, 0.60, 0.42)
 SHELF_FRAME_COLOUR = (0.93, 0.47, 0.10)
 OBSTACLE_COLOUR = (0.45, 0.42, 0.40)
 ZONE_COLOUR = (0.20, 0.70, 0.30)
+STAND_COLOUR = (0.55, 0.57, 0.60)  # what a raised drop zone (a bin on a stand) stands on
 PLANNED_PATH_COLOUR = (0.95, 0.75, 0.05)
 EXECUTED_PATH_COLOUR = (0.85, 0.15, 0.55)
 OBJECT_PALETTE = ((0.85, 0.20, 0.18), (0.98, 0.78, 0.10), (0.35, 0.70, 0.25),
                   (0.60, 0.35, 0.75), (0.95, 0.50, 0.70), (0.40, 0.80, 0.80))
 FREE_CELL_RGBA = (205, 205, 200, 255)
 OCCUPIED_CELL_RGBA = (70, 72, 82, 255)
+INFLATED_CELL_RGBA = (222, 208, 165, 255)  # free, but inside the planner's inflation margin
+PLANNED_PATH_WIDTH = 0.05  # [m] paths are flat ribbons on the floor (WebGL lines are 1 px)
+EXECUTED_PATH_WIDTH = 0.02
+PATH_TOLERANCE = 0.002  # [m] a drawn path's vertices are thinned to within this of the path
+TARGET_TRIAD_SCALE = 0.06  # [m]
 
 # THREE.js cylinders have their axis along local y; URDF / coal / wbc cylinders along z.
 T_Z_CYLINDER_Y_CYLINDER = np.array([[1.0, 0.0, 0.0, 0.0],
@@ -291,7 +304,8 @@ def view_offset(robot: Robot, q0: np.ndarray) -> np.ndarray:
 
 def setup_viewer(vis: meshcat.Visualizer, robot: Robot, q0: np.ndarray) -> None:
     """Background, default grid and axes hidden, world shifted to the robot's start, camera
-    in front-left of the robot looking at it."""
+    behind-left of the robot (CAMERA_OFFSET_BASE in the start base frame) looking at it with a
+    CAMERA_FOV field of view."""
     vis["/Background"].set_property("top_color", BACKGROUND_TOP)
     vis["/Background"].set_property("bottom_color", BACKGROUND_BOTTOM)
     vis["/Grid"].set_property("visible", False)
@@ -303,12 +317,13 @@ def setup_viewer(vis: meshcat.Visualizer, robot: Robot, q0: np.ndarray) -> None:
     dx, dy = c * ox - s * oy, s * ox + c * oy
     # The camera sits in meshcat's "rotated" frame (x, z, -y of the world).
     vis["/Cameras/default/rotated/<object>"].set_property("position", [dx, oz, -dy])
+    vis["/Cameras/default/rotated/<object>"].set_property("fov", CAMERA_FOV)
 
 
-def add_floor(vis: meshcat.Visualizer, world: World, grid=None) -> None:
+def add_floor(vis: meshcat.Visualizer, world: World, grid=None, inflated_grid=None) -> None:
     """Floor plane over the world's extent, 1 m grid lines, and the occupancy grid (if given)
-    as a floor texture (free cells light, occupied cells dark). A world without an extent
-    takes the grid's; with neither, meshcat's own 20 m grid is shown instead."""
+    as a floor texture (see :func:`add_occupancy`). A world without an extent takes the grid's;
+    with neither, meshcat's own 20 m grid is shown instead."""
     sx, sy = (float(v) for v in world.size_xy)
     ox, oy = (float(v) for v in world.origin_xy)
     if not (sx > 0 and sy > 0) and grid is not None:
@@ -316,7 +331,7 @@ def add_floor(vis: meshcat.Visualizer, world: World, grid=None) -> None:
         sx, sy = nx * float(grid.resolution), ny * float(grid.resolution)
         ox, oy = (float(v) for v in np.asarray(grid.origin_xy, dtype=float))
     if grid is not None:
-        add_occupancy(vis, grid)
+        add_occupancy(vis, grid, inflated_grid)
     if not (sx > 0 and sy > 0):
         vis["/Grid"].set_property("visible", True)
         return
@@ -331,15 +346,29 @@ def add_floor(vis: meshcat.Visualizer, world: World, grid=None) -> None:
             g.PointsGeometry(pts), g.LineBasicMaterial(color=colour_int(GRID_LINE_COLOUR))))
 
 
-def add_occupancy(vis: meshcat.Visualizer, grid) -> None:
+def add_occupancy(vis: meshcat.Visualizer, grid, inflated_grid=None) -> None:
     """The occupancy grid (``occupied[iy, ix]``, ``resolution``, ``origin_xy``) as a textured
-    plane; image rows are flipped so +y is up in the texture."""
+    plane: free cells light, occupied cells dark and, given the planner's inflated copy of the
+    same grid, cells only it marks (the margin the base's centre keeps from obstacles) tinted.
+    Pass the grid of the real footprints here: an inflated grid as ``grid`` draws dark
+    regions larger than the obstacles standing on them. Image rows are flipped so +y is up in
+    the texture.
+
+    Raises:
+        InvalidInputError: ``inflated_grid`` does not have the grid's shape.
+    """
     occ = np.asarray(grid.occupied, dtype=bool)
     res = float(grid.resolution)
     ox, oy = (float(v) for v in np.asarray(grid.origin_xy, dtype=float))
     ny, nx = occ.shape
     img = np.empty((ny, nx, 4), dtype=np.uint8)
     img[:] = FREE_CELL_RGBA
+    if inflated_grid is not None:
+        inflated = np.asarray(inflated_grid.occupied, dtype=bool)
+        if inflated.shape != occ.shape:
+            raise InvalidInputError(f"inflated_grid: expected the grid's shape {occ.shape}, "
+                                    f"got {inflated.shape}")
+        img[inflated] = INFLATED_CELL_RGBA
     img[occ] = OCCUPIED_CELL_RGBA
     texture = g.ImageTexture(g.PngImage(png_bytes(img[::-1])), wrap=[1001, 1001], repeat=[1, 1],
                              magFilter=1003, minFilter=1003)  # THREE.NearestFilter
@@ -361,12 +390,18 @@ def add_shelves(vis: meshcat.Visualizer, world: World) -> None:
 
 
 def add_zones(vis: meshcat.Visualizer, world: World) -> None:
-    """Drop zones: a flat translucent green rectangle, plus four walls if wall_height > 0."""
+    """Drop zones: a flat translucent green rectangle at the zone's floor (z = center[2]),
+    four walls if wall_height > 0 and, for a raised zone (a bin on a stand, whose footprint the
+    planner treats as occupied), a solid stand from the floor up to the zone's floor."""
     t = 0.01  # [m] wall and mat thickness
     for zone in world.zones.values():
         cx, cy, cz = (float(v) for v in zone.center)
         sx, sy = (float(v) for v in zone.size)
         base = f"{ROOT}/zones/{node_name(zone.name)}"
+        if cz - t > 0.005:
+            vis[f"{base}/stand"].set_object(g.Box(np.array([sx + 2 * t, sy + 2 * t, cz - t])),
+                                            material(STAND_COLOUR))
+            vis[f"{base}/stand"].set_transform(homogeneous(p=(cx, cy, (cz - t) / 2)))
         vis[f"{base}/mat"].set_object(g.Box(np.array([sx, sy, t])), material(ZONE_COLOUR, 0.8))
         vis[f"{base}/mat"].set_transform(homogeneous(p=(cx, cy, cz - t / 2 + 0.002)))
         h = float(zone.wall_height)
@@ -430,21 +465,45 @@ def path_points(base_path) -> np.ndarray:
     return pts[:, :2]
 
 
+def ribbon_mesh(xy: np.ndarray, width: float, z: float) -> tuple[np.ndarray, np.ndarray]:
+    """A polyline (N, 2) as a flat strip ``width`` [m] wide at height ``z``: one rectangle
+    (two triangles, counter-clockwise seen from above) per segment of non-zero length.
+
+    Returns:
+        (V, 3) float32 vertices and (F, 3) uint32 faces (V = F = 0 rows for a single point).
+    """
+    p0, p1 = xy[:-1], xy[1:]
+    d = p1 - p0
+    length = np.linalg.norm(d, axis=1)
+    keep = length > 1e-9
+    p0, p1, d, length = p0[keep], p1[keep], d[keep], length[keep]
+    n = 0.5 * width * np.column_stack([-d[:, 1], d[:, 0]]) / length[:, None]  # to the left
+    quads = np.stack([p0 - n, p1 - n, p1 + n, p0 + n], axis=1).reshape(-1, 2)
+    vertices = np.column_stack([quads, np.full(len(quads), z)]).astype(np.float32)
+    k = 4 * np.arange(len(p0), dtype=np.uint32)[:, None]
+    faces = np.concatenate([k + [0, 1, 2], k + [0, 2, 3]]).astype(np.uint32)
+    return vertices, faces
+
+
 def add_path(vis: meshcat.Visualizer, name: str, base_path, rgb: Sequence[float],
-             z: float = 0.01) -> None:
-    """A base path as a line with a point at each vertex, ``z`` above the floor."""
+             z: float = 0.01, width: float = PLANNED_PATH_WIDTH) -> None:
+    """A base path as a flat ribbon ``width`` [m] wide, ``z`` [m] above the floor (unlit, so
+    its colour reads the same everywhere). Its vertices are thinned first (planners sample
+    paths every few cm): every dropped vertex lies within PATH_TOLERANCE of the ribbon's
+    centre line."""
     xy = path_points(base_path)
-    pts = np.vstack([xy.T, np.full(len(xy), z)]).astype(np.float32)
-    colour = colour_int(rgb)
-    vis[f"{ROOT}/path/{name}/line"].set_object(
-        g.Line(g.PointsGeometry(pts), g.LineBasicMaterial(color=colour)))
-    vis[f"{ROOT}/path/{name}/points"].set_object(
-        g.Points(g.PointsGeometry(pts, color=np.tile(np.array(rgb, np.float32)[:, None],
-                                                     (1, pts.shape[1]))),
-                 g.PointsMaterial(size=0.03, color=colour)))
+    if len(xy) > 2:
+        xy = xy[reduce_keys(xy, PATH_TOLERANCE)]
+    vertices, faces = ribbon_mesh(xy, width, z)
+    path = f"{ROOT}/path/{name}/ribbon"
+    if len(faces) == 0:
+        vis[path].delete()
+        return
+    vis[path].set_object(g.TriangularMeshGeometry(vertices, faces),
+                         g.MeshBasicMaterial(color=colour_int(rgb)))
 
 
-def add_targets(vis: meshcat.Visualizer, targets, scale: float = 0.12) -> None:
+def add_targets(vis: meshcat.Visualizer, targets, scale: float = TARGET_TRIAD_SCALE) -> None:
     """End-effector targets (T_world_target: pin.SE3 or 4x4; a mapping name -> pose or a
     sequence) as triads (x red, y green, z blue) of length ``scale`` [m]."""
     items = targets.items() if isinstance(targets, Mapping) else enumerate(targets)
@@ -456,7 +515,8 @@ def add_targets(vis: meshcat.Visualizer, targets, scale: float = 0.12) -> None:
 
 def build_scene(vis: meshcat.Visualizer, robot: Robot, world: World, q0: np.ndarray,
                 grid=None, base_path=None, targets: Mapping | Iterable | None = None,
-                executed_path=None, base_paths: Iterable | None = None) -> RobotScene:
+                executed_path=None, base_paths: Iterable | None = None,
+                inflated_grid=None) -> RobotScene:
     """Draw everything: viewer setup, floor (+ occupancy grid), shelves, zones, obstacles,
     objects, paths, targets and the robot at q0.
 
@@ -465,18 +525,21 @@ def build_scene(vis: meshcat.Visualizer, robot: Robot, world: World, q0: np.ndar
         robot: The robot.
         world: The world at the start of the run.
         q0: Start configuration (the view is centred on its base pose).
-        grid: Optional occupancy grid (``occupied``, ``resolution``, ``origin_xy``).
+        grid: Optional occupancy grid (``occupied``, ``resolution``, ``origin_xy``) of the
+            real footprints, drawn as the floor texture.
         base_path: Optional planned base path, (N, 2|3) world x, y[, yaw].
         targets: Optional end-effector target poses (T_world_target).
         executed_path: Optional executed base path, (N, 2|3).
         base_paths: Optional further planned paths (one per planned leg); None or empty
             entries are skipped.
+        inflated_grid: Optional inflated copy of ``grid`` (what the planner searched); its
+            extra cells are tinted on the floor.
 
     Returns:
         The robot's :class:`RobotScene` (to move it later).
     """
     setup_viewer(vis, robot, q0)
-    add_floor(vis, world, grid)
+    add_floor(vis, world, grid, inflated_grid)
     add_shelves(vis, world)
     add_zones(vis, world)
     add_obstacles(vis, world)
@@ -485,9 +548,10 @@ def build_scene(vis: meshcat.Visualizer, robot: Robot, world: World, q0: np.ndar
                if p is not None and len(np.asarray(p)) > 0]
     for k, path in enumerate(planned):
         add_path(vis, "planned" if k == 0 else f"planned{k}", path, PLANNED_PATH_COLOUR,
-                 z=0.012)
+                 z=0.006, width=PLANNED_PATH_WIDTH)
     if executed_path is not None:
-        add_path(vis, "executed", executed_path, EXECUTED_PATH_COLOUR, z=0.008)
+        add_path(vis, "executed", executed_path, EXECUTED_PATH_COLOUR, z=0.009,
+                 width=EXECUTED_PATH_WIDTH)
     if targets is not None:
         add_targets(vis, targets)
     scene = RobotScene(robot)

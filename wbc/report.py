@@ -44,7 +44,8 @@ class RunReport:
         return {"scenario": self.scenario, "robot": self.robot, "seed": self.seed,
                 "success": self.success, "failure_reason": self.failure_reason,
                 "fsm": self.fsm, "metrics": _jsonable(self.metrics), "objects": self.objects,
-                "wall_time_s": round(self.wall_time_s, 3), "sim_time_s": round(self.sim_time_s, 4),
+                "wall_time_s": round(self.wall_time_s, 3),
+                "sim_time_s": round(self.sim_time_s, 4),
                 "events": [{"t": t, "text": s} for t, s in self.events]}
 
 
@@ -92,7 +93,7 @@ def write_markdown(report: RunReport, run_dir: Path) -> Path:
         lines += ["", "## Events", ""]
         lines += [f"- t = {t:.2f} s: {text}" for t, text in report.events]
     lines += ["", "## Metrics", ""]
-    lines += _metric_lines(report.metrics)
+    lines += _metric_tables(report.metrics)
     if report.plots:
         lines += ["", "## Plots", ""]
         for plot in report.plots:
@@ -100,6 +101,30 @@ def write_markdown(report: RunReport, run_dir: Path) -> Path:
     path = run_dir / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def _metric_tables(metrics: dict[str, Any]) -> list[str]:
+    """Tracking summary, per-joint errors and saturation as tables; the rest as a list."""
+    m = dict(metrics)
+    out: list[str] = []
+    tracking = m.pop("tracking", None)
+    if tracking:
+        out += ["| tracking | value |", "|---|---:|"]
+        out += [f"| {k} | {v:.4g} |" for k, v in tracking.items()]
+        out.append("")
+    arm = m.pop("arm", None)
+    saturation = m.pop("saturation", {})
+    if arm:
+        sat = saturation.get("per_joint", {})
+        out += ["| joint | RMS error | max error | final error | time at effort limit [s] |",
+                "|---|---:|---:|---:|---:|"]
+        for joint, e in arm["per_joint"].items():
+            out.append(f"| {joint} | {e['rms']:.3g} | {e['max']:.3g} | {e['final']:.3g} | "
+                       f"{sat.get(joint, 0.0):.3g} |")
+        out += ["", "(errors in rad for revolute joints, m for the torso)", ""]
+    if saturation:
+        out.append(f"- any actuator at its effort limit: {saturation['time_s']:.3g} s")
+    return out + _metric_lines(m)
 
 
 def _metric_lines(metrics: dict[str, Any], indent: str = "") -> list[str]:
@@ -120,8 +145,8 @@ def task_metrics(ctx, log) -> dict[str, Any]:
     """Tracking metrics of a task run (see :mod:`wbc.metrics` for the definitions).
 
     ``tracking`` uses the same keys as ``wbc bench sim``: ``<law>_rms_rad`` for the arm
-    (torso + arm + head joints, over the whole run), the base's RMS cross-track error, final position
-    and heading errors, and the largest lateral velocity (0 for a diff drive).
+    (torso + arm + head joints, over the whole run), the base's RMS cross-track error, final
+    position and heading errors, and the largest lateral velocity (0 for a diff drive).
     """
     from wbc import metrics
 

@@ -171,6 +171,8 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
             state = sim.step(tau)
             if ctx.held is not None:
                 world.carry(robot.frame_placement(state.q, robot.end_effector))
+            elif world.falling:
+                world.step(sim_dt)
             if viewer is not None and k % 33 == 0:
                 viewer.update(state.t, state.q, world)
             if progress is not None and k % 2000 == 0:
@@ -193,7 +195,7 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
     if run_dir is not None:
         write_outputs(result)
         report.wall_time_s = time.perf_counter() - wall0
-        write_json(report, run_dir)
+        write_reports(result)
     return result
 
 
@@ -283,30 +285,33 @@ def _report(scenario: Scenario, ctx: TaskContext, fsm, log: RunLog, success: boo
 
 
 def write_outputs(result: RunResult) -> None:
-    """log.npz, plots, report.md / .html, playback.html (unless disabled)."""
+    """log.npz, report.json (early: a crash in plotting keeps it), plots and playback.html
+    (unless disabled)."""
     run_dir = result.run_dir
     run_dir.mkdir(parents=True, exist_ok=True)
     ctx, report, log = result.context, result.report, result.log
     log.save(run_dir / "log.npz")
     if ctx.scenario.output.csv:
         log.to_csv(run_dir / "log.csv")
-    write_json(report, run_dir)  # early: a crash in plotting keeps the report
+    write_json(report, run_dir)
     if ctx.scenario.output.plots:
         report.plots = write_plots(ctx, log, run_dir / "plots")
     if ctx.scenario.output.playback:
         from viz.playback import write_playback
 
         write_playback(log, ctx.robot, ctx.scenario.world(), run_dir / "playback.html",
-                       grid=ctx.grid_inflated(), base_paths=[tr.path_xy for tr in ctx.base_plans],
-                       targets=ctx.targets)
+                       grid=ctx.grid, inflated_grid=ctx.grid_inflated(),
+                       base_paths=[tr.path_xy for tr in ctx.base_plans], targets=ctx.targets)
         report.playback = "playback.html"
-    write_markdown(report, run_dir)
-    try:
-        from viz.report_html import write_report_html
 
-        write_report_html(run_dir)
-    except ImportError:
-        pass
+
+def write_reports(result: RunResult) -> None:
+    """report.json, report.md and report.html, from the finished report."""
+    from viz.report_html import write_report_html
+
+    write_json(result.report, result.run_dir)
+    write_markdown(result.report, result.run_dir)
+    write_report_html(result.run_dir)
 
 
 def run_cli(path: str, out: str | None = None, seed: int | None = None, viz: bool = False,
@@ -335,12 +340,10 @@ def run_cli(path: str, out: str | None = None, seed: int | None = None, viz: boo
 
 
 def _summary(r: RunReport, run_dir: Path) -> str:
-    m = r.metrics
     lines = [("SUCCESS" if r.success else f"FAILED: {r.failure_reason}"),
              f"  task time {r.sim_time_s:.2f} s simulated, {r.wall_time_s:.1f} s wall"]
-    for key in ("arm_rms_error_rad", "base_rms_cross_track_m", "base_final_pos_err_m"):
-        if key in m and m[key] is not None:
-            lines.append(f"  {key} = {m[key]:.4g}")
+    for key, value in r.metrics.get("tracking", {}).items():
+        lines.append(f"  {key} = {value:.3g}")
     for name, obj in r.objects.items():
         lines.append(f"  {name}: in zone {obj['in_zone']}")
     lines.append(f"  report:   {run_dir / 'report.md'}")

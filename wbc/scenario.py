@@ -369,7 +369,7 @@ _STEP_FIELDS: dict[str, tuple[set[str], set[str]]] = {
     "pick": ({"object", "effort"}, {"object"}),
     "place": ({"zone"}, {"zone"}),
     "go_to": ({"pose"}, {"pose"}),
-    "reach": ({"pose", "named", "frame"}, set()),
+    "reach": ({"pose", "named", "torso"}, set()),
 }
 
 
@@ -397,6 +397,8 @@ def _step(r: _Reader, raw: Any, where: str) -> Step:
             args["pose"] = r.vector(args["pose"], f"{w}.pose", 6)
         else:
             r.string(args["named"], f"{w}.named")
+        if "torso" in args:
+            args["torso"] = r.number(args["torso"], f"{w}.torso", 0.0, 1.0)
     return Step(kind=kind, args=args)
 
 

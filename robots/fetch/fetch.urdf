@@ -11,13 +11,13 @@
       <inertia ixx="1.225" ixy="0.0099" ixz="0.0062" iyy="1.2853" iyz="-0.0034" izz="0.987"/>
     </inertial>
     <visual name="base_link_body">
-      <origin xyz="0 0 0.2" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.28" length="0.33"/></geometry>
+      <origin xyz="0 0 0.19" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.28" length="0.34"/></geometry>
       <material name="base_link_body_colour"><color rgba="0.356 0.361 0.376 1"/></material>
     </visual>
     <collision name="base_link_body">
-      <origin xyz="0 0 0.2" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.28" length="0.33"/></geometry>
+      <origin xyz="0 0 0.19" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.28" length="0.34"/></geometry>
     </collision>
     <visual name="base_link_top_front">
       <origin xyz="0.2 0 0.37" rpy="0 0 0"/>
@@ -148,13 +148,13 @@
       <inertia ixx="0.0061" ixy="-0.0" ixz="0.0002" iyy="0.0014" iyz="-0.0001" izz="0.0061"/>
     </inertial>
     <visual name="head_tilt_link_head">
-      <origin xyz="0.02 0 0.02" rpy="0 0 0"/>
-      <geometry><box size="0.12 0.28 0.09"/></geometry>
+      <origin xyz="0.02 0 0.03" rpy="0 0 0"/>
+      <geometry><box size="0.18 0.30 0.16"/></geometry>
       <material name="head_tilt_link_head_colour"><color rgba="0.356 0.361 0.376 1"/></material>
     </visual>
     <collision name="head_tilt_link_head">
-      <origin xyz="0.02 0 0.02" rpy="0 0 0"/>
-      <geometry><box size="0.12 0.28 0.09"/></geometry>
+      <origin xyz="0.02 0 0.03" rpy="0 0 0"/>
+      <geometry><box size="0.18 0.30 0.16"/></geometry>
     </collision>
   </link>
   <link name="head_camera_link">

@@ -322,3 +322,20 @@ def test_view_of_a_missing_run_exits_2(tmp_path, capsys):
     assert "not a run directory" in capsys.readouterr().err
     assert pb.main([str(tmp_path)]) == 2
     assert "no playback.html" in capsys.readouterr().err
+
+
+# ----------------------------------------------------------------------- the clock's states
+def test_state_changes_name_each_state_from_its_start(robot):
+    t = np.arange(6) * 0.5
+    q = np.repeat(robot.pose("tuck")[None], 6, axis=0)
+    index = np.array([[0], [0], [1], [1], [-1], [-1]], float)
+    meta = {"states": ["pick/navigate", "pick/grasp"], "success": True}
+    log = FakeLog(t, q, {"state_index": index}, meta)
+    assert pb.state_changes(log) == [[0.0, "pick/navigate"], [1.0, "pick/grasp"], [2.0, "done"]]
+    log.meta = {**meta, "success": False}
+    assert pb.state_changes(log)[-1] == [2.0, "failed"]
+    assert pb.state_changes(FakeLog(t, q, {}, meta)) == []
+    page = pb.build_playback(log, robot, make_world()).html
+    info = re.search(r"window.wbcPlayback = (\{.*?\});", page).group(1)
+    assert '"states": [[0.0, "pick/navigate"], [1.0, "pick/grasp"], [2.0, "failed"]]' in info
+    assert 'viewer.gui.__folders["Scene"]' in page  # the scene tree starts folded

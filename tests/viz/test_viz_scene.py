@@ -78,7 +78,7 @@ def test_shapes_sizes_and_colours_come_from_the_urdf(robot):
     base = objects["/meshcat/wbc/robot/base/base_link_0"]
     geom, mat = base["geometries"][0], base["materials"][0]
     assert geom["type"] == "CylinderGeometry"
-    assert geom["radiusTop"] == pytest.approx(0.28) and geom["height"] == pytest.approx(0.33)
+    assert geom["radiusTop"] == pytest.approx(0.28) and geom["height"] == pytest.approx(0.34)
     wheel = next(v for k, v in objects.items() if k.endswith("/r_wheel_link_0"))
     assert wheel["materials"][0]["color"] == sc.colour_int(FETCH_BLUE)
     assert mat["color"] == sc.colour_int((0.356, 0.361, 0.376))
@@ -151,3 +151,101 @@ def test_a_world_without_extent_still_gets_a_floor(robot):
     sc.add_floor(meshcat.Visualizer(window=rec), World(size_xy=(0.0, 0.0)))
     cmds = [umsgpack.unpackb(c) for c in rec.commands]
     assert [c["path"] for c in cmds] == ["/Grid"] and cmds[0]["value"] is True
+
+
+def _commands(rec) -> list[dict]:
+    return [umsgpack.unpackb(c) for c in rec.commands]
+
+
+def test_a_raised_bin_stands_on_a_stand_from_the_floor(robot):
+    from wbc.sim.world import DropZone, World
+
+    rec = RecordingWindow()
+    world = World(size_xy=(4.0, 4.0), zones={
+        "bin": DropZone("bin", (2.0, 1.0, 0.45), (0.4, 0.3), wall_height=0.15),
+        "mark": DropZone("mark", (1.0, 1.0, 0.0), (0.5, 0.5))})
+    sc.add_zones(meshcat.Visualizer(window=rec), world)
+    cmds = _commands(rec)
+    objects = {c["path"]: c["object"]["geometries"][0] for c in cmds if c["type"] == "set_object"}
+    poses = {c["path"]: np.array(c["matrix"]).reshape(4, 4).T for c in cmds
+             if c["type"] == "set_transform"}
+    stand = objects["/meshcat/wbc/zones/bin/stand"]
+    height = stand["depth"]  # THREE BoxGeometry(width=x, height=y, depth=z)
+    z = poses["/meshcat/wbc/zones/bin/stand"][2, 3]
+    assert z - height / 2 == pytest.approx(0.0, abs=1e-12)  # on the floor
+    assert 0.44 <= z + height / 2 <= 0.45  # up to the bin's floor
+    assert stand["width"] >= 0.4 and stand["height"] >= 0.3
+    walls = [p for p in objects if p.startswith("/meshcat/wbc/zones/bin/wall")]
+    assert len(walls) == 4
+    for p in walls:  # the walls rise from the bin's floor
+        assert poses[p][2, 3] - objects[p]["depth"] / 2 == pytest.approx(0.45)
+    assert not any(p.startswith("/meshcat/wbc/zones/mark/stand") for p in objects)
+
+
+def test_the_inflation_margin_is_tinted_and_must_match_the_grid():
+    class Grid:
+        def __init__(self, occupied):
+            self.occupied, self.resolution, self.origin_xy = occupied, 0.1, np.zeros(2)
+
+    occ = np.zeros((3, 4), bool)
+    occ[1, 1] = True
+    inflated = occ.copy()
+    inflated[0:3, 0:3] = True
+    rec = RecordingWindow()
+    sc.add_occupancy(meshcat.Visualizer(window=rec), Grid(occ), Grid(inflated))
+    obj = next(c for c in _commands(rec) if c["type"] == "set_object")["object"]
+    png = base64.b64decode(obj["images"][0]["url"].split(",", 1)[1])
+    tex = np.asarray(Image.open(io.BytesIO(png)).convert("RGBA"))[::-1]  # row 0 = lowest y
+    assert tuple(tex[1, 1]) == sc.OCCUPIED_CELL_RGBA
+    assert tuple(tex[0, 0]) == tuple(tex[2, 2]) == sc.INFLATED_CELL_RGBA
+    assert tuple(tex[0, 3]) == sc.FREE_CELL_RGBA
+    with pytest.raises(InvalidInputError, match=r"grid's shape \(3, 4\)"):
+        sc.add_occupancy(meshcat.Visualizer(window=RecordingWindow()), Grid(occ),
+                         Grid(np.zeros((2, 2), bool)))
+
+
+def test_paths_are_flat_ribbons_of_their_width_along_the_path():
+    xy = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 2.0]])  # a repeated vertex
+    vertices, faces = sc.ribbon_mesh(xy, 0.1, 0.006)
+    assert vertices.dtype == np.float32 and faces.dtype == np.uint32
+    assert len(faces) == 4 and len(vertices) == 8  # two segments of non-zero length
+    np.testing.assert_allclose(vertices[:, 2], 0.006)
+    np.testing.assert_allclose(vertices[:4, :2], [[0, -0.05], [1, -0.05], [1, 0.05], [0, 0.05]],
+                               atol=1e-7)
+    np.testing.assert_allclose(vertices[4:, :2], [[1.05, 0], [1.05, 2], [0.95, 2], [0.95, 0]],
+                               atol=1e-7)
+    for a, b, c in vertices[faces.astype(int)][..., :2]:  # counter-clockwise from above
+        (ux, uy), (vx, vy) = b - a, c - a
+        assert ux * vy - uy * vx > 0
+    rec = RecordingWindow()
+    sc.add_path(meshcat.Visualizer(window=rec), "planned", xy, sc.PLANNED_PATH_COLOUR)
+    obj = next(c for c in _commands(rec) if c["type"] == "set_object")
+    assert obj["path"] == "/meshcat/wbc/path/planned/ribbon"
+    assert obj["object"]["materials"][0]["color"] == sc.colour_int(sc.PLANNED_PATH_COLOUR)
+
+
+def test_the_camera_looks_from_behind_left_with_a_narrow_field_of_view(robot):
+    rec = RecordingWindow()
+    sc.setup_viewer(meshcat.Visualizer(window=rec), robot,
+                    robot.with_base_pose(robot.pose("tuck"), 1.0, 1.0, np.pi / 2))
+    props = {c["property"]: c["value"] for c in _commands(rec)
+             if c["type"] == "set_property" and c["path"].startswith("/Cameras/default")}
+    assert props["fov"] == sc.CAMERA_FOV < 75
+    dx, dz, minus_dy = props["position"]  # meshcat's rotated camera frame: (x, z, -y)
+    # robot facing +y: behind is -y, its left is -x
+    assert dx < -1.0 and -minus_dy < -1.0 and dz > 1.0
+
+
+def test_a_densely_sampled_path_is_drawn_with_few_vertices_and_stays_on_it():
+    s = np.linspace(0.0, 1.0, 401)
+    xy = np.column_stack([4.0 * s, np.where(s < 0.5, 0.0, 4.0 * (s - 0.5))])  # an L, 1 cm apart
+    rec = RecordingWindow()
+    sc.add_path(meshcat.Visualizer(window=rec), "planned", xy, sc.PLANNED_PATH_COLOUR,
+                width=0.05)
+    geometry = next(c for c in _commands(rec) if c["type"] == "set_object")["object"][
+        "geometries"][0]
+    ext = geometry["data"]["attributes"]["position"]["array"]
+    vertices = np.frombuffer(ext.data, "<f4").reshape(-1, 3)
+    assert len(vertices) == 8  # two straight legs: two rectangles
+    centre = 0.5 * (vertices[0::4, :2] + vertices[3::4, :2])  # segment starts
+    np.testing.assert_allclose(centre, [[0, 0], [2, 0]], atol=1e-6)

@@ -106,7 +106,7 @@ _SOLVERS_LOCK = threading.Lock()
 
 def solve(model_or_robot: Any, base: str, tip: str, T_base_target: Any, q_seed: Any = None, *,
           timeout: float = 0.005, eps: float = 1e-5, mode: str = "speed",
-          tolerances: Any = None, seed: int = 0) -> IKResult:
+          tolerances: Any = None, seed: int = 0, max_iterations: int | None = None) -> IKResult:
     """Inverse kinematics of the chain base -> tip with the default solver (:class:`RacingIK`).
 
     Args:
@@ -121,6 +121,9 @@ def solve(model_or_robot: Any, base: str, tip: str, T_base_target: Any, q_seed: 
         tolerances: Per-axis tolerances (x, y, z, rx, ry, rz) in the target frame [m, rad];
             ``inf`` frees an axis.
         seed: Seed of the random restarts.
+        max_iterations: Optional iteration budget (both solvers' iterations together). With a
+            generous ``timeout`` it makes the answer independent of the machine's speed: the
+            same inputs and seed give the same result, as a simulated run needs.
 
     Returns:
         IKResult (``success=False`` with the best iterate when the target is not reached).
@@ -137,4 +140,4 @@ def solve(model_or_robot: Any, base: str, tip: str, T_base_target: Any, q_seed: 
             if len(_SOLVERS) > 64:
                 _SOLVERS.pop(next(iter(_SOLVERS)))
     return solver.solve(T_base_target, q_seed, timeout=timeout, eps=eps, mode=mode,
-                        tolerances=tolerances, seed=seed)
+                        tolerances=tolerances, seed=seed, max_iterations=max_iterations)

@@ -22,6 +22,7 @@ import pinocchio as pin
 from wbc.errors import InvalidInputError
 
 BOARD_THICKNESS = 0.02  # [m]
+GRAVITY = 9.81  # [m/s^2]
 
 
 @dataclass(frozen=True)
@@ -167,6 +168,7 @@ class World:
     zones: dict[str, DropZone] = field(default_factory=dict)
     held_by: str | None = None
     T_gripper_object: pin.SE3 | None = None
+    falling: dict[str, float] = field(default_factory=dict)  # name -> downward speed [m/s]
 
     def surface_below(self, p_world: np.ndarray) -> float:
         """Height [m] of the highest supporting surface at or below the point (floor = 0)."""
@@ -197,7 +199,7 @@ class World:
                 obj, T_world_object=T_world_gripper * self.T_gripper_object)
 
     def release(self) -> str | None:
-        """Let go of the held object: it drops upright onto the surface below its centre.
+        """Let go of the held object: it turns upright and starts to fall (see :meth:`step`).
 
         Returns:
             The released object's name, or None if nothing was held.
@@ -206,16 +208,30 @@ class World:
         if name is None:
             return None
         obj = self.objects[name]
-        p = obj.T_world_object.translation.copy()
-        bottom = p[2] - obj.half_height
-        surface = self.surface_below(np.array([p[0], p[1], bottom]))
-        yaw = _yaw_of(obj.T_world_object.rotation)
-        R = pin.utils.rpyToMatrix(0.0, 0.0, yaw)
-        p[2] = surface + obj.half_height
-        self.objects[name] = replace(obj, T_world_object=pin.SE3(R, p))
+        R = pin.utils.rpyToMatrix(0.0, 0.0, _yaw_of(obj.T_world_object.rotation))
+        self.objects[name] = replace(obj, T_world_object=pin.SE3(R, obj.T_world_object.translation))
         self.held_by = None
         self.T_gripper_object = None
+        self.falling[name] = 0.0
+        self.step(0.0)
         return name
+
+    def step(self, dt: float) -> None:
+        """Advance falling objects by dt [s]: v += g dt, z -= v dt, until each one's bottom
+        reaches the surface below it, where it stops."""
+        for name in list(self.falling):
+            obj = self.objects[name]
+            speed = self.falling[name] + GRAVITY * dt
+            p = obj.T_world_object.translation.copy()
+            surface = self.surface_below(np.array([p[0], p[1], p[2] - obj.half_height]))
+            p[2] -= speed * dt
+            if p[2] - obj.half_height <= surface:
+                p[2] = surface + obj.half_height
+                del self.falling[name]
+            else:
+                self.falling[name] = speed
+            self.objects[name] = replace(obj, T_world_object=pin.SE3(obj.T_world_object.rotation,
+                                                                     p))
 
     def zone_of(self, name: str) -> str | None:
         """The drop zone the object's centre is in, or None."""

@@ -8,7 +8,7 @@ A scenario's task is a list of steps; each becomes a run of states, named ``<ste
            -> retreat -> stow
     place: plan_base -> navigate -> place -> release -> retreat -> tuck
     go_to: plan_base -> navigate
-    reach: reach
+    reach: [raise_torso ->] reach
     done
 
 Every state asks the planners for a plan and hands it to the controllers through the switchable
@@ -63,6 +63,8 @@ BASE_POS_TOLERANCE = 0.03  # [m]
 BASE_YAW_TOLERANCE = 0.05  # [rad]
 OFF_TRACK = 0.20  # [m] base distance from its reference that triggers a replan
 IK_TRIES = 3
+IK_ITERATIONS = 4000  # per IK call (about 20 ms); the answer does not depend on wall time
+IK_TIMEOUT = 10.0  # [s] a safety net only
 REPLAN_TRIES = 2
 REGRASP_TRIES = 1
 INFLATION_STEP = 0.05  # [m] extra inflation per replan
@@ -165,9 +167,10 @@ class TaskContext:
         return dict(zip(self.robot.groups["arm"].joints, q_chain, strict=True))
 
     def solve_ik(self, T_world_target: pin.SE3, q_seed_chain: np.ndarray | None = None,
-                 random_seed: bool = False, mode: str = "distance"):
+                 random_seed: bool = False):
         """IK of the arm chain (arm_base -> end effector) for a world target, with the base and
-        torso where the references will hold them."""
+        torso where the references will hold them. Bounded by iterations, not wall time, so a
+        run stays a pure function of (scenario, seed)."""
         robot = self.robot
         q_plan = robot.set_group_positions(self.state.q, "torso",
                                            [self._final_of("torso_lift_joint")])
@@ -184,8 +187,8 @@ class TaskContext:
             hi_c = np.where(np.isfinite(hi[idx]), hi[idx], np.pi)
             q_seed_chain = self.rng.uniform(lo_c, hi_c)
         return ik_solve(robot, robot.arm_base, robot.end_effector, T_base_target,
-                        q_seed=q_seed_chain, timeout=0.05, mode=mode,
-                        seed=int(self.rng.integers(2**31)))
+                        q_seed=q_seed_chain, timeout=IK_TIMEOUT, mode="speed",
+                        seed=int(self.rng.integers(2**31)), max_iterations=IK_ITERATIONS)
 
     def _final_of(self, joint: str) -> float:
         return float(self.arm_ref.q_final[self.arm_joints.index(joint)])
@@ -305,7 +308,7 @@ class Navigate(State):
             ctx.base_ref.hold(pose)
             ctx.note(t, f"off track by {off:.2f} m: replanning with inflation "
                         f"{ctx.inflation:.2f} m")
-            return ctx.fail(f"off track by {off:.2f} m")
+            return "replan"
         if t < ctx.base_ref.t_end + SETTLE_TIME:
             return None
         goal = ctx.base_ref.pose_final
@@ -342,7 +345,7 @@ class ArmMotion(State):
             if self.retry_ik and self.tries < IK_TRIES:
                 self.tries += 1
                 ctx.note(t, f"{self.name}: {self.problem}; retrying with a new IK seed")
-                return ctx.fail(self.problem)  # -> "fail" leads back to this state
+                return "retry"
             return ctx.fail(f"{self.name}: {self.problem}")
         if t < ctx.arm_ref.t_end + SETTLE_TIME:
             return None
@@ -434,7 +437,7 @@ class Grasp(State):
                 self.regrasps += 1
                 ctx.gripper.open()
                 ctx.note(t, f"grasp missed {self.obj_name!r} (gap {gap:.3f} m): re-grasping")
-                return ctx.fail("the fingers closed on nothing")
+                return "regrasp"
             return ctx.fail(f"{self.name}: the fingers closed on nothing (gap {gap:.3f} m, "
                             f"object {width:.3f} m wide)")
         check = grasp_check(obj, ctx.gripper.squeeze_force())
@@ -460,7 +463,7 @@ class Release(State):
             if ctx.gripper.gap(ctx.state.q) > width + 0.01:
                 name = ctx.detach()
                 ctx.note(t, f"released {name!r} into zone {ctx.world.zone_of(name)!r}")
-        if ctx.held is None and t - self.t0 > 0.5:
+        if ctx.held is None and not ctx.world.falling and t - self.t0 > 0.5:
             return "released"
         if t - self.t0 > 3.0:
             return ctx.fail(f"{self.name}: the gripper did not open")
@@ -492,8 +495,13 @@ def _states_of(step: Step, p: str, ctx: TaskContext) -> list[State]:
     if step.kind == "go_to":
         pose = np.array(step.args["pose"])
         return [PlanBase(f"{p}/plan_base", {}, lambda ctx: pose, step),
-                Navigate(f"{p}/navigate", {"fail": f"{p}/plan_base"})]
-    return [_reach_state(step, p)]
+                Navigate(f"{p}/navigate", {"replan": f"{p}/plan_base"})]
+    states = []
+    if "torso" in step.args:
+        height = float(step.args["torso"])
+        states.append(MoveJoints(f"{p}/raise_torso", {},
+                                 lambda ctx: {ctx.robot.groups["torso"].joints[0]: height}))
+    return [*states, _reach_state(step, p)]
 
 
 def _pick_states(step: Step, p: str, ctx: TaskContext) -> list[State]:
@@ -548,15 +556,15 @@ def _pick_states(step: Step, p: str, ctx: TaskContext) -> list[State]:
 
     return [
         PlanBase(f"{p}/plan_base", {}, standoff, step),
-        Navigate(f"{p}/navigate", {"fail": f"{p}/plan_base"}),
+        Navigate(f"{p}/navigate", {"replan": f"{p}/plan_base"}),
         MoveJoints(f"{p}/raise_torso", {}, torso_height),
-        MoveToPose(f"{p}/pre_grasp", {"fail": f"{p}/pre_grasp"}, T_pre, "pre_grasp",
+        MoveToPose(f"{p}/pre_grasp", {"retry": f"{p}/pre_grasp"}, T_pre, "pre_grasp",
                    gripper_open=True),
         MoveStraight(f"{p}/approach", {}, T_grasp, "grasp"),
-        Grasp(f"{p}/grasp", {"fail": f"{p}/pre_grasp"}, name, effort),
+        Grasp(f"{p}/grasp", {"regrasp": f"{p}/pre_grasp"}, name, effort),
         MoveStraight(f"{p}/lift", {}, T_lift, "lift"),
         MoveStraight(f"{p}/retreat", {}, T_retreat, "retreat"),
-        MoveToPose(f"{p}/stow", {"fail": f"{p}/stow"}, _stow_pose, "stow"),
+        MoveToPose(f"{p}/stow", {"retry": f"{p}/stow"}, _stow_pose, "stow"),
     ]
 
 
@@ -598,8 +606,8 @@ def _place_states(step: Step, p: str) -> list[State]:
 
     return [
         PlanBase(f"{p}/plan_base", {}, standoff, step),
-        Navigate(f"{p}/navigate", {"fail": f"{p}/plan_base"}),
-        MoveToPose(f"{p}/pre_place", {"fail": f"{p}/pre_place"}, T_above_pre, "pre_place"),
+        Navigate(f"{p}/navigate", {"replan": f"{p}/plan_base"}),
+        MoveToPose(f"{p}/pre_place", {"retry": f"{p}/pre_place"}, T_above_pre, "pre_place"),
         MoveStraight(f"{p}/place", {}, T_place, "place"),
         Release(f"{p}/release", {}),
         MoveStraight(f"{p}/retreat", {}, T_back, "retreat_place"),
@@ -613,4 +621,4 @@ def _reach_state(step: Step, p: str) -> State:
         return MoveJoints(f"{p}/reach", {}, lambda ctx: dict(ctx.robot.poses[pose_name]))
     x, y, z, roll, pitch, yaw = step.args["pose"]
     T = pin.SE3(pin.utils.rpyToMatrix(roll, pitch, yaw), np.array([x, y, z]))
-    return MoveToPose(f"{p}/reach", {"fail": f"{p}/reach"}, lambda ctx: T, f"{p}_target")
+    return MoveToPose(f"{p}/reach", {"retry": f"{p}/reach"}, lambda ctx: T, f"{p}_target")
