@@ -24,6 +24,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	mkdir -p runs/bench
 	$(BIN)/wbc bench ik --json runs/bench/ik.json
+	$(BIN)/wbc bench ik --robot panda --json runs/bench/ik_panda.json
 	$(BIN)/wbc bench astar --json runs/bench/astar.json
 	$(BIN)/wbc bench sim --json runs/bench/sim.json
 
