@@ -139,7 +139,6 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
     ctx = TaskContext(robot=robot, scenario=scenario, world=world, grid=grid,
                       arm_joints=arm_joints, arm_ref=arm_ref, base_ref=base_ref,
                       gripper=gripper, rng=np.random.default_rng(scenario.sim.seed))
-    ctx.sim = sim
     ctx.state = sim.state
     fsm = build_task(ctx)
     ctx.fsm = fsm

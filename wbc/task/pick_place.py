@@ -29,6 +29,7 @@ direction; nothing of it is written in the scenario.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -81,6 +82,7 @@ class TaskContext:
         grid: The world's occupancy grid (not inflated).
         state: The latest simulated state (updated by the runner).
         fsm: The machine (for ``fail``).
+        attach, detach, sim_contact: Hooks into the simulated world, bound by the runner.
         base_plans: Every planned base trajectory (for plots and playback).
         targets: Gripper target frames (name -> T_world_target), for playback.
         held: Name of the object in the gripper, or None.
@@ -98,7 +100,9 @@ class TaskContext:
     rng: np.random.Generator
     state: object = None
     fsm: StateMachine | None = None
-    sim: object = None
+    attach: Callable[[str], None] | None = None  # start holding an object (runner binds it)
+    detach: Callable[[], str | None] | None = None  # let go; returns the object's name
+    sim_contact: Callable[[str], bool] | None = None  # do the pads touch this object?
     base_plans: list = field(default_factory=list)
     astar_results: list = field(default_factory=list)
     targets: dict = field(default_factory=dict)
@@ -254,10 +258,9 @@ class CheckStatus(State):
 class PlanBase(State):
     """A* on the inflated grid to a goal pose, then a drivable, time-parameterised path."""
 
-    def __init__(self, name, transitions, goal_fn, step: Step):
+    def __init__(self, name, transitions, goal_fn):
         super().__init__(name, transitions)
         self.goal_fn = goal_fn
-        self.step_spec = step
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
         try:
@@ -494,7 +497,7 @@ def _states_of(step: Step, p: str, ctx: TaskContext) -> list[State]:
         return _place_states(step, p)
     if step.kind == "go_to":
         pose = np.array(step.args["pose"])
-        return [PlanBase(f"{p}/plan_base", {}, lambda ctx: pose, step),
+        return [PlanBase(f"{p}/plan_base", {}, lambda ctx: pose),
                 Navigate(f"{p}/navigate", {"replan": f"{p}/plan_base"})]
     states = []
     if "torso" in step.args:
@@ -555,7 +558,7 @@ def _pick_states(step: Step, p: str, ctx: TaskContext) -> list[State]:
                                                   hi[sl.start] - 0.01))}
 
     return [
-        PlanBase(f"{p}/plan_base", {}, standoff, step),
+        PlanBase(f"{p}/plan_base", {}, standoff),
         Navigate(f"{p}/navigate", {"replan": f"{p}/plan_base"}),
         MoveJoints(f"{p}/raise_torso", {}, torso_height),
         MoveToPose(f"{p}/pre_grasp", {"retry": f"{p}/pre_grasp"}, T_pre, "pre_grasp",
@@ -605,7 +608,7 @@ def _place_states(step: Step, p: str) -> list[State]:
         return dict(ctx.robot.poses["tuck"])
 
     return [
-        PlanBase(f"{p}/plan_base", {}, standoff, step),
+        PlanBase(f"{p}/plan_base", {}, standoff),
         Navigate(f"{p}/navigate", {"replan": f"{p}/plan_base"}),
         MoveToPose(f"{p}/pre_place", {"retry": f"{p}/pre_place"}, T_above_pre, "pre_place"),
         MoveStraight(f"{p}/place", {}, T_place, "place"),

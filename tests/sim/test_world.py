@@ -1,0 +1,63 @@
+"""The world: surfaces, carrying, releasing (falling under gravity), zones."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from wbc.sim.world import DropZone, Shelf, World, WorldObject
+
+
+def make_world():
+    shelf = Shelf("s", (2.0, 0.0), 0.0, (0.5, 1.0, 1.5), (0.4, 0.8))
+    box = WorldObject("box", "box", (0.06, 0.06, 0.16), 0.5, 0.6,
+                      pin.SE3(np.eye(3), np.array([2.0, 0.0, 0.88])))
+    zone = DropZone("bin", (0.0, 2.0, 0.45), (0.4, 0.4), 0.15)
+    return World((5.0, 5.0), shelves={"s": shelf}, objects={"box": box}, zones={"bin": zone})
+
+
+def test_surfaces_below_points():
+    w = make_world()
+    assert w.surface_below(np.array([2.0, 0.0, 0.85])) == pytest.approx(0.8)
+    assert w.surface_below(np.array([2.0, 0.0, 0.79])) == pytest.approx(0.4)
+    assert w.surface_below(np.array([0.0, 2.0, 1.0])) == pytest.approx(0.45)
+    assert w.surface_below(np.array([4.0, 4.0, 1.0])) == 0.0
+
+
+def test_carried_object_keeps_its_pose_in_the_gripper():
+    w = make_world()
+    T_world_gripper = pin.SE3(np.eye(3), np.array([2.0, 0.0, 0.88]))
+    w.attach("box", T_world_gripper)
+    T_new = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.3, 1.0), np.array([1.0, 1.0, 1.2]))
+    w.carry(T_new)
+    assert np.allclose(w.objects["box"].T_world_object.homogeneous, T_new.homogeneous)
+
+
+def test_released_object_falls_with_gravity_and_lands_in_the_bin():
+    w = make_world()
+    w.attach("box", pin.SE3(np.eye(3), np.array([2.0, 0.0, 0.88])))
+    tilted = pin.SE3(pin.utils.rpyToMatrix(0.1, 0.0, 0.5), np.array([0.0, 2.0, 0.80]))
+    w.carry(tilted)
+    assert w.release() == "box" and w.held_by is None
+    dt, t = 0.001, 0.0
+    while w.falling:
+        w.step(dt)
+        t += dt
+        assert t < 1.0
+    obj = w.objects["box"]
+    # Dropped from a bottom height of 0.72 m onto the 0.45 m bin floor: 0.27 m in about
+    # sqrt(2 h / g) = 0.235 s, upright, same heading.
+    assert t == pytest.approx(np.sqrt(2 * 0.27 / 9.81), abs=0.01)
+    assert obj.T_world_object.translation[2] == pytest.approx(0.45 + 0.08)
+    assert np.allclose(obj.T_world_object.rotation[:, 2], [0, 0, 1])
+    assert pin.rpy.matrixToRpy(obj.T_world_object.rotation)[2] == pytest.approx(0.5, abs=1e-9)
+    assert w.zone_of("box") == "bin"
+
+
+def test_object_geometry():
+    box = make_world().objects["box"]
+    assert box.half_height == pytest.approx(0.08)
+    assert box.width_across(np.array([0.0, 1.0, 0.0])) == pytest.approx(0.06)
+    assert box.width_across(np.array([1.0, 1.0, 0.0])) == pytest.approx(0.06 * np.sqrt(2))
+    inertia = box.inertia()
+    assert inertia.mass == pytest.approx(0.5)
+    assert inertia.inertia[2, 2] == pytest.approx(0.5 * (0.06**2 + 0.06**2) / 12)
