@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from model_sampling import random_q
 
 import wbc
 from wbc.dh import DHRow, DHTable, chain_joints, dh_table, main
@@ -16,27 +17,6 @@ from wbc.errors import InvalidInputError, UnknownNameError
 
 N_CONFIGS = 300
 TOL = 1e-9  # [m] and [rad]
-
-
-def _random_q(model: pin.Model, rng: np.random.Generator) -> np.ndarray:
-    """Uniform over the joint limits (angles in [-pi, pi] for continuous joints, base in a
-    4 m square with any heading)."""
-    q = pin.neutral(model)
-    for j in range(1, model.njoints):
-        jm, iq = model.joints[j], model.joints[j].idx_q
-        if jm.nq == 4 and jm.nv == 3:  # planar base
-            yaw = rng.uniform(-np.pi, np.pi)
-            q[iq:iq + 4] = (*rng.uniform(-2.0, 2.0, 2), np.cos(yaw), np.sin(yaw))
-        elif jm.nq == 2:  # continuous
-            angle = rng.uniform(-np.pi, np.pi)
-            q[iq:iq + 2] = (np.cos(angle), np.sin(angle))
-        elif jm.nq == 1:
-            lo, hi = model.lowerPositionLimit[iq], model.upperPositionLimit[iq]
-            ok = max(abs(lo), abs(hi)) < 1e3 and hi > lo
-            q[iq] = rng.uniform(lo, hi) if ok else rng.uniform(-np.pi, np.pi)
-        else:
-            raise AssertionError(f"no sampler for {jm.shortname()}")
-    return q
 
 
 def _chain_values(model: pin.Model, chain: list[int], q: np.ndarray) -> np.ndarray:
@@ -69,7 +49,7 @@ def _assert_dh_matches_pin(model: pin.Model, base: str, tip: str, seed: int,
     rng = np.random.default_rng(seed)
     worst = (0.0, 0.0)
     for _ in range(n):
-        q = _random_q(model, rng)
+        q = random_q(model, rng)
         err = _pose_error(_pin_T(model, data, q, base, tip),
                           table.forward(_chain_values(model, chain, q)))
         worst = (max(worst[0], err[0]), max(worst[1], err[1]))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from model_sampling import random_q
 
 import wbc
 from wbc import dynamics as dyn
@@ -15,32 +16,11 @@ N_CONFIGS = 40
 N_LAGRANGE = 15
 
 
-def _random_q(model: pin.Model, rng: np.random.Generator) -> np.ndarray:
-    """Uniform over the joint limits (angles in [-pi, pi] for continuous joints, base in a
-    4 m square with any heading)."""
-    q = pin.neutral(model)
-    for j in range(1, model.njoints):
-        jm, iq = model.joints[j], model.joints[j].idx_q
-        if jm.nq == 4 and jm.nv == 3:  # planar base
-            yaw = rng.uniform(-np.pi, np.pi)
-            q[iq:iq + 4] = (*rng.uniform(-2.0, 2.0, 2), np.cos(yaw), np.sin(yaw))
-        elif jm.nq == 2:  # continuous
-            angle = rng.uniform(-np.pi, np.pi)
-            q[iq:iq + 2] = (np.cos(angle), np.sin(angle))
-        elif jm.nq == 1:
-            lo, hi = model.lowerPositionLimit[iq], model.upperPositionLimit[iq]
-            ok = max(abs(lo), abs(hi)) < 1e3 and hi > lo
-            q[iq] = rng.uniform(lo, hi) if ok else rng.uniform(-np.pi, np.pi)
-        else:
-            raise AssertionError(f"no sampler for {jm.shortname()}")
-    return q
-
-
 def _samples(model: pin.Model, seed: int, n: int):
     """n seeded (q, v, a) triples: v, a ~ N(0, 1) per entry [rad/s, rad/s^2 | m/s, m/s^2]."""
     rng = np.random.default_rng(seed)
     for _ in range(n):
-        yield _random_q(model, rng), rng.normal(size=model.nv), rng.normal(size=model.nv)
+        yield random_q(model, rng), rng.normal(size=model.nv), rng.normal(size=model.nv)
 
 
 @pytest.fixture(scope="module")

@@ -17,6 +17,7 @@ import pytest
 import yourdfpy
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from model_sampling import random_q
 
 import wbc
 from wbc import dynamics as dyn
@@ -30,27 +31,6 @@ needs_reference = pytest.mark.skipif(not REFERENCE_URDF.is_file(),
                                      reason=f"reference URDF absent: {REFERENCE_URDF}")
 N_FK = 1000
 TOL = 1e-9
-
-
-def _random_q(model: pin.Model, rng: np.random.Generator) -> np.ndarray:
-    """Uniform over the joint limits (angles in [-pi, pi] for continuous joints, base in a
-    4 m square with any heading)."""
-    q = pin.neutral(model)
-    for j in range(1, model.njoints):
-        jm, iq = model.joints[j], model.joints[j].idx_q
-        if jm.nq == 4 and jm.nv == 3:  # planar base
-            yaw = rng.uniform(-np.pi, np.pi)
-            q[iq:iq + 4] = (*rng.uniform(-2.0, 2.0, 2), np.cos(yaw), np.sin(yaw))
-        elif jm.nq == 2:  # continuous
-            angle = rng.uniform(-np.pi, np.pi)
-            q[iq:iq + 2] = (np.cos(angle), np.sin(angle))
-        elif jm.nq == 1:
-            lo, hi = model.lowerPositionLimit[iq], model.upperPositionLimit[iq]
-            ok = max(abs(lo), abs(hi)) < 1e3 and hi > lo
-            q[iq] = rng.uniform(lo, hi) if ok else rng.uniform(-np.pi, np.pi)
-        else:
-            raise AssertionError(f"no sampler for {jm.shortname()}")
-    return q
 
 
 def _joint_values(model: pin.Model, q: np.ndarray) -> dict[str, float]:
@@ -119,7 +99,7 @@ def test_fk_of_every_link_equals_the_reference_urdf(robot, reference):
     rng = np.random.default_rng(11)
     worst, where = 0.0, ""
     for _ in range(N_FK):
-        q = _random_q(robot.model, rng)
+        q = random_q(robot.model, rng)
         q_ref = _q_from_values(reference, _joint_values(robot.model, q))  # bellows_joint = 0
         a = _placements_in(robot.model, ours, q, "base_link", frames)
         b = _placements_in(reference, ref, q_ref, "base_link", frames)
@@ -140,7 +120,7 @@ def test_fk_of_every_link_equals_yourdfpy(robot):
     rng = np.random.default_rng(12)
     worst, where = 0.0, ""
     for _ in range(300):  # yourdfpy's scene graph costs ~1 ms per configuration
-        q = _random_q(robot.model, rng)
+        q = random_q(robot.model, rng)
         values = _joint_values(robot.model, q)
         urdf.update_cfg({j: values[j] for j in urdf.actuated_joint_names})
         ours = _placements_in(robot.model, data, q, "base_link", links)
@@ -163,7 +143,7 @@ def test_fixed_base_arm_mass_matrix_equals_the_reference(robot, reference):
     assert [ref.names[j] for j in range(1, ref.njoints)] == list(keep)
     rng = np.random.default_rng(13)
     for _ in range(200):
-        q = _random_q(ours, rng)
+        q = random_q(ours, rng)
         q_ref = _q_from_values(ref, _joint_values(ours, q))
         M, M_ref = dyn.mass_matrix(ours, q), dyn.mass_matrix(ref, q_ref)
         assert np.linalg.norm(M - M_ref) < 1e-9 * np.linalg.norm(M_ref)
@@ -182,7 +162,7 @@ def test_mobile_mass_matrix_equals_the_reference_with_bellows_locked(robot):
                            for j in range(1, robot.model.njoints)])  # our v index -> ref's
     rng = np.random.default_rng(14)
     for _ in range(100):
-        q = _random_q(robot.model, rng)
+        q = random_q(robot.model, rng)
         q_ref = _q_from_values(ref, _joint_values(robot.model, q))
         q_ref[ref.joints[1].idx_q:ref.joints[1].idx_q + 4] = q[robot.joint_q(BASE_JOINT)]
         M, M_ref = dyn.mass_matrix(robot, q), dyn.mass_matrix(ref, q_ref)[np.ix_(perm, perm)]
@@ -266,7 +246,7 @@ def test_tiago_loads_and_its_arm_fk_agrees_with_yourdfpy():
     rng = np.random.default_rng(15)
     worst = 0.0
     for _ in range(300):
-        q = _random_q(robot.model, rng)
+        q = random_q(robot.model, rng)
         values = _joint_values(robot.model, q)
         urdf.update_cfg({j: values.get(j, 0.0) for j in urdf.actuated_joint_names})
         ours = _placements_in(robot.model, data, q, "torso_lift_link", arm_links)

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from wbc.dynamics import _model_data
 from wbc.errors import InvalidInputError
 from wbc.robot import BASE_JOINT, Robot
 
@@ -41,10 +42,13 @@ def frame_placement(robot: Robot, q: np.ndarray, frame: str) -> pin.SE3:
 def frame_jacobian(robot: Robot, q: np.ndarray, frame: str,
                    reference: pin.ReferenceFrame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
                    ) -> np.ndarray:
-    """6 x nv Jacobian of ``frame`` (linear rows first) at q, in the given reference frame."""
+    """6 x nv Jacobian of ``frame`` (linear rows first) at q, in the given reference frame.
+
+    Uses the model's cached ``pin.Data`` (see :mod:`wbc.dynamics`: not thread-safe); the result
+    is a fresh array."""
     fid = robot.frame_id(frame)
-    data = robot.model.createData()
-    return pin.computeFrameJacobian(robot.model, data, q, fid, reference)
+    model, data = _model_data(robot)
+    return pin.computeFrameJacobian(model, data, q, fid, reference)
 
 
 @dataclass(frozen=True)

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
+from control_fixtures import Still
 
-import wbc
 from wbc.control.base_tracking import BaseTracker
 from wbc.control.compose import compose
 from wbc.control.computed_torque import ComputedTorque
@@ -21,19 +21,6 @@ from wbc.sim.state import State
 
 ARM = ["torso_lift_joint", "shoulder_pan_joint", "shoulder_lift_joint", "upperarm_roll_joint",
        "elbow_flex_joint", "forearm_roll_joint", "wrist_flex_joint", "wrist_roll_joint"]
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return wbc.load_robot("fetch")
-
-
-class Still:
-    def __init__(self, pose):
-        self.value = (*pose, 0.0, 0.0)
-
-    def sample(self, t):
-        return self.value
 
 
 def _positions(robot, q):
@@ -174,3 +161,13 @@ def test_validation(robot):
         ComputedTorque(robot, ARM, object())
     with pytest.raises(InvalidInputError, match="no gain for joints"):
         ComputedTorque(robot, ARM, Hold(np.zeros(8)), kp={"elbow_flex_joint": 1.0})
+
+
+def test_a_reference_over_other_joints_is_rejected(robot):
+    arm = robot.groups["arm"].joints
+    traj = JointTrajectory.quintic(arm, [0.0] * 7, [0.1] * 7, 1.0, 1.0)
+    with pytest.raises(InvalidInputError, match="differ from the controlled joints"):
+        ComputedTorque(robot, "torso+arm", traj)
+    with pytest.raises(InvalidInputError, match="differ from the controlled joints"):
+        JointPID(robot, "torso+arm", traj)
+    ComputedTorque(robot, "arm", traj)  # the matching joints are accepted

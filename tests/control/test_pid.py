@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from control_fixtures import Still
 
-import wbc
 from wbc.control.base_tracking import BaseTracker
 from wbc.control.compose import compose
 from wbc.control.pid import JointPID
@@ -14,19 +14,6 @@ from wbc.errors import InvalidInputError, UnknownNameError
 from wbc.planning.quintic import JointTrajectory
 from wbc.sim.simulator import Simulator
 from wbc.sim.state import State
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return wbc.load_robot("fetch")
-
-
-class Still:
-    def __init__(self, pose):
-        self.value = (*pose, 0.0, 0.0)
-
-    def sample(self, t):
-        return self.value
 
 
 def _run(robot, controller, q0, duration):

@@ -29,10 +29,7 @@ from __future__ import annotations
 
 import argparse
 import gc
-import json
 import math
-import os
-import platform
 import re
 import sys
 import time
@@ -40,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
+from wbc.bench.common import machine_info, write_json
 from wbc.planning.astar import astar, planner_for
 from wbc.planning.grid import MovingAIProblem, OccupancyGrid, load_movingai_map, load_movingai_scen
 
@@ -47,6 +45,8 @@ __all__ = ["default_maps_dir", "discover", "main", "run_map", "sample_evenly"]
 
 _REL_TOL = 1e-4
 _SQRT2 = math.sqrt(2.0)
+#: Packages whose versions go into the JSON's machine entry.
+_PACKAGES = ("numpy", "scipy", "numba", "tcod")
 
 
 def default_maps_dir() -> Path:
@@ -211,29 +211,6 @@ def run_map(
     return entry
 
 
-def _machine() -> dict:
-    import numba
-    import scipy
-
-    info = {
-        "platform": platform.platform(),
-        "processor": platform.processor() or platform.machine(),
-        "machine": platform.machine(),
-        "cpu_count": os.cpu_count(),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "numba": numba.__version__,
-    }
-    try:
-        import tcod
-
-        info["tcod"] = tcod.__version__
-    except ImportError:
-        info["tcod"] = None
-    return info
-
-
 def _table(maps: dict, with_tcod: bool) -> str:
     head = f"{'map':<34} {'queries':>7} {'opt%':>6} {'mean ms':>8} {'med ms':>8} {'nodes':>9}"
     if with_tcod:
@@ -322,9 +299,8 @@ def main(argv: list[str] | None = None) -> int:
     print(_table(results, with_tcod))
     print(f"total wall time {time.perf_counter() - t_start:.1f} s")
     if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
         payload = {
-            "machine": _machine(),
+            "machine": machine_info(_PACKAGES),
             "settings": {
                 "connectivity": 8,
                 "heuristic": "octile",
@@ -335,7 +311,7 @@ def main(argv: list[str] | None = None) -> int:
             },
             "maps": results,
         }
-        args.json.write_text(json.dumps(payload, indent=2) + "\n")
+        write_json(args.json, payload)
     return 0
 
 

@@ -24,10 +24,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.metadata
-import json
 import math
-import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -35,6 +32,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from wbc.bench.common import machine_info, write_json
 from wbc.errors import WbcError
 from wbc.ik import SQPIK, PseudoinverseIK, RacingIK, get_chain
 
@@ -44,6 +42,8 @@ DEFAULT_CHAINS = {
     "fetch": ("torso_lift_link", "gripper_link"),
     "panda": ("panda_link0", "panda_link8"),
 }
+#: Packages whose versions go into the JSON's machine entry.
+_PACKAGES = ("numpy", "numba", "pinocchio", "proxsuite", "pytracik")
 
 
 def _panda_urdf() -> Path:
@@ -192,28 +192,6 @@ def run(model: pin.Model, base: str, tip: str, *, n: int = 10_000, seed: int = 0
     return stats
 
 
-def _machine() -> dict:
-    import numba
-    import proxsuite
-
-    info = {
-        "platform": platform.platform(),
-        "processor": platform.processor() or platform.machine(),
-        "machine": platform.machine(),
-        "cpu_count": os.cpu_count(),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "numba": numba.__version__,
-        "pinocchio": pin.__version__,
-        "proxsuite": proxsuite.__version__,
-    }
-    try:
-        info["pytracik"] = importlib.metadata.version("pytracik")
-    except importlib.metadata.PackageNotFoundError:
-        info["pytracik"] = None
-    return info
-
-
 def _table(stats: dict) -> str:
     head = (f"{'solver':<14} {'success %':>9} {'mean ms':>8} {'median ms':>9} {'p95 ms':>7}"
             f" {'max pos err m':>13} {'max rot err rad':>15}")
@@ -275,9 +253,8 @@ def main(argv: list[str] | None = None) -> int:
     if "tracik" not in stats and "tracik" in solvers:
         print("(TRAC-IK not run: pytracik not installed or no URDF)")
     if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
         payload = {
-            "machine": _machine(),
+            "machine": machine_info(_PACKAGES),
             "n": args.n,
             "seed": args.seed,
             "timeout_s": args.timeout,
@@ -287,7 +264,7 @@ def main(argv: list[str] | None = None) -> int:
             "tip": tip,
             "solvers": stats,
         }
-        args.json.write_text(json.dumps(payload, indent=2) + "\n")
+        write_json(args.json, payload)
     return 0
 
 

@@ -26,10 +26,7 @@ Run: ``python -m wbc.bench.sim [--json FILE] [--plots DIR]`` (wired as ``wbc ben
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import os
-import platform
 import sys
 import time
 from dataclasses import dataclass
@@ -39,6 +36,7 @@ import numpy as np
 
 import wbc
 from wbc import metrics
+from wbc.bench.common import machine_info, write_json
 from wbc.control.base_tracking import BaseTracker
 from wbc.control.compose import compose
 from wbc.control.computed_torque import ComputedTorque
@@ -55,6 +53,8 @@ __all__ = ["PREGRASP", "arm_reach_trajectory", "base_route", "main", "run_arm_re
 PREGRASP = {"torso_lift_joint": 0.25, "shoulder_pan_joint": 0.0, "shoulder_lift_joint": 0.3,
             "upperarm_roll_joint": 0.0, "elbow_flex_joint": -0.4, "forearm_roll_joint": 0.0,
             "wrist_flex_joint": 0.1, "wrist_roll_joint": 0.0}
+#: Packages whose versions go into the JSON's machine entry.
+_PACKAGES = ("numpy", "pinocchio", "numba", "wbc", "mujoco")
 
 
 class StaticPose:
@@ -306,24 +306,6 @@ def pin_gravity(robot: Robot, q: np.ndarray) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- report
-def machine_info() -> dict:
-    import numba
-    import pinocchio
-
-    info = {"platform": platform.platform(), "processor": platform.processor(),
-            "machine": platform.machine(), "cpu_count": os.cpu_count(),
-            "python": sys.version.split()[0], "numpy": np.__version__,
-            "pinocchio": pinocchio.__version__, "numba": numba.__version__,
-            "wbc": wbc.__version__}
-    try:
-        import mujoco
-
-        info["mujoco"] = mujoco.__version__
-    except ImportError:  # pragma: no cover - optional
-        info["mujoco"] = None
-    return info
-
-
 def _warm_up(robot: Robot) -> None:
     """Compile (or load from cache) the numba kernels outside the timed runs."""
     traj, joints, q_start = arm_reach_trajectory(robot)
@@ -366,7 +348,7 @@ def main(argv: list[str] | None = None) -> int:
             mj["mj_step_only_steps_per_s"] = max(r["mj_step_only_steps_per_s"] for r in runs)
             mj["steps_per_s_runs"] = [r["steps_per_s"] for r in runs]
     result = {
-        "machine": machine_info(),
+        "machine": machine_info(_PACKAGES),
         "steps_per_s": route.steps_per_s,
         "realtime_factor": route.steps_per_s * 1e-3,
         "tracking": {
@@ -409,8 +391,7 @@ def main(argv: list[str] | None = None) -> int:
                              planned_xy=traj.path_xy, grid=grid)
         plots.plot_tracking_error(robot, route.log, args.plots / "base_route_error.png")
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(result, indent=2))
+        write_json(args.json, result)
     return 0
 
 

@@ -1,4 +1,4 @@
-"""Index bookkeeping shared by the joint controllers (private)."""
+"""Index bookkeeping and the base class shared by the joint controllers (private)."""
 
 from __future__ import annotations
 
@@ -6,9 +6,11 @@ from collections.abc import Sequence
 
 import numba
 import numpy as np
+import pinocchio as pin
 
 from wbc.errors import InvalidInputError, UnknownNameError
 from wbc.robot import BASE_JOINT, Robot
+from wbc.sim.simulator import PayloadMixin
 
 
 def resolve_joints(robot: Robot, joints: Sequence[str] | str) -> tuple[str, ...]:
@@ -65,6 +67,40 @@ class JointSelection:
         return out
 
 
+class JointController(PayloadMixin):
+    """What the joint controllers share: the controlled joints (:class:`JointSelection`) and
+    the controller's own copy of the model, which :meth:`set_payload` updates with the payload
+    the controller believes is held.
+
+    Attributes:
+        joints: The controlled joints.
+        idx_v: Their v indices.
+        model: The controller's copy of ``robot.model``.
+        data: Its ``pin.Data``.
+    """
+
+    def __init__(self, robot: Robot, joints: Sequence[str] | str):
+        self.joints = JointSelection(robot, joints)
+        self.idx_v = self.joints.idx_v
+        self.model = pin.Model(robot.model)
+        self.data = self.model.createData()
+        self._payload_original: dict[int, pin.Inertia] = {}
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """The controlled joints, in the order of the reference and of the gains."""
+        return self.joints.names
+
+    def check_reference(self, reference) -> None:
+        """A reference that names its joints (a JointTrajectory) must name exactly the
+        controlled joints, in the same order: its columns are read by position."""
+        names = getattr(reference, "joint_names", None)
+        if names is not None and tuple(names) != self.joints.names:
+            raise InvalidInputError(
+                f"{type(self).__name__}: the reference's joints {tuple(names)} differ from the "
+                f"controlled joints {self.joints.names}")
+
+
 @numba.njit(cache=True)
 def _positions(q, idx_q, continuous, out):
     for i in range(idx_q.shape[0]):
@@ -73,13 +109,17 @@ def _positions(q, idx_q, continuous, out):
 
 
 @numba.njit(cache=True)
+def joint_error(q_ref, q, k, continuous):
+    """``q_ref - q_k`` for one joint whose position starts at q index k [rad | m]; for a
+    continuous joint (q holds cos, sin) the angle error wrapped to [-pi, pi)."""
+    if continuous:
+        two_pi = 2.0 * np.pi
+        e = q_ref - np.arctan2(q[k + 1], q[k])
+        return e - two_pi * np.floor((e + np.pi) / two_pi)
+    return q_ref - q[k]
+
+
+@numba.njit(cache=True)
 def _error(q_ref, q, idx_q, continuous, out):
-    two_pi = 2.0 * np.pi
     for i in range(idx_q.shape[0]):
-        k = idx_q[i]
-        if continuous[i]:
-            e = q_ref[i] - np.arctan2(q[k + 1], q[k])
-            e = e - two_pi * np.floor((e + np.pi) / two_pi)
-            out[i] = e
-        else:
-            out[i] = q_ref[i] - q[k]
+        out[i] = joint_error(q_ref[i], q, idx_q[i], continuous[i])

@@ -56,17 +56,12 @@ import numba
 import numpy as np
 import pinocchio as pin
 
-from wbc.control._joints import JointSelection
+from wbc._linalg import cholesky, cholesky_solve
+from wbc.control._joints import JointController, joint_error
 from wbc.control.reference import RateLimited
 from wbc.errors import InvalidInputError
 from wbc.robot import Robot
-from wbc.sim.simulator import (
-    PayloadMixin,
-    cholesky,
-    cholesky_solve,
-    reduced_map,
-    sparse_columns,
-)
+from wbc.sim.simulator import reduced_map, sparse_columns
 from wbc.sim.state import State
 
 __all__ = ["ComputedTorque"]
@@ -93,7 +88,7 @@ def _gain_vector(name: str, value, joints: tuple[str, ...]) -> np.ndarray:
     return arr
 
 
-class ComputedTorque(PayloadMixin):
+class ComputedTorque(JointController):
     """Inverse-dynamics tracking of a joint reference (see the module docstring).
 
     Args:
@@ -121,7 +116,7 @@ class ComputedTorque(PayloadMixin):
                  reference_mode: str = "extrapolate",
                  uncontrolled_acceleration: str = "estimate", compensate_damping: bool = True,
                  saturate: bool = True):
-        self.joints = JointSelection(robot, joints)
+        super().__init__(robot, joints)
         names = self.joints.names
         defaults = robot.gains.get("computed_torque", {})
         if (kp is None or kd is None) and not {"kp", "kd"} <= set(defaults):
@@ -147,11 +142,9 @@ class ComputedTorque(PayloadMixin):
                                     f"{', '.join(_ACC_MODES)}")
         if not hasattr(reference, "sample"):
             raise InvalidInputError(f"ComputedTorque: reference {reference!r} has no sample(t)")
+        self.check_reference(reference)
         self.reference = RateLimited(reference, rate_hz, reference_mode)
         self.uncontrolled_acceleration = uncontrolled_acceleration
-        self.model = pin.Model(robot.model)
-        self.data = self.model.createData()
-        self.idx_v = self.joints.idx_v
         damping = np.array(robot.damping, dtype=float)[self.idx_v]
         self._damping = damping if compensate_damping else np.zeros_like(damping)
         lim = np.array(robot.effort_limit, dtype=float)[self.idx_v]
@@ -167,12 +160,7 @@ class ComputedTorque(PayloadMixin):
         self._no_M = np.zeros((self.model.nv, self.model.nv))
         self._A = np.zeros((nU, nU))
         self._L = np.zeros((nU, nU))
-        self._payload_original: dict[int, pin.Inertia] = {}
         self.reset()
-
-    @property
-    def joint_names(self) -> tuple[str, ...]:
-        return self.joints.names
 
     def set_reference(self, reference) -> None:
         """Track a new reference (``sample(t) -> (q, v, a)``) from now on."""
@@ -236,18 +224,12 @@ def _commanded_acceleration(q, v, q0, v0, a0, age, idx_q, idx_v, continuous, kp,
     ``estimate``, the consistent prediction of the module docstring. False if M_UU is not
     positive definite.
     """
-    two_pi = 2.0 * np.pi
     n_c = idx_q.shape[0]
     a_c = np.empty(n_c)
     for i in range(n_c):
         q_ref = q0[i] + age * (v0[i] + 0.5 * age * a0[i])
         v_ref = v0[i] + age * a0[i]
-        k = idx_q[i]
-        if continuous[i]:
-            e = q_ref - np.arctan2(q[k + 1], q[k])
-            e = e - two_pi * np.floor((e + np.pi) / two_pi)
-        else:
-            e = q_ref - q[k]
+        e = joint_error(q_ref, q, idx_q[i], continuous[i])
         err[i] = e
         iv = idx_v[i]
         if ki[i] > 0.0 and dt > 0.0 and not saturated[i]:

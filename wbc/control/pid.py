@@ -26,11 +26,10 @@ import numba
 import numpy as np
 import pinocchio as pin
 
-from wbc.control._joints import JointSelection
+from wbc.control._joints import JointController, joint_error
 from wbc.control.reference import Hold, RateLimited
 from wbc.errors import InvalidInputError
 from wbc.robot import Robot
-from wbc.sim.simulator import PayloadMixin
 from wbc.sim.state import State
 
 __all__ = ["JointPID"]
@@ -58,7 +57,7 @@ def _pid_gains(gains: Mapping, joints: tuple[str, ...]) -> tuple[np.ndarray, ...
     return tuple(out)
 
 
-class JointPID(PayloadMixin):
+class JointPID(JointController):
     """PID tracking of a joint reference (see the module docstring).
 
     Args:
@@ -80,7 +79,7 @@ class JointPID(PayloadMixin):
                  gains: Mapping | None = None, gravity_feedforward: bool = True,
                  velocity_feedforward: bool = True, derivative_filter: float = 0.002,
                  integral_limit=None, rate_hz: float = 200.0, reference_mode: str = "hold"):
-        self.joints = JointSelection(robot, joints)
+        super().__init__(robot, joints)
         names = self.joints.names
         if gains is None:
             gains = robot.gains.get("pid")
@@ -91,7 +90,6 @@ class JointPID(PayloadMixin):
             raise InvalidInputError(f"JointPID.derivative_filter must be >= 0 [s], got "
                                     f"{derivative_filter!r}")
         self.derivative_filter = float(derivative_filter)
-        self.idx_v = self.joints.idx_v
         self._limit = np.array(robot.effort_limit, dtype=float)[self.idx_v]
         if integral_limit is None:
             self._i_max = self._limit.copy()
@@ -101,6 +99,8 @@ class JointPID(PayloadMixin):
             if np.any(~(self._i_max >= 0)):
                 raise InvalidInputError(f"JointPID.integral_limit must be >= 0, got "
                                         f"{self._i_max.tolist()}")
+        if reference is not None:
+            self.check_reference(reference)
         self._base_reference = reference
         self._rate = rate_hz
         self._mode = reference_mode
@@ -108,23 +108,18 @@ class JointPID(PayloadMixin):
                                                                     reference_mode)
         self.gravity_feedforward = bool(gravity_feedforward)
         self.velocity_feedforward = bool(velocity_feedforward)
-        self.model = pin.Model(robot.model)
-        self.data = self.model.createData()
         self._no_gravity = np.zeros(self.model.nv)
         self._i_bound = np.divide(self._i_max, self.ki, out=np.full_like(self.ki, np.inf),
                                   where=self.ki > 0)
-        self._payload_original: dict[int, pin.Inertia] = {}
         self.reset()
-
-    @property
-    def joint_names(self) -> tuple[str, ...]:
-        return self.joints.names
 
     def set_reference(self, reference) -> None:
         """Track a new reference (``sample(t) -> (q, v, a)``, None: hold the next state seen)
         from now on; the integral and the rate filter carry over (bumpless switch)."""
         if reference is not None and not hasattr(reference, "sample"):
             raise InvalidInputError(f"JointPID: reference {reference!r} has no sample(t)")
+        if reference is not None:
+            self.check_reference(reference)
         self._base_reference = reference
         self.reference = (None if reference is None
                           else RateLimited(reference, self._rate, self._mode))
@@ -167,14 +162,8 @@ class JointPID(PayloadMixin):
 def _pid_kernel(q, v, q_ref, v_ref, g, idx_q, idx_v, continuous, kp, ki, kd, lim, i_bound,
                 integral, v_f, err, dt, alpha, velocity_ff, tau):
     """The PID law of the module docstring for every joint; updates integral, v_f, err."""
-    two_pi = 2.0 * np.pi
     for i in range(idx_q.shape[0]):
-        k = idx_q[i]
-        if continuous[i]:
-            e = q_ref[i] - np.arctan2(q[k + 1], q[k])
-            e = e - two_pi * np.floor((e + np.pi) / two_pi)
-        else:
-            e = q_ref[i] - q[k]
+        e = joint_error(q_ref[i], q, idx_q[i], continuous[i])
         err[i] = e
         iv = idx_v[i]
         v_f[i] += alpha * (v[iv] - v_f[i])

@@ -27,6 +27,8 @@ import math
 import numba as nb
 import numpy as np
 
+from wbc._linalg import cholesky, cholesky_solve
+
 # Layout of the per-problem configuration vector ``cfg`` (see ``pack_config``):
 #   RtT (9) | pt (3) | bounds (6) | mask (6) | lo (n) | hi (n) | params (N_PARAMS)
 CFG_HEAD = 24
@@ -40,6 +42,7 @@ S_HEAD = 4
 
 CONVERGED, CONTINUE, STALLED = 0, 1, 2
 UNBOUNDED = 1e300  # stands for "no joint limit" inside the kernels
+_PIVOT_FLOOR = 1e-300  # Cholesky pivots not above this are replaced by its square root
 
 
 def pack_config(RtT, pt, bounds, mask, lo, hi, params) -> np.ndarray:
@@ -186,34 +189,11 @@ def target_jacobian(J, R, RtT, w, th, mask, Jt):
 
 
 @nb.njit(cache=True)
-def _chol_solve6(A, b, y):
-    """Solve A y = b for SPD 6x6 A (lower triangle read, overwritten by its Cholesky factor)."""
-    _chol_solve(A, b, y, 6)
-
-
-@nb.njit(cache=True)
-def _chol_solve(A, b, y, m):
-    """Solve A y = b for SPD m x m A (lower triangle read, overwritten by its Cholesky
-    factor)."""
-    for i in range(m):
-        for k in range(i + 1):
-            s = A[i, k]
-            for r in range(k):
-                s -= A[i, r] * A[k, r]
-            if i == k:
-                A[i, i] = math.sqrt(s) if s > 1e-300 else 1e-150
-            else:
-                A[i, k] = s / A[k, k]
-    for i in range(m):
-        s = b[i]
-        for r in range(i):
-            s -= A[i, r] * y[r]
-        y[i] = s / A[i, i]
-    for i in range(m - 1, -1, -1):
-        s = y[i]
-        for r in range(i + 1, m):
-            s -= A[r, i] * y[r]
-        y[i] = s / A[i, i]
+def _chol_solve(A, b, y):
+    """Solve A y = b for SPD A (lower triangle read, overwritten by its Cholesky factor; a
+    pivot <= 1e-300 is replaced by 1e-150, so a singular A still gives a finite step)."""
+    cholesky(A, A, _PIVOT_FLOOR)
+    cholesky_solve(A, b, y)
 
 
 @nb.njit(cache=True)
@@ -244,7 +224,7 @@ def clamped_dls(Jt, e, lam, q0, lo, hi, q_out):
                         s += Jt[i, j] * Jt[k, j]
                 A[i, k] = s
             A[i, i] += lam
-        _chol_solve6(A, b, y)
+        _chol_solve(A, b, y)
         for j in range(n):
             if free[j]:
                 s = 0.0
@@ -369,7 +349,7 @@ def qp_terms(J, R, p, q, cfg, d_seed, w_seed, mu0, mu_e, e, Jt, H, g):
                 col[i] = Jt[i, j]
                 for k in range(i + 1):
                     A[i, k] = A0[i, k]
-            _chol_solve6(A, col, y)
+            _chol_solve(A, col, y)
             for i in range(6):
                 X[i, j] = y[i]
         for a in range(n):
@@ -396,7 +376,7 @@ def trust_box_step(H, g, q, lo, hi, delta, lb, ub, dq):
     b = np.empty(n)
     for j in range(n):
         b[j] = -g[j]
-    _chol_solve(A, b, dq, n)
+    _chol_solve(A, b, dq)
     for j in range(n):
         if not (lb[j] <= dq[j] <= ub[j]):
             return False

@@ -59,6 +59,7 @@ import numpy as np
 from scipy.special import fresnel
 
 from wbc.errors import InvalidInputError, WbcError
+from wbc.planning._util import finite_scalar, sample_times
 from wbc.robot import DiffDriveLimits
 
 __all__ = [
@@ -87,18 +88,8 @@ def _wrap(angle: float) -> float:
     return (angle + math.pi) % _TWO_PI - math.pi
 
 
-def _finite(name: str, value) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{name} must be a number, got {value!r}") from exc
-    if not math.isfinite(x):
-        raise InvalidInputError(f"{name} must be finite, got {x}")
-    return x
-
-
 def _positive(name: str, value) -> float:
-    x = _finite(name, value)
+    x = finite_scalar(name, value)
     if x <= 0.0:
         raise InvalidInputError(f"{name} must be positive, got {x}")
     return x
@@ -233,7 +224,7 @@ class PathOptions:
     corner_halvings: int = 8
 
     def __post_init__(self):
-        th = _finite("turn_in_place_threshold_rad", self.turn_in_place_threshold_rad)
+        th = finite_scalar("turn_in_place_threshold_rad", self.turn_in_place_threshold_rad)
         if not 0.0 <= th < math.pi:
             raise InvalidInputError(f"turn_in_place_threshold_rad must be in [0, pi), got {th}")
         if self.corner_tangent_max_m is not None:
@@ -819,11 +810,7 @@ class BaseTrajectory:
         return self.path.sample_xy()
 
     def _sample_all(self, t):
-        t_arr = np.asarray(t, dtype=float)
-        scalar = t_arr.ndim == 0
-        t_arr = np.atleast_1d(t_arr)
-        if t_arr.ndim != 1 or not np.all(np.isfinite(t_arr)):
-            raise InvalidInputError("t must be a finite time or a 1-D array of finite times")
+        t_arr, scalar = sample_times(t)
         tau = t_arr - self.t0
         n = tau.shape[0]
         xs, ys, ya = self.path.pose_start
@@ -885,7 +872,7 @@ def time_parameterise(
         raise InvalidInputError(f"path must be a BasePath, got {type(path).__name__}")
     if not isinstance(limits, DiffDriveLimits):
         raise InvalidInputError(f"limits must be DiffDriveLimits, got {type(limits).__name__}")
-    t0 = _finite("t0", t0)
+    t0 = finite_scalar("t0", t0)
     ds = _positive("ds", ds)
     profiles = []
     for sec in path.sections:

@@ -52,6 +52,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from wbc.errors import InvalidInputError
+from wbc.planning._util import finite_scalar, sample_times
 
 __all__ = [
     "JointTrajectory",
@@ -103,25 +104,15 @@ def _limit(name: str, value, n: int) -> np.ndarray:
     return arr
 
 
-def _scalar(name: str, value) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{name} must be a number, got {value!r}") from exc
-    if not math.isfinite(x):
-        raise InvalidInputError(f"{name} must be finite, got {x}")
-    return x
-
-
 def _duration(value) -> float:
-    T = _scalar("T", value)
+    T = finite_scalar("T", value)
     if T <= 0.0:
         raise InvalidInputError(f"duration T must be positive [s], got {T}")
     return T
 
 
 def _scaled_limits(n, v_max, a_max, j_max, scale):
-    s = _scalar("scale", scale)
+    s = finite_scalar("scale", scale)
     if not 0.0 < s <= 1.0:
         raise InvalidInputError(f"scale must be in (0, 1] (1 = fastest), got {s}")
     v = _limit("v_max", v_max, n) * s
@@ -512,7 +503,7 @@ class JointTrajectory:
         names = _names(self.joint_names)
         n = len(names)
         object.__setattr__(self, "joint_names", names)
-        object.__setattr__(self, "t0", _scalar("t0", self.t0))
+        object.__setattr__(self, "t0", finite_scalar("t0", self.t0))
         breaks = np.array(self.breaks, dtype=float)
         coeffs = np.array(self.coefficients, dtype=float)
         if breaks.ndim != 1 or breaks.shape[0] < 2 or breaks[0] != 0.0:
@@ -567,11 +558,7 @@ class JointTrajectory:
         """
         if derivatives not in (2, 3):
             raise InvalidInputError(f"derivatives must be 2 or 3, got {derivatives!r}")
-        t_arr = np.asarray(t, dtype=float)
-        scalar = t_arr.ndim == 0
-        t_arr = np.atleast_1d(t_arr)
-        if t_arr.ndim != 1 or not np.all(np.isfinite(t_arr)):
-            raise InvalidInputError("t must be a finite time or a 1-D array of finite times")
+        t_arr, scalar = sample_times(t)
         tau = t_arr - self.t0
         m = self.coefficients.shape[0]
         idx = np.clip(np.searchsorted(self.breaks, tau, side="right") - 1, 0, m - 1)

@@ -84,6 +84,7 @@ import numba
 import numpy as np
 import pinocchio as pin
 
+from wbc._linalg import cholesky, cholesky_solve
 from wbc.errors import InvalidInputError, SimulationDiverged
 from wbc.kinematics import ReducedCoordinates
 from wbc.robot import BASE_JOINT, Robot
@@ -215,41 +216,6 @@ def reduced_map(robot: Robot) -> tuple[np.ndarray, tuple[str, ...]]:
 
 
 # --------------------------------------------------------------------------- numba kernel
-@numba.njit(cache=True)
-def cholesky_solve(L, b, x):
-    n = b.shape[0]
-    for i in range(n):
-        s = b[i]
-        for k in range(i):
-            s -= L[i, k] * x[k]
-        x[i] = s / L[i, i]
-    for i in range(n - 1, -1, -1):
-        s = x[i]
-        for k in range(i + 1, n):
-            s -= L[k, i] * x[k]
-        x[i] = s / L[i, i]
-
-
-@numba.njit(cache=True)
-def cholesky(A, L):
-    """Lower Cholesky factor of A into L; False if A is not positive definite (or NaN)."""
-    n = A.shape[0]
-    for j in range(n):
-        s = A[j, j]
-        for k in range(j):
-            s -= L[j, k] * L[j, k]
-        if not s > 0.0:
-            return False
-        d = np.sqrt(s)
-        L[j, j] = d
-        for i in range(j + 1, n):
-            s = A[i, j]
-            for k in range(j):
-                s -= L[i, k] * L[j, k]
-            L[i, j] = s / d
-    return True
-
-
 @numba.njit(cache=True)
 def _step_kernel(M, h, tau_cmd, v, nu, q, nu_out, v_out,
                  tau_lim, damp, rows, vals, cnt, dt, max_speed, lim_nu, lim_q, lim_lo, lim_hi,
