@@ -35,8 +35,9 @@ from wbc.task.fsm import FAILED
 from wbc.task.pick_place import TaskContext, build_task
 from wbc.task.references import BaseReference, JointReference
 
-GRASP_REGION = (0.035, 0.02, 0.02)  # [m] |x|, |z| of the object centre in the gripper frame,
-# and the slack on |y| beyond the pads' half gap, for the object to count as between the pads
+# An object counts as between the pads when its centre, in the gripper frame, has |x| <= 0.035 m
+# (along the pads), |z| <= 0.02 m, and its half width + |y| fits in half the gap + 0.02 m.
+GRASP_REGION = (0.035, 0.02, 0.02)  # [m]
 
 
 @dataclass

@@ -236,18 +236,16 @@ def _unwrap_like(angle: float, near: float) -> float:
 
 # ==================================================================== states
 class CheckStatus(State):
-    """The robot is sane (finite state, within limits), the gripper empty, the task's objects
-    and zones exist."""
+    """The robot is sane (finite state, every joint within its limits) and the gripper empty.
+    (The task's objects and zones were checked when the scenario was validated.)"""
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
         q, v = ctx.state.q, ctx.state.v
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
             return ctx.fail("the robot's state is not finite")
         lo, hi = ctx.robot.position_limits
-        bad = [ctx.robot.model.names[j] for j in range(1, ctx.robot.model.njoints)
-               if ctx.robot.model.joints[j].nq == 1
-               and not lo[ctx.robot.model.joints[j].idx_q] - 1e-6
-               <= q[ctx.robot.model.joints[j].idx_q] <= hi[ctx.robot.model.joints[j].idx_q] + 1e-6]
+        outside = (q < lo - 1e-6) | (q > hi + 1e-6)  # +-inf for the base and continuous joints
+        bad = [j for j in ctx.robot.joint_names[1:] if np.any(outside[ctx.robot.joint_q(j)])]
         if bad:
             return ctx.fail(f"joints outside their limits: {', '.join(bad)}")
         if ctx.held is not None:
