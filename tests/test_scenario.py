@@ -123,3 +123,35 @@ def test_place_before_pick_is_rejected(tmp_path):
 
 def test_scenario_errors_are_value_errors():
     assert issubclass(ScenarioError, ValueError)
+
+
+def test_a_ros_map_file_gives_the_world_its_extent(tmp_path):
+    # A 4 m x 3 m map at 0.05 m with a wall; PGM row 0 is the top (highest y).
+    w, h = 80, 60
+    pixels = bytearray([254] * (w * h))
+    for row in range(h):
+        for col in range(38, 42):
+            if row > 20:  # the wall leaves a gap at the top
+                pixels[row * w + col] = 0
+    (tmp_path / "map.pgm").write_bytes(f"P5\n{w} {h}\n255\n".encode() + bytes(pixels))
+    (tmp_path / "map.yaml").write_text(
+        "image: map.pgm\nresolution: 0.05\norigin: [-1.0, -0.5, 0.0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    doc = {"version": 1, "robot": {"name": "fetch", "start": {"x": 0.0, "y": 0.0}},
+           "world": {"map": {"file": "map.yaml"}},
+           "task": [{"go_to": {"pose": [2.5, 0.0, 0.0]}}]}
+    s = scenario.load(write(tmp_path, doc))
+    assert s.map.size == pytest.approx((4.0, 3.0)) and s.map.origin == pytest.approx((-1.0, -0.5))
+    assert s.map.resolution == pytest.approx(0.05)
+    from wbc.runner import run
+
+    result = run(s)  # the base drives around the wall, through the gap at the top
+    assert result.report.success, result.report.failure_reason
+    assert result.report.metrics["base_route_m"] > 3.0  # longer than the straight 2.5 m
+    doc["task"] = [{"go_to": {"pose": [3.5, 0.0, 0.0]}}]
+    with pytest.raises(ScenarioError, match=r"task\[0\]\.go_to\.pose: \(3\.5, 0\) is outside"):
+        scenario.load(write(tmp_path, doc))
+    (tmp_path / "bad.yaml").write_text("image: missing.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n")
+    doc["world"]["map"]["file"] = "bad.yaml"
+    with pytest.raises(ScenarioError, match=r"world\.map\.file: not a valid ROS map"):
+        scenario.load(write(tmp_path, doc))

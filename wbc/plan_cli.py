@@ -22,7 +22,7 @@ def main(args: argparse.Namespace) -> int:
     s = scenario_mod.load(args.scenario)
     robot = load_robot(s.robot.name)
     world = s.world()
-    grid = grid_from_world(world, s.map.resolution or 0.05, s.map.file)
+    grid = grid_from_world(world, s.map.resolution, s.map.file)
     inflated = grid.inflate(robot.base.footprint_radius + s.planner.inflation)
     start = np.array(s.robot.start[:2])
     goals = [step.args["pose"] for step in s.task if step.kind == "go_to"]

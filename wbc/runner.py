@@ -126,7 +126,7 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
         scenario = scenario.with_seed(seed)
     robot = load_robot(scenario.robot.name)
     world = scenario.world()
-    grid = grid_from_world(world, scenario.map.resolution or 0.05, scenario.map.file)
+    grid = grid_from_world(world, scenario.map.resolution, scenario.map.file)
     x0, y0, yaw0 = scenario.robot.start
     q0 = robot.with_base_pose(robot.pose(scenario.robot.pose), x0, y0, yaw0)
 

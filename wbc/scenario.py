@@ -50,10 +50,10 @@ class RobotSpec:
 
 @dataclass(frozen=True)
 class MapSpec:
-    size: tuple[float, float] | None  # [m]
+    size: tuple[float, float]  # [m]
     resolution: float  # [m/cell]
     origin: tuple[float, float]  # world xy of the map's lower-left corner
-    file: Path | None  # a ROS map.yaml (then size/origin come from it)
+    file: Path | None  # a ROS map.yaml (then size, resolution and origin come from it)
 
 
 @dataclass(frozen=True)
@@ -117,8 +117,8 @@ class Scenario:
     raw: Mapping[str, Any] = field(repr=False, default_factory=dict)
 
     def world(self) -> World:
-        size = self.map.size if self.map.size is not None else (0.0, 0.0)
-        return World(size_xy=size, origin_xy=self.map.origin, obstacles=list(self.obstacles),
+        return World(size_xy=self.map.size, origin_xy=self.map.origin,
+                     obstacles=list(self.obstacles),
                      shelves={s.name: s for s in self.shelves},
                      objects={o.name: o for o in self.objects},
                      zones={z.name: z for z in self.zones})
@@ -301,9 +301,16 @@ def _map(r: _Reader, raw: Any, base_dir: Path) -> MapSpec:
         file = base_dir / r.string(d["file"], "world.map.file")
         if not file.is_file():
             raise r.fail("world.map.file", f"file not found: {file}")
-        if "size" in d or "origin" in d:
-            raise r.fail("world.map", "give either file or size/origin, not both")
-        return MapSpec(size=None, resolution=0.0, origin=(0.0, 0.0), file=file)
+        if "size" in d or "origin" in d or "resolution" in d:
+            raise r.fail("world.map", "give either file or size/resolution/origin, not both")
+        from wbc.planning.grid import load_ros_map
+
+        try:
+            grid = load_ros_map(file)
+        except InvalidInputError as exc:
+            raise r.fail("world.map.file", f"not a valid ROS map: {exc}") from exc
+        return MapSpec(size=tuple(float(x) for x in grid.size_xy_m), resolution=grid.resolution,
+                       origin=tuple(float(x) for x in grid.origin_xy), file=file)
     if "size" not in d:
         raise r.fail("world.map.size", "missing (required unless world.map.file is given)")
     return MapSpec(size=r.vector(d["size"], "world.map.size", 2, positive=True),
@@ -490,14 +497,10 @@ def _check_references(r: _Reader, s: Scenario) -> None:
 
 
 def _check_physics(r: _Reader, s: Scenario) -> None:
-    if s.map.file is None:
-        (x0, y0), (sx, sy) = s.map.origin, s.map.size
+    (x0, y0), (sx, sy) = s.map.origin, s.map.size
 
-        def inside(x: float, y: float) -> bool:
-            return x0 <= x <= x0 + sx and y0 <= y <= y0 + sy
-    else:
-        def inside(x: float, y: float) -> bool:  # checked against the loaded map later
-            return True
+    def inside(x: float, y: float) -> bool:
+        return x0 <= x <= x0 + sx and y0 <= y <= y0 + sy
 
     sx0, sy0, _ = s.robot.start
     if not inside(sx0, sy0):
