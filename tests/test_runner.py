@@ -142,3 +142,24 @@ def test_bench_commands_dispatch(tmp_path):
     data = json.loads(out.read_text())
     assert data["n"] == 20 and data["solvers"]["racing"]["success_pct"] >= 95.0
     assert "machine" in data
+
+
+def test_tiago_drives_a_route_with_the_same_code(tmp_path):
+    doc = yaml.safe_load((ROOT / "scenarios" / "base_navigation.yaml").read_text())
+    doc["robot"].update(name="tiago", pose="home")
+    doc["output"] = {"plots": False, "playback": False}
+    path = tmp_path / "tiago.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    report = run(scenario.load(path)).report
+    assert report.success, report.failure_reason
+    assert report.robot == "tiago"
+    assert report.metrics["tracking"]["base_final_pos_err_m"] < 0.01
+    assert report.metrics["tracking"]["max_lateral_velocity_mps"] < 1e-9
+
+
+def test_a_pick_needs_a_robot_with_a_gripper(tmp_path):
+    def tiago(doc):
+        doc["robot"].update(name="tiago", pose="home")
+    with pytest.raises(scenario.ScenarioError, match=r"task\[0\]\.pick: robot 'tiago' has no "
+                                                     r"gripper"):
+        scenario.load(variant(tmp_path, tiago))

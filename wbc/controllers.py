@@ -19,7 +19,7 @@ from wbc.scenario import ControlSpec
 
 
 def build_controller(robot: Robot, control: ControlSpec, arm_ref, base_ref,
-                     gripper: GripperController):
+                     gripper: GripperController | None):
     """Compose the scenario's controllers.
 
     Args:
@@ -27,7 +27,7 @@ def build_controller(robot: Robot, control: ControlSpec, arm_ref, base_ref,
         control: The scenario's ``control`` section (laws, rate, gain overrides).
         arm_ref: Reference of the torso + arm + head joints, ``sample(t) -> (q, v, a)``.
         base_ref: Base reference, ``sample(t) -> (x, y, yaw, v, omega)``.
-        gripper: The gripper controller.
+        gripper: The gripper controller (None for a robot without a gripper).
     """
     gains = control.gains
     joints = tuple(arm_ref.joint_names)
@@ -40,6 +40,6 @@ def build_controller(robot: Robot, control: ControlSpec, arm_ref, base_ref,
         arm = JointPID(robot, joints, arm_ref, gains=pid, rate_hz=control.rate_hz)
     base = BaseTracker(robot, base_ref, law=control.base, gains=gains.get("base"),
                        wheel_gains=gains.get("wheel_velocity"), rate_hz=control.rate_hz)
-    controller = compose(arm, base, gripper)
+    controller = compose(*(c for c in (arm, base, gripper) if c is not None))
     controller.arm, controller.base, controller.gripper = arm, base, gripper
     return controller

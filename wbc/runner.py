@@ -135,15 +135,17 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
     arm_joints = tuple(j for g in ("torso", "arm", "head") for j in robot.groups[g].joints)
     arm_ref = JointReference(arm_joints, np.array([robot.get_joint(q0, j) for j in arm_joints]))
     base_ref = BaseReference(np.array([x0, y0, yaw0]))
-    gripper = GripperController(robot)
-    gripper.set_command(gripper.gap(q0), gripper.limit)
+    gripper = None
+    if robot.gripper is not None:
+        gripper = GripperController(robot)
+        gripper.set_command(gripper.gap(q0), gripper.limit)
     ctx = TaskContext(robot=robot, scenario=scenario, world=world, grid=grid,
                       arm_joints=arm_joints, arm_ref=arm_ref, base_ref=base_ref,
                       gripper=gripper, rng=np.random.default_rng(scenario.sim.seed))
     ctx.state = sim.state
     fsm = build_task(ctx)
     ctx.fsm = fsm
-    grasping = _Grasping(ctx, sim)
+    grasping = _Grasping(ctx, sim) if gripper is not None else None
     controller = build_controller(robot, scenario.control, arm_ref, base_ref, gripper)
     _bind_world_actions(ctx, sim, controller.arm, grasping)
     log = RunLog(decimation=max(1, int(round(1.0 / (scenario.sim.log_rate_hz * sim_dt)))),
@@ -164,7 +166,8 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
                 _monitor_grasp(ctx)
                 if fsm.finished:
                     break
-                grasping.update()
+                if grasping is not None:
+                    grasping.update()
             tau = controller.command(state.t, state)
             if log.due():
                 _record(log, ctx, state, sim.tau_applied, state_index)
@@ -200,7 +203,7 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
 
 
 def _bind_world_actions(ctx: TaskContext, sim: Simulator, arm_controller,
-                        grasping: _Grasping) -> None:
+                        grasping: _Grasping | None) -> None:
     """Give the task context its hooks into the simulated world. A grasped object loads the
     simulated arm with its inertia, and the arm controller's model with the object's nominal
     inertia (the scenario's mass)."""
@@ -223,7 +226,7 @@ def _bind_world_actions(ctx: TaskContext, sim: Simulator, arm_controller,
 
     ctx.attach = attach
     ctx.detach = detach
-    ctx.sim_contact = grasping.in_contact
+    ctx.sim_contact = grasping.in_contact if grasping is not None else None
 
 
 def _monitor_grasp(ctx: TaskContext) -> None:
@@ -259,7 +262,7 @@ def _record(log: RunLog, ctx: TaskContext, state, tau, state_index, force: bool 
                 "a_ref": np.asarray(a_ref), "base_ref": np.array([x, y, yaw, v_b, w_b]),
                 "wheel_speed": wheels, "held": np.array([0.0 if ctx.held is None else 1.0]),
                 "state_index": np.array([float(state_index.get(ctx.fsm.current, -1))]),
-                "gripper_force": np.array([ctx.gripper.squeeze_force()])}
+                "gripper_force": np.array([ctx.gripper.squeeze_force() if ctx.gripper else 0.0])}
     for name, obj in ctx.world.objects.items():
         T = obj.T_world_object
         channels[f"object/{name}"] = np.concatenate([T.translation,

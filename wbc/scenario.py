@@ -472,6 +472,8 @@ def _check_references(r: _Reader, s: Scenario) -> None:
                                    f"got {s.robot.pose!r}")
     for i, step in enumerate(s.task):
         w = f"task[{i}].{step.kind}"
+        if step.kind in ("pick", "place") and robot.gripper is None:
+            raise r.fail(w, f"robot {robot.name!r} has no gripper described in its robot.yaml")
         if step.kind == "pick" and step.args["object"] not in objects:
             raise r.fail(f"{w}.object", f"expected one of the world's objects "
                                         f"({', '.join(sorted(objects)) or 'none'}), "

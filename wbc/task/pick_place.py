@@ -96,7 +96,7 @@ class TaskContext:
     arm_joints: tuple[str, ...]
     arm_ref: JointReference
     base_ref: BaseReference
-    gripper: GripperController
+    gripper: GripperController | None
     rng: np.random.Generator
     state: object = None
     fsm: StateMachine | None = None
@@ -374,7 +374,7 @@ class MoveToPose(ArmMotion):
         if not result.success:
             return (f"no IK solution for the {self.label} pose (best position error "
                     f"{result.error_pos_m:.3f} m, rotation {result.error_rot_rad:.3f} rad)")
-        if self.gripper_open:
+        if self.gripper_open and ctx.gripper is not None:
             ctx.gripper.open()
         ctx.move_joints(t, ctx.chain_goal(result.q))
         return None
