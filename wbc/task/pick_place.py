@@ -112,6 +112,14 @@ class TaskContext:
     _grid_inflated: OccupancyGrid | None = None
     _inflated_for: float | None = None
 
+    def __post_init__(self) -> None:
+        self.data = self.robot.model.createData()
+
+    @property
+    def torso_joint(self) -> str:
+        """The torso's lift joint (the ``torso`` group's only joint)."""
+        return self.robot.groups["torso"].joints[0]
+
     # -------------------------------------------------------------- shared helpers
     def fail(self, reason: str) -> str:
         return self.fsm.fail(reason)
@@ -177,7 +185,7 @@ class TaskContext:
         run stays a pure function of (scenario, seed)."""
         robot = self.robot
         q_plan = robot.set_group_positions(self.state.q, "torso",
-                                           [self._final_of("torso_lift_joint")])
+                                           [self._final_of(self.torso_joint)])
         x, y, yaw = self.base_ref.pose_final
         q_plan = robot.with_base_pose(q_plan, x, y, yaw)
         T_world_base = robot.frame_placement(q_plan, robot.arm_base)
@@ -548,12 +556,19 @@ def _pick_states(step: Step, p: str, ctx: TaskContext) -> list[State]:
         return targets.offset(ctx.T_world(ctx.robot.end_effector), [-RETREAT_DISTANCE, 0, 0])
 
     def torso_height(ctx: TaskContext) -> dict[str, float]:
+        """The torso lift that puts the shoulder (the arm's second joint) about 0.25 m above the
+        object: a comfortable, elbow-up horizontal reach. The torso is prismatic along z, so the
+        shoulder rises one for one with it."""
+        robot = ctx.robot
+        torso = ctx.torso_joint
         z = ctx.world.objects[name].T_world_object.translation[2]
-        lo, hi = ctx.robot.position_limits
-        sl = ctx.robot.joint_q("torso_lift_joint")
-        # Shoulder about 0.25 m above the object: a comfortable, elbow-up horizontal reach.
-        return {"torso_lift_joint": float(np.clip(z + 0.25 - 0.786, lo[sl.start] + 0.02,
-                                                  hi[sl.start] - 0.01))}
+        lo, hi = robot.position_limits
+        i = robot.joint_q(torso).start
+        q0 = robot.neutral()
+        q0[i] = 0.0
+        pin.forwardKinematics(robot.model, ctx.data, q0)
+        z_shoulder0 = ctx.data.oMi[robot.joint_id(robot.groups["arm"].joints[1])].translation[2]
+        return {torso: float(np.clip(z + 0.25 - z_shoulder0, lo[i] + 0.02, hi[i] - 0.01))}
 
     return [
         PlanBase(f"{p}/plan_base", {}, standoff),
@@ -574,7 +589,7 @@ def _stow_pose(ctx: TaskContext) -> pin.SE3:
     (about as close in as the arm folds with a level gripper)."""
     x, y, yaw = ctx.base_ref.pose_final
     T_world_base = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, yaw), np.array([x, y, 0.0]))
-    torso = ctx.arm_ref.q_final[ctx.arm_joints.index("torso_lift_joint")]
+    torso = ctx.arm_ref.q_final[ctx.arm_joints.index(ctx.torso_joint)]
     p_base = np.array([0.55, 0.0, 0.60 + torso])
     T_base = pin.SE3(np.eye(3), p_base)
     return T_world_base * T_base
