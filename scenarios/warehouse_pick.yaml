@@ -1,5 +1,6 @@
 # The main job (what `make demo` runs): Fetch starts in a warehouse aisle, drives around a rack
-# to a shelf, picks a box off its middle board, drives to a bin on the far side and drops it in.
+# to a row of three shelves, picks a box off the middle one's middle board, drives to a bin on the
+# far side and drops it in.
 #
 # Frames and units: the world frame is REP-103 (x east, y north, z up), the floor is z = 0;
 # lengths in metres, angles in radians, masses in kg, times in seconds.
@@ -24,6 +25,10 @@ world:
       yaw: -1.5707963267948966  # open side faces -y, the aisle
       size: [0.5, 1.2, 1.6]     # depth, width, height
       boards: [0.35, 0.75, 1.15]  # heights of the boards' top surfaces
+    - {name: shelf_b, center: [7.6, 7.6], yaw: -1.5707963267948966, size: [0.5, 1.2, 1.6],
+       boards: [0.35, 0.75, 1.15]}
+    - {name: shelf_c, center: [10.4, 7.6], yaw: -1.5707963267948966, size: [0.5, 1.2, 1.6],
+       boards: [0.35, 0.75, 1.15]}
   objects:
     - name: box_1
       shape: box                # box: size [x, y, z]; cylinder: size [radius, length]
