@@ -163,3 +163,25 @@ def test_a_pick_needs_a_robot_with_a_gripper(tmp_path):
     with pytest.raises(scenario.ScenarioError, match=r"task\[0\]\.pick: robot 'tiago' has no "
                                                      r"gripper"):
         scenario.load(variant(tmp_path, tiago))
+
+
+def test_an_interrupted_run_keeps_its_log(tmp_path, monkeypatch):
+    from wbc.log import RunLog
+    from wbc.sim.simulator import Simulator
+
+    calls = {"n": 0}
+    step = Simulator.step
+
+    def failing_step(self, tau):
+        calls["n"] += 1
+        if calls["n"] == 3000:
+            raise KeyboardInterrupt
+        return step(self, tau)
+
+    monkeypatch.setattr(Simulator, "step", failing_step)
+    s = scenario.load(variant(tmp_path, lambda d: None))
+    with pytest.raises(KeyboardInterrupt):
+        run(s, tmp_path / "out")
+    log = RunLog.load(tmp_path / "out" / "log.npz")
+    assert 295 <= len(log) <= 305 and log.t[-1] == pytest.approx(2.99, abs=0.02)  # 100 Hz
+    assert "KeyboardInterrupt" in log.meta["error"]

@@ -186,6 +186,12 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
                                       f"state {fsm.current!r}")
     except SimulationDiverged as exc:
         error = str(exc)
+    except BaseException as exc:  # a bug or Ctrl-C: keep what was logged, then re-raise
+        if run_dir is not None:
+            run_dir.mkdir(parents=True, exist_ok=True)
+            log.meta["error"] = f"{type(exc).__name__}: {exc}"
+            log.save(run_dir / "log.npz")
+        raise
     ctx.state = state
     _record(log, ctx, state, sim.tau_applied, state_index, force=True)
     success = fsm.succeeded and error is None
