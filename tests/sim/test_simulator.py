@@ -175,6 +175,40 @@ def test_fixed_base_arm_matches_pinocchio_aba_rk4(robot):
     assert np.abs(q0 - q).max() > 0.05  # it really moved
 
 
+def test_whole_seven_joint_arm_with_urdf_damping_matches_pinocchio_aba_rk4(robot):
+    """The Fetch arm's free fall with its URDF joint damping, all 7 joints: the simulator at
+    dt = 1e-4 s against pin.aba (tau = -D v) integrated by RK4 at 2.5e-4 s, over 1 s. (Without
+    damping the 7-joint arm is chaotic through its light roll joints: two exact integrators part
+    by 0.2 rad within a second.)"""
+    arm = _arm_robot(robot, set(robot.groups["arm"].joints), {"torso_lift_joint": 0.2})
+    model = arm.model
+    data = model.createData()
+    D = np.array(model.damping)
+    q0 = arm.configuration({"shoulder_pan_joint": 0.3, "shoulder_lift_joint": 1.2,
+                            "upperarm_roll_joint": 0.2, "elbow_flex_joint": 0.5,
+                            "wrist_flex_joint": 0.3})
+
+    def f(q, v):
+        return pin.aba(model, data, q, v, -D * v)
+
+    q, v, h = q0.copy(), np.zeros(model.nv), 2.5e-4
+    for _ in range(4000):
+        k1v, k1q = f(q, v), v
+        k2q = v + 0.5 * h * k1v
+        k2v = f(pin.integrate(model, q, 0.5 * h * k1q), k2q)
+        k3q = v + 0.5 * h * k2v
+        k3v = f(pin.integrate(model, q, 0.5 * h * k2q), k3q)
+        k4q = v + h * k3v
+        k4v = f(pin.integrate(model, q, h * k3q), k4q)
+        q = pin.integrate(model, q, h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q))
+        v = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+    sim = Simulator(arm, q0, options=SimOptions(dt=1e-4, hard_stops=False, effort_limits=False))
+    for _ in range(10000):
+        sim.step(np.zeros(model.nv))
+    assert np.abs(pin.difference(model, q, sim.q)).max() < 1e-4
+    assert np.abs(pin.difference(model, q0, q)).max() > 0.3  # it really moved
+
+
 # --------------------------------------------------------------------------- energy
 def test_energy_is_conserved_without_damping(robot):
     """Total energy KE + PE (+ the potentials of the conservative holding forces below) drifts
