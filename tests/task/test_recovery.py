@@ -1,0 +1,62 @@
+"""The pick-and-place states' recoveries: new IK seeds, replanning with a larger inflation."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pinocchio as pin
+
+from wbc.task import pick_place as pp
+from wbc.task.references import BaseReference
+
+
+class Ctx(SimpleNamespace):
+    def fail(self, reason):
+        self.reason = reason
+        return "fail"
+
+    def note(self, t, text):
+        self.notes.append(text)
+
+
+def test_no_ik_solution_retries_with_new_seeds_then_fails():
+    calls = []
+
+    def solve_ik(T, random_seed=False):
+        calls.append(random_seed)
+        return SimpleNamespace(success=False, error_pos_m=0.3, error_rot_rad=0.1)
+
+    ctx = Ctx(targets={}, solve_ik=solve_ik, notes=[], gripper=None)
+    state = pp.MoveToPose("pick/pre_grasp", {"retry": "pick/pre_grasp"},
+                          lambda ctx: pin.SE3.Identity(), "pre_grasp")
+    events = []
+    for _ in range(pp.IK_TRIES + 1):
+        state.enter(ctx, 0.0)
+        events.append(state.update(ctx, 0.0))
+    assert events == ["retry"] * pp.IK_TRIES + ["fail"]
+    assert calls == [False] + [True] * pp.IK_TRIES  # the first try uses the current seed
+    assert "no IK solution for the pre_grasp pose" in ctx.reason
+    assert len(ctx.notes) == pp.IK_TRIES
+
+
+def test_leaving_the_path_replans_with_more_inflation_then_fails():
+    ref = BaseReference(np.array([0.0, 0.0, 0.0]))
+    pose = np.array([0.0, 0.5, 0.0])  # 0.5 m beside the reference: off track
+    ctx = Ctx(base_ref=ref, base_pose=lambda: pose, notes=[], inflation_extra=0.0,
+              inflation=0.35)
+    state = pp.Navigate("go_to/navigate", {"replan": "go_to/plan_base"})
+    events = []
+    for _ in range(pp.REPLAN_TRIES + 1):
+        ref.hold(np.array([0.0, 0.0, 0.0]))  # the new plan starts where the old one was
+        events.append(state.update(ctx, 1.0))
+        if events[-1] == "replan":
+            assert np.allclose(ref.pose_final, pose)  # the base holds where it is meanwhile
+    assert events == ["replan"] * pp.REPLAN_TRIES + ["fail"]
+    assert ctx.inflation_extra == pp.REPLAN_TRIES * pp.INFLATION_STEP
+    assert "left its path" in ctx.reason
+
+
+def test_navigation_arrives_within_tolerance_after_the_trajectory():
+    ref = BaseReference(np.array([1.0, 2.0, 0.5]))
+    pose = np.array([1.01, 2.0, 0.52])
+    ctx = Ctx(base_ref=ref, base_pose=lambda: pose, notes=[])
+    assert pp.Navigate("n", {}).update(ctx, 0.0) == "arrived"
