@@ -160,8 +160,10 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
     try:
         fsm.start(ctx, state.t)
         for k in range(n_steps):
-            if k % control_every == 0:
+            if k % control_every == 0:  # the control tick
                 ctx.state = state
+                if ctx.held is not None:  # the held object follows the gripper
+                    world.carry(robot.frame_placement(state.q, robot.end_effector))
                 fsm.step(ctx, state.t)
                 _monitor_grasp(ctx)
                 if fsm.finished:
@@ -170,11 +172,11 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
                     grasping.update()
             tau = controller.command(state.t, state)
             if log.due():
+                if ctx.held is not None and k % control_every:
+                    world.carry(robot.frame_placement(state.q, robot.end_effector))
                 _record(log, ctx, state, sim.tau_applied, state_index)
             state = sim.step(tau)
-            if ctx.held is not None:
-                world.carry(robot.frame_placement(state.q, robot.end_effector))
-            elif world.falling:
+            if world.falling:
                 world.step(sim_dt)
             if viewer is not None and k % 33 == 0:
                 viewer.update(state.t, state.q, world)
@@ -193,6 +195,8 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
             log.save(run_dir / "log.npz")
         raise
     ctx.state = state
+    if ctx.held is not None:
+        world.carry(robot.frame_placement(state.q, robot.end_effector))
     _record(log, ctx, state, sim.tau_applied, state_index, force=True)
     success = fsm.succeeded and error is None
     reason = None if success else (error or fsm.failure_reason or "unknown")
