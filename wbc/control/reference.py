@@ -91,9 +91,17 @@ class RateLimited:
         self._value = None
         self._block = None
         self._block_start = 0
+        self._version = getattr(self.reference, "version", None)
 
     def _at_tick(self, tick: int):
-        """The reference's sample at ``tick / rate_hz``, from the prefetched block if any."""
+        """The reference's sample at ``tick / rate_hz``, from the prefetched block if any.
+
+        A reference whose plan can be swapped (``wbc.task.references``) carries a ``version``
+        that changes with every swap; a changed version drops the prefetched block."""
+        version = getattr(self.reference, "version", None)
+        if version != self._version:
+            self._version = version
+            self._block = None
         block = self._block
         if block is not None and 0 <= tick - self._block_start < self.prefetch:
             i = tick - self._block_start

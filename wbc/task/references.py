@@ -1,9 +1,11 @@
 """Switchable references: what the controllers track, swapped by the task's states.
 
-Controllers only ever call ``sample(t)``. The task hands them one of these objects once, and its
-states swap the plan underneath: a new :class:`~wbc.planning.quintic.JointTrajectory` for the
-arm, a new :class:`~wbc.planning.base_path.BaseTrajectory` for the base, or a hold (the last
-point, at rest).
+Controllers only ever call ``sample(t)`` (a time or an array of times). The task hands them one
+of these objects once, and its states swap the plan underneath: a new
+:class:`~wbc.planning.quintic.JointTrajectory` for the arm, a new
+:class:`~wbc.planning.base_path.BaseTrajectory` for the base, or a hold (the last point, at
+rest). Every swap increments ``version``, so a sampler that prefetches samples
+(:class:`wbc.control.reference.RateLimited`) knows to drop them.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ class JointReference:
     def __init__(self, joint_names: tuple[str, ...], q_hold: np.ndarray):
         self.joint_names = tuple(joint_names)
         self.trajectory = None
+        self.version = 0
         self._q_hold = np.array(q_hold, dtype=float)
         self._zero = np.zeros(len(self.joint_names))
 
@@ -32,11 +35,13 @@ class JointReference:
                              f"reference's {self.joint_names}")
         self.trajectory = trajectory
         self._q_hold = np.array(trajectory.q_end, dtype=float)
+        self.version += 1
 
     def hold(self, q: np.ndarray) -> None:
         """Hold still at q (n,)."""
         self.trajectory = None
         self._q_hold = np.array(q, dtype=float)
+        self.version += 1
 
     @property
     def t_end(self) -> float:
@@ -48,11 +53,15 @@ class JointReference:
         """Where the reference ends up (n,)."""
         return self._q_hold.copy()
 
-    def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q, v, a) at time t [s]; a hold has v = a = 0."""
-        if self.trajectory is None or t >= self.trajectory.t_end:
+    def sample(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q, v, a) at time t [s] ((n,) each), or at an array of times ((len(t), n) each); a
+        hold, and a trajectory after its end (it ends at rest), have v = a = 0."""
+        if self.trajectory is not None:
+            return self.trajectory.sample(t)
+        if np.ndim(t) == 0:
             return self._q_hold, self._zero, self._zero
-        return self.trajectory.sample(t)
+        shape = (len(t), len(self._zero))
+        return (np.broadcast_to(self._q_hold, shape), np.zeros(shape), np.zeros(shape))
 
 
 class BaseReference:
@@ -60,16 +69,19 @@ class BaseReference:
 
     def __init__(self, pose_hold: np.ndarray):
         self.trajectory = None
+        self.version = 0
         self._pose = np.array(pose_hold, dtype=float)
 
     def set(self, trajectory) -> None:
         self.trajectory = trajectory
         x, y, yaw, _, _ = trajectory.sample(trajectory.t_end)
         self._pose = np.array([float(x), float(y), float(yaw)])
+        self.version += 1
 
     def hold(self, pose: np.ndarray) -> None:
         self.trajectory = None
         self._pose = np.array(pose, dtype=float)
+        self.version += 1
 
     @property
     def t_end(self) -> float:
@@ -83,10 +95,13 @@ class BaseReference:
     def moving(self) -> bool:
         return self.trajectory is not None
 
-    def sample(self, t: float) -> tuple[float, float, float, float, float]:
-        """(x [m], y [m], yaw [rad], v [m/s], omega [rad/s]) at time t."""
-        if self.trajectory is None or t >= self.trajectory.t_end:
-            x, y, yaw = self._pose
-            return x, y, yaw, 0.0, 0.0
-        x, y, yaw, v, omega = self.trajectory.sample(t)
-        return float(x), float(y), float(yaw), float(v), float(omega)
+    def sample(self, t):
+        """(x [m], y [m], yaw [rad], v [m/s], omega [rad/s]) at time t (floats), or at an array
+        of times (arrays); after the trajectory's end, and when holding, at rest."""
+        if self.trajectory is not None:
+            return self.trajectory.sample(t)
+        x, y, yaw = self._pose
+        if np.ndim(t) == 0:
+            return float(x), float(y), float(yaw), 0.0, 0.0
+        n = len(t)
+        return (np.full(n, x), np.full(n, y), np.full(n, yaw), np.zeros(n), np.zeros(n))
