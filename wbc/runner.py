@@ -115,7 +115,8 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
         run_dir: Where to write the outputs (None: write nothing).
         seed: Overrides ``scenario.sim.seed``.
         viewer: Optional live viewer with ``update(t, q, world)``.
-        progress: Optional callable ``progress(t, time_limit, state_name)``.
+        progress: Optional callable ``progress(t, fraction, state_name)``: simulated time [s],
+            the fraction of the task's states begun (0 to 1), the current state.
 
     Returns:
         The :class:`RunResult`. A diverged simulation or a failed task is a report with
@@ -180,8 +181,9 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
                 world.step(sim_dt)
             if viewer is not None and k % 33 == 0:
                 viewer.update(state.t, state.q, world)
-            if progress is not None and k % 2000 == 0:
-                progress(state.t, scenario.sim.time_limit, fsm.current)
+            if progress is not None and k % 1000 == 0:
+                progress(state.t, state_index.get(fsm.current, 0) / len(fsm.states),
+                         fsm.current)
         else:
             if not fsm.finished:
                 fsm.failure_reason = (f"time limit of {scenario.sim.time_limit:g} s reached in "
@@ -366,16 +368,16 @@ def _summary(r: RunReport, run_dir: Path) -> str:
 
 
 class _ProgressBar:
-    """One line on stderr: simulated time against the limit, and the current state."""
+    """One line on stderr: the task's progress through its states, simulated time, the state.
+    On a terminal the line updates in place; elsewhere a line is printed per state."""
 
     def __init__(self, width: int = 30):
         self.width = width
         self.tty = sys.stderr.isatty()
         self.last = ""
 
-    def __call__(self, t: float, t_max: float, state: str | None) -> None:
-        frac = min(1.0, t / t_max) if t_max > 0 else 1.0
-        n = int(frac * self.width)
+    def __call__(self, t: float, fraction: float, state: str | None) -> None:
+        n = int(min(1.0, max(0.0, fraction)) * self.width)
         line = f"[{'#' * n}{'.' * (self.width - n)}] t = {t:6.1f} s  {state or ''}"
         if self.tty:
             sys.stderr.write("\r" + line.ljust(len(self.last)))
