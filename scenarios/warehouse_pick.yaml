@@ -16,9 +16,10 @@ robot:
 world:
   map: {size: [12.0, 9.0], resolution: 0.05, origin: [0.0, 0.0]}   # floor extent [m], [m/cell]
   obstacles:                    # static footprints that go into the occupancy grid
-    - rectangle: {center: [6.0, 4.5], size: [6.0, 0.8], yaw: 0.0}  # a pallet rack in mid-aisle
-    - rectangle: {center: [10.5, 2.0], size: [1.2, 1.2]}           # stacked pallets
-    - circle: {center: [4.0, 7.8], radius: 0.25}                   # a column
+    - rectangle: {center: [6.0, 4.5], size: [6.0, 0.8], yaw: 0.0, height: 2.2}  # pallet rack
+    - rectangle: {center: [10.5, 2.0], size: [1.2, 1.2], height: 1.0}  # stacked pallets
+    - circle: {center: [4.0, 7.8], radius: 0.25, height: 4.0}          # a column
+    # (height [m] is drawn only; planning uses the footprints)
   shelves:                      # open on their local +x side (yaw = that side's heading)
     - name: shelf_a
       center: [9.0, 7.6]

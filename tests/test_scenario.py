@@ -78,6 +78,8 @@ MISTAKES = [
     ("world.zones.0.size", [0.4], "world.zones[0].size: expected 2 positive numbers, got [0.4]"),
     ("world.map.size", _DELETE, "world.map.size: missing"),
     ("task", [], "task: expected at least one step"),
+    ("world.obstacles.0.rectangle.height", -1.0,
+     "world.obstacles[0].rectangle.height: expected a number > 0, got -1.0"),
 ]
 
 

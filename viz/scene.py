@@ -11,7 +11,7 @@ Scene tree (paths under meshcat's ``/meshcat`` root)::
     wbc/shelves/<name>/<k>       the solid parts of each shelf (Shelf.boxes())
     wbc/zones/<name>/...         drop zones: flat coloured rectangle (+ walls; a raised zone
                                  stands on a solid stand from the floor up to its floor)
-    wbc/obstacles/<k>            static footprints, drawn as OBSTACLE_HEIGHT tall prisms
+    wbc/obstacles/<k>            static obstacles: footprints extruded to their height
     wbc/objects/<name>           T_world_object (animated); child "shape" holds the geometry
     wbc/path/planned, executed   base paths as lines
     wbc/targets/<k>              end-effector targets as triads
@@ -57,7 +57,6 @@ CAMERA_OFFSET_BASE = (-1.75, 3.0, 1.75)  # [m] camera position relative to the l
 #                           3.9 m away, 27 deg above the horizon: the arm working in front of the
 #                           base (into a shelf's open side, over a bin) is not hidden by the torso
 CAMERA_FOV = 50.0  # [deg] vertical field of view (meshcat's 75 distorts the edges of the view)
-OBSTACLE_HEIGHT = 0.5  # [m] footprint obstacles have no height in World; drawn this tall
 FLOOR_Z = -0.004  # [m] the floor plane sits a little below z=0, the grid lines above it
 OCCUPANCY_Z = -0.002
 GRID_LINES_Z = 0.001
@@ -415,25 +414,23 @@ def add_zones(vis: meshcat.Visualizer, world: World) -> None:
 
 
 def add_obstacles(vis: meshcat.Visualizer, world: World) -> None:
-    """Static footprint obstacles as OBSTACLE_HEIGHT tall boxes / cylinders."""
-    h = OBSTACLE_HEIGHT
+    """Static obstacles as boxes / cylinders of their footprint and height."""
     for k, obstacle in enumerate(world.obstacles):
         path = f"{ROOT}/obstacles/{k}"
-        kind = obstacle[0]
-        if kind == "rectangle":
-            _, centre, size, *rest = obstacle
-            yaw = float(rest[0]) if rest else 0.0
-            vis[path].set_object(g.Box(np.array([*size, h], dtype=float)),
+        h = float(obstacle.height)
+        centre = obstacle.center_xy
+        if obstacle.shape == "rectangle":
+            vis[path].set_object(g.Box(np.array([*obstacle.size_xy, h], dtype=float)),
                                  material(OBSTACLE_COLOUR))
-            vis[path].set_transform(homogeneous(pin.utils.rpyToMatrix(0.0, 0.0, yaw),
+            vis[path].set_transform(homogeneous(pin.utils.rpyToMatrix(0.0, 0.0, obstacle.yaw),
                                                 (*centre, h / 2)))
-        elif kind == "circle":
-            _, centre, radius = obstacle
-            vis[path].set_object(g.Cylinder(h, float(radius)), material(OBSTACLE_COLOUR))
+        elif obstacle.shape == "circle":
+            vis[path].set_object(g.Cylinder(h, float(obstacle.radius)),
+                                 material(OBSTACLE_COLOUR))
             vis[path].set_transform(homogeneous(p=(*centre, h / 2)) @ T_Z_CYLINDER_Y_CYLINDER)
         else:
-            raise InvalidInputError(f"world.obstacles[{k}]: unknown kind {kind!r}; "
-                                    f"valid kinds: circle, rectangle")
+            raise InvalidInputError(f"world.obstacles[{k}]: unknown shape {obstacle.shape!r}; "
+                                    f"valid shapes: circle, rectangle")
 
 
 def object_path(name: str) -> str:

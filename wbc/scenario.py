@@ -25,7 +25,7 @@ import pinocchio as pin
 import yaml
 
 from wbc.errors import InvalidInputError
-from wbc.sim.world import DropZone, Shelf, World, WorldObject
+from wbc.sim.world import DropZone, Obstacle, Shelf, World, WorldObject
 
 SURFACE_TOLERANCE = 0.005  # [m] an object "rests on" a surface when its bottom is this close
 
@@ -105,7 +105,7 @@ class Scenario:
     description: str
     robot: RobotSpec
     map: MapSpec
-    obstacles: tuple[tuple, ...]
+    obstacles: tuple[Obstacle, ...]
     shelves: tuple[Shelf, ...]
     objects: tuple[WorldObject, ...]
     zones: tuple[DropZone, ...]
@@ -319,20 +319,22 @@ def _map(r: _Reader, raw: Any, base_dir: Path) -> MapSpec:
                    origin=r.vector(d.get("origin", [0.0, 0.0]), "world.map.origin", 2), file=None)
 
 
-def _obstacle(r: _Reader, raw: Any, where: str) -> tuple:
+def _obstacle(r: _Reader, raw: Any, where: str) -> Obstacle:
     d = r.mapping(raw, where, {"rectangle", "circle"})
     if len(d) != 1:
         raise r.fail(where, "expected exactly one of rectangle, circle")
     if "rectangle" in d:
         w = f"{where}.rectangle"
-        e = r.mapping(d["rectangle"], w, {"center", "size", "yaw"}, {"center", "size"})
-        return ("rectangle", r.vector(e["center"], f"{w}.center", 2),
-                r.vector(e["size"], f"{w}.size", 2, positive=True),
-                r.number(e.get("yaw", 0.0), f"{w}.yaw"))
+        e = r.mapping(d["rectangle"], w, {"center", "size", "yaw", "height"}, {"center", "size"})
+        return Obstacle("rectangle", r.vector(e["center"], f"{w}.center", 2),
+                        size_xy=r.vector(e["size"], f"{w}.size", 2, positive=True),
+                        yaw=r.number(e.get("yaw", 0.0), f"{w}.yaw"),
+                        height=r.positive(e.get("height", 1.0), f"{w}.height"))
     w = f"{where}.circle"
-    e = r.mapping(d["circle"], w, {"center", "radius"}, {"center", "radius"})
-    return ("circle", r.vector(e["center"], f"{w}.center", 2),
-            r.positive(e["radius"], f"{w}.radius"))
+    e = r.mapping(d["circle"], w, {"center", "radius", "height"}, {"center", "radius"})
+    return Obstacle("circle", r.vector(e["center"], f"{w}.center", 2),
+                    radius=r.positive(e["radius"], f"{w}.radius"),
+                    height=r.positive(e.get("height", 1.0), f"{w}.height"))
 
 
 def _shelf(r: _Reader, raw: Any, where: str) -> Shelf:
@@ -542,12 +544,11 @@ def _check_physics(r: _Reader, s: Scenario) -> None:
                                         f"world.shelves[{i}] ({shelf.name})")
 
 
-def _disc_hits_obstacle(c: np.ndarray, radius: float, obs: tuple) -> bool:
-    if obs[0] == "circle":
-        return float(np.linalg.norm(c - np.asarray(obs[1]))) < radius + obs[2]
-    _, center, size, yaw = obs
-    d = c - np.asarray(center)
-    cs, sn = math.cos(yaw), math.sin(yaw)
+def _disc_hits_obstacle(c: np.ndarray, radius: float, obs: Obstacle) -> bool:
+    d = c - np.asarray(obs.center_xy)
+    if obs.shape == "circle":
+        return float(np.linalg.norm(d)) < radius + obs.radius
+    cs, sn = math.cos(obs.yaw), math.sin(obs.yaw)
     local = np.array([cs * d[0] + sn * d[1], -sn * d[0] + cs * d[1]])
-    nearest = np.clip(local, -0.5 * np.asarray(size), 0.5 * np.asarray(size))
+    nearest = np.clip(local, -0.5 * np.asarray(obs.size_xy), 0.5 * np.asarray(obs.size_xy))
     return float(np.linalg.norm(local - nearest)) < radius

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from wbc.sim.world import DropZone, Shelf, World, WorldObject
+from wbc.sim.world import DropZone, Obstacle, Shelf, World, WorldObject
 
 T_GRASP = 2.0  # [s] the box is held from here on
 DURATION = 4.0  # [s]
@@ -37,8 +37,8 @@ def make_world() -> World:
     zone = DropZone(name="bin_1", center=(1.0, 2.6, 0.0), size=(0.4, 0.4), wall_height=0.15)
     return World(size_xy=(5.0, 4.0), shelves={"shelf_a": shelf},
                  objects={"box_1": box, "can_1": can}, zones={"bin_1": zone},
-                 obstacles=[("rectangle", (3.0, 0.6), (1.0, 0.4), 0.0),
-                            ("circle", (0.6, 3.4), 0.2)])
+                 obstacles=[Obstacle("rectangle", (3.0, 0.6), size_xy=(1.0, 0.4), height=0.5),
+                            Obstacle("circle", (0.6, 3.4), radius=0.2, height=0.5)])
 
 
 def make_run(robot):

@@ -28,12 +28,10 @@ def grid_from_world(world: World, resolution: float, map_file: Path | None = Non
     else:
         grid = OccupancyGrid.empty(world.size_xy, resolution, world.origin_xy)
     for obs in world.obstacles:
-        if obs[0] == "rectangle":
-            _, center, size, yaw = obs
-            grid = grid.with_rectangle(center, size, yaw)
+        if obs.shape == "rectangle":
+            grid = grid.with_rectangle(obs.center_xy, obs.size_xy, obs.yaw)
         else:
-            _, center, radius = obs
-            grid = grid.with_circle(center, radius)
+            grid = grid.with_circle(obs.center_xy, obs.radius)
     for shelf in world.shelves.values():
         grid = grid.with_rectangle(shelf.center_xy, shelf.size[:2], shelf.yaw)
     for zone in world.zones.values():

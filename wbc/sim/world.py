@@ -26,6 +26,25 @@ GRAVITY = 9.81  # [m/s^2]
 
 
 @dataclass(frozen=True)
+class Obstacle:
+    """A static obstacle standing on the floor: a footprint extruded to a height.
+
+    Attributes:
+        shape: ``"rectangle"`` (``size_xy`` [m], turned by ``yaw`` [rad]) or ``"circle"``
+            (``radius`` [m]).
+        center_xy: Footprint centre in the world [m].
+        height: [m] (for drawing; planning uses the footprint).
+    """
+
+    shape: str
+    center_xy: tuple[float, float]
+    size_xy: tuple[float, float] = (0.0, 0.0)
+    radius: float = 0.0
+    yaw: float = 0.0
+    height: float = 1.0
+
+
+@dataclass(frozen=True)
 class Shelf:
     """A shelf unit.
 
@@ -153,8 +172,7 @@ class World:
 
     Attributes:
         size_xy: Extent of the floor [m]; origin_xy: its lower-left corner in the world.
-        obstacles: Static footprints: ``("rectangle", center_xy, size_xy, yaw)`` or
-            ``("circle", center_xy, radius)``; height is not modelled for them.
+        obstacles: Static :class:`Obstacle` s (racks, pallets, columns).
         shelves, objects, zones: By name.
         held_by: Name of the object currently held, or None.
         T_gripper_object: Grasp offset of the held object.
@@ -162,7 +180,7 @@ class World:
 
     size_xy: tuple[float, float]
     origin_xy: tuple[float, float] = (0.0, 0.0)
-    obstacles: list[tuple] = field(default_factory=list)
+    obstacles: list[Obstacle] = field(default_factory=list)
     shelves: dict[str, Shelf] = field(default_factory=dict)
     objects: dict[str, WorldObject] = field(default_factory=dict)
     zones: dict[str, DropZone] = field(default_factory=dict)
