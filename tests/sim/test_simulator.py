@@ -141,22 +141,15 @@ def test_full_robot_matches_rk4_of_the_same_reduced_dynamics(robot):
     np.testing.assert_allclose(sim.nu, nu, atol=2e-3)
 
 
-def test_fixed_base_arm_matches_pinocchio_aba_rk4(robot):
-    """Free motion of a fixed-base 4-DOF arm (pan, lift, elbow, wrist flex; the rest locked)
-    near its hanging equilibrium: the simulator at dt = 1e-4 s (semi-implicit Euler is O(dt), so
-    1e-3 s would give ~4e-4 rad) against pin.aba integrated by RK4 at 1e-3 s, over 1 s."""
-    arm = _arm_robot(robot, {"shoulder_pan_joint", "shoulder_lift_joint", "elbow_flex_joint",
-                             "wrist_flex_joint"}, {"torso_lift_joint": 0.2})
-    model = arm.model
+def _aba_rk4(model, q0, tau_of_v, h, steps):
+    """q after ``steps`` RK4 steps of size h of q_ddot = aba(q, v, tau(v)) from rest at q0."""
     data = model.createData()
-    q0 = arm.configuration({"shoulder_pan_joint": 0.3, "shoulder_lift_joint": 1.47,
-                            "elbow_flex_joint": 0.15, "wrist_flex_joint": 0.1})
 
     def f(q, v):
-        return pin.aba(model, data, q, v, np.zeros(model.nv))
+        return pin.aba(model, data, q, v, tau_of_v(v))
 
-    q, v, h = q0.copy(), np.zeros(model.nv), 1e-3
-    for _ in range(1000):
+    q, v = q0.copy(), np.zeros(model.nv)
+    for _ in range(steps):
         k1v, k1q = f(q, v), v
         k2q = v + 0.5 * h * k1v
         k2v = f(pin.integrate(model, q, 0.5 * h * k1q), k2q)
@@ -166,6 +159,20 @@ def test_fixed_base_arm_matches_pinocchio_aba_rk4(robot):
         k4v = f(pin.integrate(model, q, h * k3q), k4q)
         q = pin.integrate(model, q, h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q))
         v = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+    return q
+
+
+def test_fixed_base_arm_matches_pinocchio_aba_rk4(robot):
+    """Free motion of a fixed-base 4-DOF arm (pan, lift, elbow, wrist flex; the rest locked)
+    near its hanging equilibrium: the simulator at dt = 1e-4 s (semi-implicit Euler is O(dt), so
+    1e-3 s would give ~4e-4 rad) against pin.aba integrated by RK4 at 1e-3 s, over 1 s."""
+    arm = _arm_robot(robot, {"shoulder_pan_joint", "shoulder_lift_joint", "elbow_flex_joint",
+                             "wrist_flex_joint"}, {"torso_lift_joint": 0.2})
+    model = arm.model
+    q0 = arm.configuration({"shoulder_pan_joint": 0.3, "shoulder_lift_joint": 1.47,
+                            "elbow_flex_joint": 0.15, "wrist_flex_joint": 0.1})
+
+    q = _aba_rk4(model, q0, lambda v: np.zeros(model.nv), h=1e-3, steps=1000)
     sim = Simulator(arm, q0, options=SimOptions(dt=1e-4, hard_stops=False, effort_limits=False,
                                                 damping=False))
     for _ in range(10000):
@@ -182,26 +189,12 @@ def test_whole_seven_joint_arm_with_urdf_damping_matches_pinocchio_aba_rk4(robot
     by 0.2 rad within a second.)"""
     arm = _arm_robot(robot, set(robot.groups["arm"].joints), {"torso_lift_joint": 0.2})
     model = arm.model
-    data = model.createData()
     D = np.array(model.damping)
     q0 = arm.configuration({"shoulder_pan_joint": 0.3, "shoulder_lift_joint": 1.2,
                             "upperarm_roll_joint": 0.2, "elbow_flex_joint": 0.5,
                             "wrist_flex_joint": 0.3})
 
-    def f(q, v):
-        return pin.aba(model, data, q, v, -D * v)
-
-    q, v, h = q0.copy(), np.zeros(model.nv), 2.5e-4
-    for _ in range(4000):
-        k1v, k1q = f(q, v), v
-        k2q = v + 0.5 * h * k1v
-        k2v = f(pin.integrate(model, q, 0.5 * h * k1q), k2q)
-        k3q = v + 0.5 * h * k2v
-        k3v = f(pin.integrate(model, q, 0.5 * h * k2q), k3q)
-        k4q = v + h * k3v
-        k4v = f(pin.integrate(model, q, h * k3q), k4q)
-        q = pin.integrate(model, q, h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q))
-        v = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+    q = _aba_rk4(model, q0, lambda v: -D * v, h=2.5e-4, steps=4000)
     sim = Simulator(arm, q0, options=SimOptions(dt=1e-4, hard_stops=False, effort_limits=False))
     for _ in range(10000):
         sim.step(np.zeros(model.nv))
