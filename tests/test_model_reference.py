@@ -326,3 +326,21 @@ def test_set_and_get_joint_round_trip(robot):
     assert np.hypot(*q[sl]) == pytest.approx(1.0, abs=1e-15)
     arm = robot.group_positions(robot.set_group_positions(q, "arm", np.arange(7) * 0.1), "arm")
     np.testing.assert_allclose(arm, np.arange(7) * 0.1, atol=1e-15)
+
+
+def test_world_base_map_and_frame_jacobian_agree_with_finite_differences(robot):
+    from wbc.kinematics import base_velocity_map, frame_jacobian
+
+    rng = np.random.default_rng(7)
+    rc = ReducedCoordinates.of(robot)
+    q = robot.with_base_pose(robot.pose("ready"), 1.0, -2.0, 0.8)
+    nu = rng.normal(size=rc.n)
+    dt = 1e-7
+    q2 = pin.integrate(robot.model, q, rc.v_from_nu(nu) * dt)
+    rates = (robot.base_pose(q2) - robot.base_pose(q)) / dt
+    assert np.allclose(rates, base_velocity_map(0.8) @ nu[:2], atol=1e-5)
+    J = frame_jacobian(robot, q, "gripper_link")
+    p0 = robot.frame_placement(q, "gripper_link").translation
+    v = rc.v_from_nu(nu)
+    p1 = robot.frame_placement(pin.integrate(robot.model, q, v * dt), "gripper_link").translation
+    assert np.allclose((p1 - p0) / dt, J[:3] @ v, atol=1e-5)

@@ -34,11 +34,6 @@ def base_velocity_map(yaw: float) -> np.ndarray:
     return np.array([[c, 0.0], [s, 0.0], [0.0, 1.0]])
 
 
-def frame_placement(robot: Robot, q: np.ndarray, frame: str) -> pin.SE3:
-    """``T_world_frame`` at q."""
-    return robot.frame_placement(q, frame)
-
-
 def frame_jacobian(robot: Robot, q: np.ndarray, frame: str,
                    reference: pin.ReferenceFrame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
                    ) -> np.ndarray:
