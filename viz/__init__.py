@@ -1,11 +1,12 @@
-"""Browser views of wbc runs (meshcat): a self-contained playback page and a live viewer.
+"""Browser views of wbc runs (meshcat), installed as ``wbc.viz``.
 
-Modules: :mod:`viz.scene` (the robot and the warehouse in a meshcat scene tree),
-:mod:`viz.playback` (RunLog -> ``playback.html``; ``wbc view``), :mod:`viz.camera` (the
-playback's chase camera), :mod:`viz.keyframes` (keyframe reduction), :mod:`viz.live` (stream a
-running simulation to a local meshcat server), :mod:`viz.server` (that server, bound to
-127.0.0.1 only), :mod:`viz.report_html` (``report.html``). Controllers and solvers never import
-this package; it only reads logs and models.
+Modules: :mod:`wbc.viz.scene` (the robot and the warehouse in a meshcat scene tree),
+:mod:`wbc.viz.playback` (RunLog -> ``playback.html``; ``wbc view``), :mod:`wbc.viz.camera`
+(the playback's chase camera), :mod:`wbc.viz.keyframes` (keyframe reduction),
+:mod:`wbc.viz.live` (stream a running simulation to a local meshcat server),
+:mod:`wbc.viz.server` (that server, bound to 127.0.0.1 only), :mod:`wbc.viz.report_html`
+(``report.html``). Controllers and solvers never import this package; it only reads logs and
+models.
 """
 
 from __future__ import annotations
@@ -14,12 +15,12 @@ from importlib import import_module
 
 __all__ = ["LiveViewer", "view", "write_playback", "write_report_html"]
 
-_WHERE = {"LiveViewer": "viz.live", "view": "viz.playback", "write_playback": "viz.playback",
-          "write_report_html": "viz.report_html"}
+_WHERE = {"LiveViewer": "wbc.viz.live", "view": "wbc.viz.playback",
+          "write_playback": "wbc.viz.playback", "write_report_html": "wbc.viz.report_html"}
 
 
 def __getattr__(name: str):
-    """Import on first use: ``import viz`` stays cheap (meshcat loads only when needed)."""
+    """Import on first use: ``import wbc.viz`` stays cheap (meshcat loads only when needed)."""
     if name in _WHERE:
         return getattr(import_module(_WHERE[name]), name)
-    raise AttributeError(f"module 'viz' has no attribute {name!r}")
+    raise AttributeError(f"module 'wbc.viz' has no attribute {name!r}")

@@ -1,7 +1,7 @@
 """The playback's chase camera: the view follows the robot's base and turns with its heading.
 
 meshcat's orbit camera always looks at the viewer's origin and sits where
-:func:`viz.scene.setup_viewer` put it (``CAMERA_OFFSET_BASE`` in the start base frame). The
+:func:`wbc.viz.scene.setup_viewer` put it (``CAMERA_OFFSET_BASE`` in the start base frame). The
 camera is therefore moved by moving the world under it: per frame k the scene root ``wbc`` gets
 
     T_view_world(k) = Rz(psi_0 - psi_c(k)) @ Trans(-p_look(k)),
@@ -27,9 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from viz import scene as sc
 from wbc.errors import InvalidInputError
 from wbc.robot import Robot
+from wbc.viz import scene as sc
 
 CAMERA_MODES = ("chase", "follow", "fixed")
 

@@ -6,7 +6,7 @@
         viewer.update(state.t, state.q, world)   # sleeps to keep pace, redraws at <= 30 Hz
     viewer.close()
 
-The server is :class:`viz.server.MeshcatServer` (127.0.0.1 only). Commands go over a ZeroMQ REQ
+The server is :class:`wbc.viz.server.MeshcatServer` (127.0.0.1 only). Commands go over a ZeroMQ REQ
 socket with send/receive timeouts, so a dead server raises :class:`ViewerServerError` instead of
 hanging (meshcat's own ``Visualizer(zmq_url=...)`` blocks forever without a server).
 
@@ -27,11 +27,11 @@ import numpy as np
 import umsgpack
 import zmq
 
-from viz import scene as sc
-from viz.server import MeshcatServer, ViewerServerError
 from wbc.errors import InvalidInputError
 from wbc.robot import Robot
 from wbc.sim.world import World
+from wbc.viz import scene as sc
+from wbc.viz.server import MeshcatServer, ViewerServerError
 
 
 class ZmqWindow:
@@ -148,7 +148,7 @@ class LiveViewer:
             the simulation runs).
         max_rate_hz: Redraw limit [1/s].
         q0: Configuration the scene is centred on; default: the first update's q.
-        grid, base_path, targets: Drawn like in :func:`viz.scene.build_scene`.
+        grid, base_path, targets: Drawn like in :func:`wbc.viz.scene.build_scene`.
         follow_robot: Keep the base in the middle of the view (the world slides under it).
         timeout: [s] for the server to start and for each command.
 

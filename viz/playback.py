@@ -13,13 +13,13 @@ through the chord (a yaw going from 179 deg to -179 deg passes 180 deg, not 0). 
 position and by slerp in rotation. A held object needs no special case: the log records its
 pose at every sample.
 
-Animation: the robot is drawn as nested joint nodes (see :mod:`viz.scene`), so a frame is, per
+Animation: the robot is drawn as nested joint nodes (see :mod:`wbc.viz.scene`), so a frame is, per
 joint, data.liMi[j]: revolute joints animate only their node's rotation, prismatic joints only
 its position. Tracks whose value never changes are dropped; the others are thinned by keyframe
 reduction: a key is dropped when linear interpolation (slerp for rotations, as THREE.js does)
 between the kept neighbours reproduces it within ``KeyframeTolerance`` (default 0.5 mm, 1 mrad).
 First and last frames are always kept, so every track spans the whole run. By default the scene
-root is animated as a chase camera (:mod:`viz.camera`): the view follows the base and turns with
+root is animated as a chase camera (:mod:`wbc.viz.camera`): the view follows the base and turns with
 its smoothed heading, so the orbit camera stays on the robot and on what its arm does. Keys are
 float32 typed arrays (msgpack ext 0x17) instead of meshcat.animation's per-key float64 dicts.
 
@@ -49,12 +49,12 @@ import numpy as np
 import pinocchio as pin
 import umsgpack
 
-from viz import camera as cam
-from viz import scene as sc
-from viz.keyframes import reduce_keys, slerp
 from wbc.errors import InvalidInputError
 from wbc.robot import Robot
 from wbc.sim.world import World
+from wbc.viz import camera as cam
+from wbc.viz import scene as sc
+from wbc.viz.keyframes import reduce_keys, slerp
 
 PLAYBACK_FILE = "playback.html"
 OBJECT_CHANNEL_PREFIX = "object/"
@@ -228,7 +228,7 @@ class PlaybackAnimation:
     Attributes:
         fps: Frames per second.
         t: (K,) simulation time of each frame [s].
-        tracks: Scene path (as in :mod:`viz.scene`, without the /meshcat prefix) -> track.
+        tracks: Scene path (as in :mod:`wbc.viz.scene`, without the /meshcat prefix) -> track.
     """
 
     fps: float
@@ -272,7 +272,7 @@ def build_animation(frames: Frames, robot_scene: sc.RobotScene, world: World,
                     chase: cam.ChaseOptions | None = None) -> PlaybackAnimation:
     """One NodeTrack per joint node (data.liMi[j] per frame) and per logged object that is in
     the world (T_world_object per frame); nodes that never move get no track. The scene root
-    gets T_view_world per frame for the ``camera`` mode (:func:`viz.camera.view_transforms`):
+    gets T_view_world per frame for the ``camera`` mode (:func:`wbc.viz.camera.view_transforms`):
     "chase" (default) follows the base and turns with its smoothed heading, "follow" only
     translates with it, "fixed" keeps the start's view."""
     n_joints = len(robot_scene.moving_joints)
@@ -534,7 +534,7 @@ def write_playback(log, robot: Robot, world: World, path, fps: float = 30.0, gri
             the world under the camera (the view's direction stays the start's); "fixed": a
             fixed world, the view centred on the start pose. The camera still orbits and
             zooms freely in every mode.
-        chase: Parameters of the chase camera (:class:`viz.camera.ChaseOptions`).
+        chase: Parameters of the chase camera (:class:`wbc.viz.camera.ChaseOptions`).
 
     Returns:
         The file written.

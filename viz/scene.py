@@ -5,7 +5,7 @@ Scene tree (paths under meshcat's ``/meshcat`` root)::
     wbc                          T_view_world: shifts the world so the robot's base (at the
                                  start, or at every frame when following the robot),
                                  LOOK_HEIGHT above the floor, sits at the viewer's origin (and,
-                                 for the playback's chase camera, turns it: viz.camera)
+                                 for the playback's chase camera, turns it: wbc.viz.camera)
     wbc/floor/...                floor, 1 m grid lines, occupancy-grid texture (obstacle cells
                                  dark, the planner's inflation margin tinted)
     wbc/shelves/<name>/<k>       the solid parts of each shelf (Shelf.boxes())
@@ -25,9 +25,9 @@ revolute joint only changes its node's rotation: the playback file stays small. 
 origin is the robot's start because meshcat's orbit camera always looks at the origin.
 
 Everything here talks to a ``meshcat.Visualizer``; whether that visualizer streams to a server
-(:mod:`viz.live`) or records commands for a static page (:mod:`viz.playback`) is the caller's
-choice. Transforms are float64 4x4 homogeneous matrices (meshcat.transformations wants float64
-arrays with numpy 2).
+(:mod:`wbc.viz.live`) or records commands for a static page (:mod:`wbc.viz.playback`) is the
+caller's choice. Transforms are float64 4x4 homogeneous matrices (meshcat.transformations
+wants float64 arrays with numpy 2).
 """
 
 from __future__ import annotations
@@ -44,10 +44,10 @@ import meshcat.geometry as g
 import numpy as np
 import pinocchio as pin
 
-from viz.keyframes import reduce_keys
 from wbc.errors import InvalidInputError
 from wbc.robot import Robot
 from wbc.sim.world import World, WorldObject
+from wbc.viz.keyframes import reduce_keys
 
 ROOT = "wbc"
 ROBOT_ROOT = f"{ROOT}/robot"

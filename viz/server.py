@@ -5,9 +5,9 @@ URL it prints, but its web server (tornado's ``Application.listen(port)``) binds
 (0.0.0.0 and ::). :class:`LoopbackBridge` binds the web server to 127.0.0.1 as well, so nothing
 of the viewer is reachable from another machine.
 
-Run as ``python -m viz.server``: prints ``zmq_url=...`` and ``web_url=...`` (one line each), then
-serves until killed, until its stdin reaches end-of-file or until its parent process is gone
-(so a killed parent does not leave the server holding its ports).
+Run as ``python -m wbc.viz.server``: prints ``zmq_url=...`` and ``web_url=...`` (one line
+each), then serves until killed, until its stdin reaches end-of-file or until its parent
+process is gone (so a killed parent does not leave the server holding its ports).
 
 :class:`MeshcatServer` starts that process and reads the two URLs with a timeout::
 
@@ -83,7 +83,7 @@ def _exit_with_parent(parent_pid: int) -> None:
 
 
 def serve(argv: list[str] | None = None) -> int:
-    """Entry point of ``python -m viz.server``."""
+    """Entry point of ``python -m wbc.viz.server``."""
     parser = argparse.ArgumentParser(description="meshcat server on 127.0.0.1 only")
     parser.add_argument("--parent-pid", type=int, default=0,
                         help="exit when this process is no longer the parent")
@@ -148,7 +148,7 @@ class MeshcatServer:
         env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH")
                                     else "")
         self._proc = subprocess.Popen(
-            [sys.executable, "-u", "-m", "viz.server", "--parent-pid", str(os.getpid())],
+            [sys.executable, "-u", "-m", "wbc.viz.server", "--parent-pid", str(os.getpid())],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr, env=env,
             start_new_session=True)
         self.pid = self._proc.pid

@@ -39,7 +39,7 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _view(args: argparse.Namespace) -> int:
-    from viz.playback import main as view_main
+    from wbc.viz.playback import main as view_main
 
     return view_main([args.run_dir])
 

@@ -312,7 +312,7 @@ def write_outputs(result: RunResult) -> None:
     if ctx.scenario.output.plots:
         report.plots = write_plots(ctx, log, run_dir / "plots")
     if ctx.scenario.output.playback:
-        from viz.playback import write_playback
+        from wbc.viz.playback import write_playback
 
         write_playback(log, ctx.robot, ctx.scenario.world(), run_dir / "playback.html",
                        grid=ctx.grid, inflated_grid=ctx.grid_inflated(),
@@ -322,7 +322,7 @@ def write_outputs(result: RunResult) -> None:
 
 def write_reports(result: RunResult) -> None:
     """report.json, report.md and report.html, from the finished report."""
-    from viz.report_html import write_report_html
+    from wbc.viz.report_html import write_report_html
 
     write_json(result.report, result.run_dir)
     write_markdown(result.report, result.run_dir)
@@ -336,7 +336,7 @@ def run_cli(path: str, out: str | None = None, seed: int | None = None, viz: boo
     run_dir = Path(out) if out else Path("runs") / scenario.name
     viewer = None
     if viz:
-        from viz.live import LiveViewer
+        from wbc.viz.live import LiveViewer
 
         viewer = LiveViewer(load_robot(scenario.robot.name), scenario.world(),
                             realtime_factor=realtime_factor)

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from viz import playback as pb
+from wbc.viz import playback as pb
 
 CHROMIUM = os.environ.get("WBC_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
 CHROMIUM_ARGS = [

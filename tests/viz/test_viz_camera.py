@@ -1,4 +1,4 @@
-"""viz.camera: the chase view keeps the point ahead of the base at the viewer's origin, turns
+"""wbc.viz.camera: the chase view keeps the point ahead of the base at the viewer's origin, turns
 with the smoothed heading (ahead of a turn, never overshooting it), and the other modes do what
 they say; the page's root track reproduces it."""
 
@@ -7,10 +7,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from viz import camera as cam
-from viz import playback as pb
-from viz import scene as sc
 from wbc.errors import InvalidInputError
+from wbc.viz import camera as cam
+from wbc.viz import playback as pb
+from wbc.viz import scene as sc
 
 FPS = 30.0
 

@@ -1,4 +1,4 @@
-"""viz.keyframes: thinned tracks reproduce every dropped key within the tolerance."""
+"""wbc.viz.keyframes: thinned tracks reproduce every dropped key within the tolerance."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pinocchio as pin
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from viz import keyframes as kf
+from wbc.viz import keyframes as kf
 
 
 @settings(max_examples=40, deadline=None)

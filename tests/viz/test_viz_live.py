@@ -1,4 +1,4 @@
-"""viz.server / viz.live: the meshcat server listens on 127.0.0.1 only, takes frames, frees its
+"""wbc.viz.server / viz.live: the meshcat server listens on 127.0.0.1 only, takes frames, frees its
 ports when closed or when its parent dies; commands time out instead of hanging; the pacer keeps
 simulated time in step with a (fake) wall clock."""
 
@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 import umsgpack
 
-from viz.live import LiveViewer, RealTimePacer, ZmqWindow
-from viz.server import MeshcatServer, ViewerServerError
+from wbc.viz.live import LiveViewer, RealTimePacer, ZmqWindow
+from wbc.viz.server import MeshcatServer, ViewerServerError
 
 WAIT_S = 10.0  # [s] upper bound for anything to happen before a test gives up
 
@@ -114,7 +114,7 @@ def test_live_viewer_streams_frames_to_its_server(robot, run):
 def test_server_exits_when_its_parent_is_killed(tmp_path):
     parent_code = textwrap.dedent("""
         import sys, time
-        from viz.server import MeshcatServer
+        from wbc.viz.server import MeshcatServer
         s = MeshcatServer(timeout=10).start()
         print(s.pid, s.zmq_port, s.web_port, flush=True)
         time.sleep(60)

@@ -1,4 +1,4 @@
-"""viz.playback: frames and duration match the log, the carried object rides with the gripper
+"""wbc.viz.playback: frames and duration match the log, the carried object rides with the gripper
 (in the animation and in the written file), the page is self-contained and small, and
 `wbc view` finds / opens it."""
 
@@ -12,10 +12,10 @@ import pinocchio as pin
 import pytest
 from viz_fixtures import DURATION, RATE, T_GRASP, FakeLog, make_world
 
-from viz import playback as pb
-from viz import scene as sc
-from viz.keyframes import slerp
 from wbc.errors import InvalidInputError
+from wbc.viz import playback as pb
+from wbc.viz import scene as sc
+from wbc.viz.keyframes import slerp
 
 OFFSET = pin.SE3(np.eye(3), np.array([0.12, 0.0, 0.0]))  # T_gripper_object in the fixture
 

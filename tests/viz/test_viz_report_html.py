@@ -1,4 +1,4 @@
-"""viz.report_html: report text, plots and the playback iframe on one offline page."""
+"""wbc.viz.report_html: report text, plots and the playback iframe on one offline page."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import re
 import numpy as np
 import pytest
 
-from viz.report_html import markdown_to_html, write_report_html
-from viz.scene import png_bytes
 from wbc.errors import InvalidInputError
+from wbc.viz.report_html import markdown_to_html, write_report_html
+from wbc.viz.scene import png_bytes
 
 REPORT_MD = """# Run warehouse_pick
 

@@ -1,4 +1,4 @@
-"""viz.scene: the robot's nested joint nodes reproduce Pinocchio's geometry placements, shapes
+"""wbc.viz.scene: the robot's nested joint nodes reproduce Pinocchio's geometry placements, shapes
 and colours come from the URDF, the occupancy texture is oriented with +y up."""
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ import pytest
 import umsgpack
 from PIL import Image
 
-from viz import scene as sc
-from viz.playback import RecordingWindow
 from wbc.errors import InvalidInputError
+from wbc.viz import scene as sc
+from wbc.viz.playback import RecordingWindow
 
 FETCH_BLUE = (0.086, 0.506, 0.767)
 
