@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 setup: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/wbc run $(SCENARIO) --out runs/demo
+	$(BIN)/wbc run $(SCENARIO) --out runs/demo --force
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -33,6 +33,8 @@ from wbc.sim.world import World
 from wbc.viz import scene as sc
 from wbc.viz.server import MeshcatServer, ViewerServerError
 
+STATUS_PATH = "status"  # outside the moving scene root: the label stays above the robot
+
 
 class ZmqWindow:
     """A meshcat ViewerWindow stand-in: a REQ socket with timeouts that prints nothing.
@@ -181,6 +183,7 @@ class LiveViewer:
         self._scene: sc.RobotScene | None = None
         self._object_poses: dict[str, np.ndarray] = {}
         self.frames_drawn = 0
+        self._status = ""
         if q0 is not None:
             self._build(np.asarray(q0, dtype=float))
 
@@ -195,6 +198,7 @@ class LiveViewer:
 
     def _build(self, q0: np.ndarray) -> None:
         self._scene = sc.build_scene(self.vis, self.robot, self._world, q0, **self._extras)
+        self._camera = sc.camera_position(self.robot, q0)
         self._object_poses = {name: sc.se3_matrix(obj.T_world_object)
                               for name, obj in self._world.objects.items()}
 
@@ -221,6 +225,20 @@ class LiveViewer:
                 self._object_poses[name] = T
         self.frames_drawn += 1
         return True
+
+    def wait_for_browser(self, timeout: float) -> bool:
+        """Wait at most ``timeout`` [s] for a browser to open :attr:`url`; True if one did."""
+        return self.server.wait_for_browser(timeout)
+
+    def show_status(self, t: float, state: str | None) -> None:
+        """Show the simulated time t [s] and the task's state as a label floating above the
+        robot, facing the camera (redrawn only when its text changes)."""
+        text = f"t = {t:5.1f} s   {state or ''}".rstrip()
+        if text == self._status:
+            return
+        self._status = text
+        if self._scene is not None:
+            sc.set_label(self.vis, STATUS_PATH, text, self._camera)
 
     def show_path(self, base_path, name: str = "planned") -> None:
         """Draw (or replace) a base path, (N, 2|3) world x, y[, yaw]."""

@@ -33,7 +33,6 @@ lists the task state machine's [t_start, name] changes (from the log's ``state_i
 
 from __future__ import annotations
 
-import argparse
 import base64
 import json
 import os
@@ -580,34 +579,26 @@ def playback_file(run_dir) -> Path:
     return page
 
 
-def view(run_dir, open_browser: bool | None = None) -> Path:
+def view(run_dir, open_browser: bool | None = None, camera: str | None = None) -> Path:
     """Open a run's playback.html in the default browser when there is a display.
 
     Args:
         run_dir: The run directory (or the html file).
         open_browser: True/False to force; None: only when :func:`has_display`.
+        camera: A mode of :data:`wbc.viz.camera.CAMERA_MODES` to start with (the page reads
+            it from the URL's ``#camera=MODE``); None: the page's default.
 
     Returns:
         The playback file (for the caller to print). Nothing is printed here.
+
+    Raises:
+        InvalidInputError: No playback in ``run_dir``, or an unknown camera mode.
     """
     page = playback_file(run_dir)
+    if camera is not None and camera not in cam.CAMERA_MODES:
+        raise InvalidInputError(f"camera {camera!r}: expected one of "
+                                f"{', '.join(cam.CAMERA_MODES)}")
     if open_browser if open_browser is not None else has_display():
-        webbrowser.open(page.resolve().as_uri(), new=2)
+        uri = page.resolve().as_uri() + (f"#camera={camera}" if camera else "")
+        webbrowser.open(uri, new=2)
     return page
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``wbc view RUN_DIR [--no-browser]``: open the playback; prints its path. Exit 0, or 2
-    for a missing run directory / playback file."""
-    parser = argparse.ArgumentParser(prog="wbc view", description="open a run's playback.html")
-    parser.add_argument("run_dir", help="run directory (or a playback .html file)")
-    parser.add_argument("--no-browser", action="store_true",
-                        help="only print the playback file's path")
-    args = parser.parse_args(argv)
-    try:
-        page = view(args.run_dir, open_browser=False if args.no_browser else None)
-    except InvalidInputError as exc:
-        print(f"wbc view: {exc}", file=sys.stderr)
-        return 2
-    print(page)
-    return 0

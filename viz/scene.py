@@ -301,6 +301,25 @@ def view_offset(robot: Robot, q0: np.ndarray) -> np.ndarray:
     return homogeneous(p=(-x, -y, -LOOK_HEIGHT))
 
 
+def camera_position(robot: Robot, q0: np.ndarray,
+                    offset_base: Sequence[float] = CAMERA_OFFSET_BASE) -> np.ndarray:
+    """p_view_camera [m]: the camera's position in the view frame (the look point at the
+    origin, z up), ``offset_base`` expressed in the start base frame rotated by its yaw."""
+    _, _, yaw = robot.base_pose(q0)
+    c, s = np.cos(yaw), np.sin(yaw)
+    ox, oy, oz = (float(v) for v in offset_base)
+    return np.array([c * ox - s * oy, s * ox + c * oy, oz])
+
+
+def set_camera(vis: meshcat.Visualizer, p_view_camera: Sequence[float]) -> None:
+    """Put meshcat's orbit camera at p_view_camera [m] (view frame, z up), looking at the
+    origin with a CAMERA_FOV field of view. The camera node lives in meshcat's "rotated"
+    frame (x, z, -y of the view frame)."""
+    x, y, z = (float(v) for v in p_view_camera)
+    vis["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])
+    vis["/Cameras/default/rotated/<object>"].set_property("fov", CAMERA_FOV)
+
+
 def setup_viewer(vis: meshcat.Visualizer, robot: Robot, q0: np.ndarray) -> None:
     """Background, default grid and axes hidden, world shifted to the robot's start, camera
     behind-left of the robot (CAMERA_OFFSET_BASE in the start base frame) looking at it with a
@@ -310,13 +329,49 @@ def setup_viewer(vis: meshcat.Visualizer, robot: Robot, q0: np.ndarray) -> None:
     vis["/Grid"].set_property("visible", False)
     vis["/Axes"].set_property("visible", False)
     vis[ROOT].set_transform(view_offset(robot, q0))
-    _, _, yaw = robot.base_pose(q0)
-    c, s = np.cos(yaw), np.sin(yaw)
-    ox, oy, oz = CAMERA_OFFSET_BASE
-    dx, dy = c * ox - s * oy, s * ox + c * oy
-    # The camera sits in meshcat's "rotated" frame (x, z, -y of the world).
-    vis["/Cameras/default/rotated/<object>"].set_property("position", [dx, oz, -dy])
-    vis["/Cameras/default/rotated/<object>"].set_property("fov", CAMERA_FOV)
+    set_camera(vis, camera_position(robot, q0))
+
+
+def text_image(text: str, font_px: int = 40) -> np.ndarray:
+    """``text`` drawn dark on a light rounded box, as an (h, w, 4) uint8 RGBA image
+    (matplotlib's Agg renderer, transparent around the box)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    h_px = int(1.8 * font_px)
+    w_px = int(0.62 * font_px * max(len(text), 1) + font_px)
+    fig = Figure(figsize=(w_px / 100.0, h_px / 100.0), dpi=100)
+    fig.patch.set_alpha(0.0)
+    fig.text(0.5, 0.5, text, ha="center", va="center", family="monospace",
+             fontsize=0.72 * font_px, color="#222222",
+             bbox={"boxstyle": "round,pad=0.3", "facecolor": "white", "alpha": 0.85,
+                   "edgecolor": "#888888"})
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    return np.array(canvas.buffer_rgba(), dtype=np.uint8)
+
+
+LABEL_HEIGHT = 0.95  # [m] above the look point: a label floats over the robot's head
+LABEL_PIXELS_PER_M = 160.0
+
+
+def set_label(vis: meshcat.Visualizer, path: str, text: str,
+              p_view_camera: Sequence[float] = CAMERA_OFFSET_BASE) -> None:
+    """A text label (a textured plane) LABEL_HEIGHT above the view's origin, turned about z
+    to face a camera at p_view_camera [m] and tilted up towards it."""
+    img = text_image(text)
+    h, w = img.shape[:2]
+    texture = g.ImageTexture(g.PngImage(png_bytes(img)), wrap=[1001, 1001], repeat=[1, 1])
+    mat = g.MeshBasicMaterial(color=0xFFFFFF, map=texture, transparent=True)
+    vis[path].set_object(Plane(w / LABEL_PIXELS_PER_M, h / LABEL_PIXELS_PER_M), mat)
+    d = np.asarray(p_view_camera, dtype=float) - np.array([0.0, 0.0, LABEL_HEIGHT])
+    yaw = np.arctan2(d[1], d[0])
+    pitch = np.arctan2(d[2], np.hypot(d[0], d[1]))
+    # Rx turns the plane's normal (+z) to (0, -cos pitch, sin pitch), Rz then to the camera's
+    # azimuth; the text's x axis ends up pointing to the camera's right.
+    R = pin.utils.rpyToMatrix(0.0, 0.0, yaw + np.pi / 2) @ pin.utils.rpyToMatrix(
+        np.pi / 2 - pitch, 0.0, 0.0)
+    vis[path].set_transform(homogeneous(R, (0.0, 0.0, LABEL_HEIGHT)))
 
 
 def add_floor(vis: meshcat.Visualizer, world: World, grid=None, inflated_grid=None) -> None:

@@ -191,6 +191,21 @@ class MeshcatServer:
         return self._stderr.read().decode("utf-8", "replace").strip()[-2000:]
 
     @property
+    def browser_connected(self) -> bool:
+        """True once a browser has opened the viewer's websocket (the bridge logs each
+        connection as an ``opened:`` line on its stderr)."""
+        return "opened:" in self._stderr_text()
+
+    def wait_for_browser(self, timeout: float, poll: float = 0.2) -> bool:
+        """Wait at most ``timeout`` [s] for a browser to connect; True if one did."""
+        deadline = time.monotonic() + float(timeout)
+        while not self.browser_connected:
+            if time.monotonic() >= deadline or not self.running:
+                return False
+            time.sleep(poll)
+        return True
+
+    @property
     def running(self) -> bool:
         return self._proc is not None and self._proc.poll() is None
 

@@ -13,7 +13,6 @@ scenario and seed give the same result.
 
 from __future__ import annotations
 
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +20,6 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from wbc import scenario as scenario_mod
 from wbc.control.gripper import GripperController, grasp_check
 from wbc.controllers import build_controller
 from wbc.errors import SimulationDiverged
@@ -327,67 +325,3 @@ def write_reports(result: RunResult) -> None:
     write_json(result.report, result.run_dir)
     write_markdown(result.report, result.run_dir)
     write_report_html(result.run_dir)
-
-
-def run_cli(path: str, out: str | None = None, seed: int | None = None, viz: bool = False,
-            realtime_factor: float = 1.0, progress: bool = True) -> int:
-    """``wbc run``: exit 0 on success, 1 when the task failed (2 is raised as invalid input)."""
-    scenario = scenario_mod.load(path)
-    run_dir = Path(out) if out else Path("runs") / scenario.name
-    viewer = None
-    if viz:
-        from wbc.viz.live import LiveViewer
-
-        viewer = LiveViewer(load_robot(scenario.robot.name), scenario.world(),
-                            realtime_factor=realtime_factor)
-        print(f"live view: {viewer.url}", flush=True)
-    bar = _ProgressBar() if progress else None
-    try:
-        result = run(scenario, run_dir, seed=seed, viewer=viewer, progress=bar)
-    finally:
-        if viewer is not None:
-            viewer.close()
-        if bar is not None:
-            bar.close()
-    r = result.report
-    print(_summary(r, run_dir))
-    return 0 if r.success else 1
-
-
-def _summary(r: RunReport, run_dir: Path) -> str:
-    lines = [("SUCCESS" if r.success else f"FAILED: {r.failure_reason}"),
-             f"  task time {r.sim_time_s:.2f} s simulated, {r.wall_time_s:.1f} s wall"]
-    for key, value in r.metrics.get("tracking", {}).items():
-        lines.append(f"  {key} = {value:.3g}")
-    for name, obj in r.objects.items():
-        lines.append(f"  {name}: in zone {obj['in_zone']}")
-    lines.append(f"  report:   {run_dir / 'report.md'}")
-    if r.playback:
-        lines.append(f"  playback: {run_dir / 'playback.html'}")
-    return "\n".join(lines)
-
-
-class _ProgressBar:
-    """One line on stderr: the task's progress through its states, simulated time, the state.
-    On a terminal the line updates in place; elsewhere a line is printed per state."""
-
-    def __init__(self, width: int = 30):
-        self.width = width
-        self.tty = sys.stderr.isatty()
-        self.last = ""
-
-    def __call__(self, t: float, fraction: float, state: str | None) -> None:
-        n = int(min(1.0, max(0.0, fraction)) * self.width)
-        line = f"[{'#' * n}{'.' * (self.width - n)}] t = {t:6.1f} s  {state or ''}"
-        if self.tty:
-            sys.stderr.write("\r" + line.ljust(len(self.last)))
-        elif state != getattr(self, "_state", None):
-            sys.stderr.write(line + "\n")
-        self._state = state
-        self.last = line
-        sys.stderr.flush()
-
-    def close(self) -> None:
-        if self.tty and self.last:
-            sys.stderr.write("\n")
-            sys.stderr.flush()

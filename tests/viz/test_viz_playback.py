@@ -12,6 +12,7 @@ import pinocchio as pin
 import pytest
 from viz_fixtures import DURATION, RATE, T_GRASP, FakeLog, make_world
 
+from wbc.cli import main as wbc_main
 from wbc.errors import InvalidInputError
 from wbc.viz import playback as pb
 from wbc.viz import scene as sc
@@ -301,7 +302,7 @@ def test_view_headless_returns_the_path_and_opens_nothing(tmp_path, monkeypatch,
     monkeypatch.setenv("CI", "1")
     assert pb.view(tmp_path) == tmp_path / "playback.html"
     assert opened == [] and capsys.readouterr().out == ""
-    assert pb.main([str(tmp_path)]) == 0
+    assert wbc_main(["view", str(tmp_path)]) == 0
     assert capsys.readouterr().out.strip() == str(tmp_path / "playback.html")
     assert opened == []
 
@@ -314,13 +315,15 @@ def test_view_opens_the_browser_when_there_is_a_display(tmp_path, monkeypatch):
     monkeypatch.setenv("DISPLAY", ":0")
     pb.view(tmp_path)
     assert opened == [(tmp_path / "playback.html").resolve().as_uri()]
-    assert pb.main([str(tmp_path), "--no-browser"]) == 0 and len(opened) == 1
+    assert wbc_main(["view", str(tmp_path), "--no-browser"]) == 0 and len(opened) == 1
+    assert wbc_main(["view", str(tmp_path), "--camera", "fixed"]) == 0
+    assert opened[-1].endswith("playback.html#camera=fixed")
 
 
 def test_view_of_a_missing_run_exits_2(tmp_path, capsys):
-    assert pb.main([str(tmp_path / "nope")]) == 2
+    assert wbc_main(["view", str(tmp_path / "nope")]) == 2
     assert "not a run directory" in capsys.readouterr().err
-    assert pb.main([str(tmp_path)]) == 2
+    assert wbc_main(["view", str(tmp_path)]) == 2
     assert "no playback.html" in capsys.readouterr().err
 
 

@@ -586,8 +586,9 @@ def plot_comparison(grid: OccupancyGrid, results: Sequence[HeuristicComparison],
     fig, axes = plt.subplots(
         nrows,
         ncols,
-        figsize=(3.2 * ncols, 3.2 * nrows * min(max(aspect, 0.4), 2.5) + 0.4),
+        figsize=(3.2 * ncols, nrows * (3.2 * min(max(aspect, 0.4), 2.5) + 0.5)),
         squeeze=False,
+        layout="constrained",  # room for every panel's two-line title
     )
     for ax in axes.flat[len(rows) :]:
         ax.axis("off")
@@ -617,6 +618,5 @@ def plot_comparison(grid: OccupancyGrid, results: Sequence[HeuristicComparison],
         )
         ax.set_xticks([])
         ax.set_yticks([])
-    fig.tight_layout()
     fig.savefig(path_png, dpi=110)
     plt.close(fig)
