@@ -126,10 +126,13 @@ def test_torso_gravity_is_the_weight_it_lifts(robot):
 
 
 # --------------------------------------------------------------------------- API behaviour
-def test_accepts_robot_or_model_and_caches_data(robot):
+def test_accepts_robot_or_model_and_the_callers_data(robot):
     q = robot.pose("ready")
-    np.testing.assert_array_equal(dyn.mass_matrix(robot, q), dyn.mass_matrix(robot.model, q))
-    assert dyn._model_data(robot)[1] is dyn._model_data(robot.model)[1]
+    M = dyn.mass_matrix(robot, q)
+    np.testing.assert_array_equal(M, dyn.mass_matrix(robot.model, q))
+    data = robot.model.createData()
+    np.testing.assert_array_equal(M, dyn.mass_matrix(robot, q, data=data))
+    assert np.allclose(np.triu(data.M), np.triu(M))  # computed in the Data it was given
 
 
 def test_results_are_not_views_into_the_cached_data(robot):

@@ -21,6 +21,7 @@ from model_sampling import random_q
 
 import wbc
 from wbc import dynamics as dyn
+from wbc.configuration import Configuration
 from wbc.errors import UnknownNameError
 from wbc.kinematics import ReducedCoordinates, lateral_velocity
 from wbc.robot import BASE_JOINT, available_robots
@@ -329,7 +330,7 @@ def test_set_and_get_joint_round_trip(robot):
 
 
 def test_world_base_map_and_frame_jacobian_agree_with_finite_differences(robot):
-    from wbc.kinematics import base_velocity_map, frame_jacobian
+    from wbc.kinematics import base_velocity_map
 
     rng = np.random.default_rng(7)
     rc = ReducedCoordinates.of(robot)
@@ -339,8 +340,10 @@ def test_world_base_map_and_frame_jacobian_agree_with_finite_differences(robot):
     q2 = pin.integrate(robot.model, q, rc.v_from_nu(nu) * dt)
     rates = (robot.base_pose(q2) - robot.base_pose(q)) / dt
     assert np.allclose(rates, base_velocity_map(0.8) @ nu[:2], atol=1e-5)
-    J = frame_jacobian(robot, q, "gripper_link")
-    p0 = robot.frame_placement(q, "gripper_link").translation
+    conf = Configuration(robot, q)
+    J = conf.frame_jacobian("gripper_link")
+    p0 = conf.frame_placement("gripper_link").translation
     v = rc.v_from_nu(nu)
-    p1 = robot.frame_placement(pin.integrate(robot.model, q, v * dt), "gripper_link").translation
+    q1 = pin.integrate(robot.model, q, v * dt)
+    p1 = Configuration(robot, q1).frame_placement("gripper_link").translation
     assert np.allclose((p1 - p0) / dt, J[:3] @ v, atol=1e-5)

@@ -29,9 +29,9 @@ import zmq
 
 from wbc.errors import InvalidInputError
 from wbc.robot import Robot
-from wbc.sim.world import World
 from wbc.viz import scene as sc
 from wbc.viz.server import MeshcatServer, ViewerServerError
+from wbc.world import World
 
 STATUS_PATH = "status"  # outside the moving scene root: the label stays above the robot
 

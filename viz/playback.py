@@ -50,10 +50,10 @@ import umsgpack
 
 from wbc.errors import InvalidInputError
 from wbc.robot import Robot
-from wbc.sim.world import World
 from wbc.viz import camera as cam
 from wbc.viz import scene as sc
 from wbc.viz.keyframes import reduce_keys, slerp
+from wbc.world import World
 
 PLAYBACK_FILE = "playback.html"
 OBJECT_CHANNEL_PREFIX = "object/"

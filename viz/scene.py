@@ -46,8 +46,8 @@ import pinocchio as pin
 
 from wbc.errors import InvalidInputError
 from wbc.robot import Robot
-from wbc.sim.world import World, WorldObject
 from wbc.viz.keyframes import reduce_keys
+from wbc.world import World, WorldObject
 
 ROOT = "wbc"
 ROBOT_ROOT = f"{ROOT}/robot"

@@ -4,7 +4,8 @@ from wbc.errors import InvalidInputError, UnknownNameError, WbcError
 
 __version__ = "0.1.0"
 
-__all__ = ["InvalidInputError", "UnknownNameError", "WbcError", "__version__", "load_robot"]
+__all__ = ["Configuration", "InvalidInputError", "Robot", "UnknownNameError", "WbcError",
+           "__version__", "load_robot"]
 
 
 def __getattr__(name: str):
@@ -13,4 +14,8 @@ def __getattr__(name: str):
         from wbc import robot
 
         return getattr(robot, name)
+    if name == "Configuration":
+        from wbc.configuration import Configuration
+
+        return Configuration
     raise AttributeError(f"module 'wbc' has no attribute {name!r}")

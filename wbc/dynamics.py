@@ -14,9 +14,9 @@ P = sum_i m_i 9.81 z_i). No joint friction, damping or rotor inertia is included
 holds the URDF's viscous damping for the simulator to add).
 
 Every function accepts a :class:`wbc.robot.Robot` (its ``robot.model`` is used) or a
-``pin.Model``, and reuses one cached ``pin.Data`` per model (not thread-safe: do not call these
-for the same model from several threads at once). Results are fresh arrays, never views into the
-cached Data.
+``pin.Model``, and an optional ``data`` (a ``pin.Data`` of that model, Pinocchio's explicit
+(model, data) pair) to compute in; without one, a fresh Data is made for the call. No Data is
+cached behind the caller's back. Results are fresh arrays, never views into a Data.
 
 An independent construction of M, g and C from the bodies' Jacobians and energies, for
 verification, lives in :mod:`wbc.dynamics_lagrange`.
@@ -24,15 +24,12 @@ verification, lives in :mod:`wbc.dynamics_lagrange`.
 
 from __future__ import annotations
 
-import weakref
 from collections.abc import Iterable
 
 import numpy as np
 import pinocchio as pin
 
 from wbc.errors import InvalidInputError, UnknownNameError
-
-_DATA: dict[int, tuple[weakref.ref, pin.Data]] = {}
 
 
 def model_of(robot_or_model) -> pin.Model:
@@ -44,17 +41,10 @@ def model_of(robot_or_model) -> pin.Model:
     return model
 
 
-def _model_data(robot_or_model) -> tuple[pin.Model, pin.Data]:
-    """The model and its cached Data (created once per model object, dropped with it)."""
+def _model_data(robot_or_model, data: pin.Data | None) -> tuple[pin.Model, pin.Data]:
+    """The model, and the caller's Data or a fresh one."""
     model = model_of(robot_or_model)
-    key = id(model)
-    entry = _DATA.get(key)
-    if entry is not None and entry[0]() is model:
-        return model, entry[1]
-    data = model.createData()
-    _DATA[key] = (weakref.ref(model), data)
-    weakref.finalize(model, _DATA.pop, key, None)
-    return model, data
+    return model, (model.createData() if data is None else data)
 
 
 def _vec(x, n: int, name: str) -> np.ndarray:
@@ -64,7 +54,7 @@ def _vec(x, n: int, name: str) -> np.ndarray:
     return arr
 
 
-def mass_matrix(robot_or_model, q) -> np.ndarray:
+def mass_matrix(robot_or_model, q, data: pin.Data | None = None) -> np.ndarray:
     """Joint-space inertia matrix M(q), (nv, nv), symmetric positive definite.
 
     Computed by the Composite Rigid Body Algorithm: M_ij = S_i^T I^c_{max(i,j)} S_j (I^c the
@@ -74,12 +64,12 @@ def mass_matrix(robot_or_model, q) -> np.ndarray:
     Args:
         q: Configuration (nq,).
     """
-    model, data = _model_data(robot_or_model)
+    model, data = _model_data(robot_or_model, data)
     M = pin.crba(model, data, _vec(q, model.nq, "q"))
     return np.triu(M) + np.triu(M, 1).T
 
 
-def coriolis_matrix(robot_or_model, q, v) -> np.ndarray:
+def coriolis_matrix(robot_or_model, q, v, data: pin.Data | None = None) -> np.ndarray:
     """Coriolis/centrifugal matrix C(q, v), (nv, nv), with C v = h(q, v) - g(q) and
     dM/dt - 2C skew-symmetric (``pin.computeCoriolisMatrix``).
 
@@ -87,26 +77,26 @@ def coriolis_matrix(robot_or_model, q, v) -> np.ndarray:
         q: Configuration (nq,).
         v: Velocity (nv,).
     """
-    model, data = _model_data(robot_or_model)
+    model, data = _model_data(robot_or_model, data)
     return np.array(pin.computeCoriolisMatrix(model, data, _vec(q, model.nq, "q"),
                                               _vec(v, model.nv, "v")))
 
 
-def gravity(robot_or_model, q) -> np.ndarray:
+def gravity(robot_or_model, q, data: pin.Data | None = None) -> np.ndarray:
     """Generalised gravity g(q) = dP/dq (nv,) [N | N m] (``pin.computeGeneralizedGravity``):
     the effort that holds the robot still at q."""
-    model, data = _model_data(robot_or_model)
+    model, data = _model_data(robot_or_model, data)
     return np.array(pin.computeGeneralizedGravity(model, data, _vec(q, model.nq, "q")))
 
 
-def nonlinear_effects(robot_or_model, q, v) -> np.ndarray:
+def nonlinear_effects(robot_or_model, q, v, data: pin.Data | None = None) -> np.ndarray:
     """h(q, v) = C(q, v) v + g(q) (nv,) (``pin.nonLinearEffects``, RNEA with a = 0)."""
-    model, data = _model_data(robot_or_model)
+    model, data = _model_data(robot_or_model, data)
     return np.array(pin.nonLinearEffects(model, data, _vec(q, model.nq, "q"),
                                          _vec(v, model.nv, "v")))
 
 
-def inverse_dynamics(robot_or_model, q, v, a) -> np.ndarray:
+def inverse_dynamics(robot_or_model, q, v, a, data: pin.Data | None = None) -> np.ndarray:
     """tau = M(q) a + C(q, v) v + g(q) (nv,) by the Recursive Newton-Euler Algorithm.
 
     Args:
@@ -114,12 +104,12 @@ def inverse_dynamics(robot_or_model, q, v, a) -> np.ndarray:
         v: Velocity (nv,).
         a: Acceleration (nv,), the time derivative of v.
     """
-    model, data = _model_data(robot_or_model)
+    model, data = _model_data(robot_or_model, data)
     return np.array(pin.rnea(model, data, _vec(q, model.nq, "q"), _vec(v, model.nv, "v"),
                              _vec(a, model.nv, "a")))
 
 
-def forward_dynamics(robot_or_model, q, v, tau) -> np.ndarray:
+def forward_dynamics(robot_or_model, q, v, tau, data: pin.Data | None = None) -> np.ndarray:
     """a = M(q)^-1 (tau - C(q, v) v - g(q)) (nv,) by the Articulated Body Algorithm (O(n),
     no M is formed).
 
@@ -128,22 +118,22 @@ def forward_dynamics(robot_or_model, q, v, tau) -> np.ndarray:
         v: Velocity (nv,).
         tau: Generalised forces (nv,) [N | N m].
     """
-    model, data = _model_data(robot_or_model)
+    model, data = _model_data(robot_or_model, data)
     return np.array(pin.aba(model, data, _vec(q, model.nq, "q"), _vec(v, model.nv, "v"),
                             _vec(tau, model.nv, "tau")))
 
 
-def kinetic_energy(robot_or_model, q, v) -> float:
+def kinetic_energy(robot_or_model, q, v, data: pin.Data | None = None) -> float:
     """T = 1/2 v^T M(q) v [J] = sum_i 1/2 (m_i |v_ci|^2 + w_i^T I_i w_i)."""
-    model, data = _model_data(robot_or_model)
+    model, data = _model_data(robot_or_model, data)
     return float(pin.computeKineticEnergy(model, data, _vec(q, model.nq, "q"),
                                           _vec(v, model.nv, "v")))
 
 
-def potential_energy(robot_or_model, q) -> float:
+def potential_energy(robot_or_model, q, data: pin.Data | None = None) -> float:
     """P(q) = -sum_i m_i g^T c_i(q) [J] (``pin.computePotentialEnergy``; with the default
     gravity (0, 0, -9.81) this is sum_i m_i 9.81 z_i, zero at z = 0 of the world)."""
-    model, data = _model_data(robot_or_model)
+    model, data = _model_data(robot_or_model, data)
     return float(pin.computePotentialEnergy(model, data, _vec(q, model.nq, "q")))
 
 

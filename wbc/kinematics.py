@@ -1,11 +1,12 @@
-"""Kinematics of the mobile manipulator: frame placements, Jacobians and the nonholonomic map.
+"""The nonholonomic base map: the admissible velocities of a differential-drive robot.
 
 Frames: ``world`` (REP-103: x forward, y left, z up), ``base_link`` on the floor between the
 wheels, the URDF's links above it. ``T_a_b`` is the pose of frame b in frame a (Pinocchio's
-``aMb``).
+``aMb``). Frame poses and Jacobians at a configuration are answered by
+:class:`wbc.configuration.Configuration`; this module holds the maps that do not depend on q.
 
-The nonholonomic base map. A differential drive moves with a forward speed v [m/s] and a yaw rate
-omega [rad/s] only: it cannot slip sideways. In world coordinates
+A differential drive moves with a forward speed v [m/s] and a yaw rate omega [rad/s] only: it
+cannot slip sideways. In world coordinates
 
     (x_dot, y_dot, yaw_dot) = S(yaw) @ (v, omega),   S(yaw) = [[cos yaw, 0], [sin yaw, 0], [0, 1]],
 
@@ -21,11 +22,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
-from wbc.dynamics import _model_data
-from wbc.errors import InvalidInputError
 from wbc.robot import BASE_JOINT, Robot
+
+__all__ = ["ReducedCoordinates", "base_velocity_map", "lateral_velocity"]
 
 
 def base_velocity_map(yaw: float) -> np.ndarray:
@@ -34,41 +34,34 @@ def base_velocity_map(yaw: float) -> np.ndarray:
     return np.array([[c, 0.0], [s, 0.0], [0.0, 1.0]])
 
 
-def frame_jacobian(robot: Robot, q: np.ndarray, frame: str,
-                   reference: pin.ReferenceFrame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-                   ) -> np.ndarray:
-    """6 x nv Jacobian of ``frame`` (linear rows first) at q, in the given reference frame.
-
-    Uses the model's cached ``pin.Data`` (see :mod:`wbc.dynamics`: not thread-safe); the result
-    is a fresh array."""
-    fid = robot.frame_id(frame)
-    model, data = _model_data(robot)
-    return pin.computeFrameJacobian(model, data, q, fid, reference)
-
-
 @dataclass(frozen=True)
 class ReducedCoordinates:
-    """The admissible velocities of a diff-drive mobile manipulator: v = S @ nu.
+    """The admissible velocities of a mobile manipulator: v = S @ nu.
 
-    nu = (v [m/s], omega [rad/s], then the rate of every joint that is neither the base nor a
-    wheel, in model order). The rows of S for the base are (v_x, v_y, omega) = (v, 0, omega); for
-    the wheels, each wheel's rate from (v, omega); for the other joints, identity.
+    For a differential-drive robot nu = (v [m/s], omega [rad/s], then the rate of every joint
+    that is neither the base nor a wheel, in model order). The rows of S for the base are
+    (v_x, v_y, omega) = (v, 0, omega); for the wheels, each wheel's rate from (v, omega); for the
+    other joints, identity. A robot without a differential-drive base (fixed to the world) has
+    S = I and nu = v.
 
     Attributes:
-        S: (nv, n_nu) constant matrix.
+        S: (nv, n_nu) constant matrix, read-only.
         names: Names of the entries of nu (``"base_v"``, ``"base_omega"``, joint names).
-        idx_v_joints: For nu[2:], their indices in v.
+        pivot: For each entry of nu, the row of v it is read from (``nu = v[pivot]`` for an
+            admissible v): base v_x for v, base omega for omega, the joint's own row otherwise.
     """
 
     S: np.ndarray
     names: tuple[str, ...]
-    idx_v_joints: np.ndarray
+    pivot: np.ndarray
 
     @classmethod
     def of(cls, robot: Robot) -> ReducedCoordinates:
-        """Build the map for a robot with a differential-drive base."""
+        """The map of a robot: the diff-drive map if it has a base, else the identity."""
+        m = robot.model
         if robot.base is None:
-            raise InvalidInputError(f"robot {robot.name!r} has no differential-drive base")
+            names = tuple(m.names[j] for j in range(1, m.njoints) for _ in range(m.joints[j].nv))
+            return cls._frozen(np.eye(m.nv), names, np.arange(m.nv))
         base = robot.base
         sl_base = robot.joint_v(BASE_JOINT)
         v_r, v_l = robot.joint_v(base.right_wheel).start, robot.joint_v(base.left_wheel).start
@@ -82,9 +75,17 @@ class ReducedCoordinates:
         S[[v_r, v_l], 0] = base.wheel_speeds(1.0, 0.0)
         S[[v_r, v_l], 1] = base.wheel_speeds(0.0, 1.0)
         S[idx, np.arange(2, 2 + len(others))] = 1.0
+        pivot = np.concatenate([[sl_base.start, sl_base.start + 2], idx]).astype(int)
+        return cls._frozen(S, ("base_v", "base_omega", *others), pivot)
+
+    @classmethod
+    def _frozen(cls, S: np.ndarray, names: tuple[str, ...], pivot: np.ndarray
+                ) -> ReducedCoordinates:
+        S = np.array(S, dtype=float)
+        pivot = np.array(pivot, dtype=np.int64)
         S.setflags(write=False)
-        idx.setflags(write=False)
-        return cls(S=S, names=("base_v", "base_omega", *others), idx_v_joints=idx)
+        pivot.setflags(write=False)
+        return cls(S=S, names=tuple(names), pivot=pivot)
 
     @property
     def n(self) -> int:
@@ -96,11 +97,27 @@ class ReducedCoordinates:
         return self.S @ nu
 
     def nu_from_v(self, v: np.ndarray) -> np.ndarray:
-        """nu from an admissible v (exact when v = S nu for some nu)."""
-        nu = np.empty(self.n)
-        nu[0], nu[1] = v[0], v[2]
-        nu[2:] = v[self.idx_v_joints]
-        return nu
+        """nu from an admissible v (exact when v = S nu for some nu): ``v[pivot]``."""
+        return np.asarray(v, dtype=float)[self.pivot] / self.S[self.pivot, np.arange(self.n)]
+
+    def sparse_columns(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The nonzeros of each column of S, for kernels that multiply by S by index arithmetic.
+
+        Returns:
+            ``rows (n, w)``, ``vals (n, w)``, ``count (n,)``: column i has ``count[i]``
+            nonzeros ``S[rows[i, a], i] = vals[i, a]`` (rows increasing, padded with zeros).
+        """
+        S = self.S
+        n = S.shape[1]
+        cnt = np.count_nonzero(S, axis=0).astype(np.int64)
+        width = int(cnt.max()) if n else 0
+        rows = np.zeros((n, width), dtype=np.int64)
+        vals = np.zeros((n, width))
+        for i in range(n):
+            r = np.flatnonzero(S[:, i])
+            rows[i, :r.size] = r
+            vals[i, :r.size] = S[r, i]
+        return rows, vals, cnt
 
 
 def lateral_velocity(robot: Robot, v: np.ndarray) -> float:

@@ -20,15 +20,12 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from wbc.angles import wrap_angle
 from wbc.errors import InvalidInputError
 from wbc.log import RunLog
 from wbc.robot import BASE_JOINT, Robot
 
 __all__ = ["base_tracking", "error_stats", "joint_errors", "joint_tracking", "saturation"]
-
-
-def _wrap(a):
-    return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi
 
 
 def error_stats(errors: np.ndarray, names: Sequence[str]) -> dict:
@@ -82,7 +79,7 @@ def joint_errors(robot: Robot, log: RunLog, joints: Sequence[str], ref_channel: 
     e = q_ref[keep] - _positions(robot, q[keep], joints)
     for k, j in enumerate(joints):
         if robot.is_continuous(j):
-            e[:, k] = _wrap(e[:, k])
+            e[:, k] = wrap_angle(e[:, k])
     return t[keep], e
 
 
@@ -143,6 +140,6 @@ def base_tracking(robot: Robot, log: RunLog, ref_channel: str = "base_ref",
         "rms_along_track_m": float(np.sqrt(np.mean(along ** 2))),
         "max_along_track_m": float(np.max(np.abs(along))),
         "final_pos_err_m": float(np.hypot(dx[-1], dy[-1])),
-        "final_yaw_err_rad": float(_wrap(yaw[-1] - yawr[-1])),
+        "final_yaw_err_rad": float(wrap_angle(yaw[-1] - yawr[-1])),
         "max_lateral_velocity_mps": float(np.max(lateral)) if lateral.size else 0.0,
     }

@@ -14,7 +14,7 @@ Example:
     >>> import wbc
     >>> robot = wbc.load_robot("fetch")
     >>> q = robot.pose("tuck")
-    >>> T_world_gripper = robot.frame_placement(q, "gripper_link")
+    >>> T_world_gripper = wbc.Configuration(robot, q).frame_placement("gripper_link")
 """
 
 from __future__ import annotations
@@ -63,20 +63,36 @@ class JointGroup:
         return len(self.joints)
 
 
+def wheel_speeds(v, omega, wheel_radius: float, wheel_separation: float) -> np.ndarray:
+    """Rolling speeds of the wheels of a differential drive, ``[w_right, w_left]`` [rad/s].
+
+        w_r = (v + omega b/2) / r,   w_l = (v - omega b/2) / r
+
+    with v the forward speed at the axle's midpoint [m/s], omega the yaw rate [rad/s] (positive
+    counter-clockwise, REP-103), r the wheel radius and b the wheel separation [m]. A positive
+    rolling speed drives the base forward. Arrays broadcast; the last axis is (right, left).
+    """
+    if not (np.isscalar(v) and np.isscalar(omega)):  # the scalar path stays cheap (1 kHz loops)
+        v, omega = np.asarray(v, dtype=float), np.asarray(omega, dtype=float)
+    half = 0.5 * wheel_separation * omega
+    w_r, w_l = (v + half) / wheel_radius, (v - half) / wheel_radius
+    return np.stack([w_r, w_l], axis=-1) if np.ndim(w_r) else np.array([w_r, w_l])
+
+
 @dataclass(frozen=True)
 class DiffDriveLimits:
-    """Kinematic limits of a differential-drive base.
+    """Kinematic limits of a differential-drive base and the wheel geometry they depend on.
 
-    Wheel speeds: ``w_r = (v + omega b/2) / r`` and ``w_l = (v - omega b/2) / r`` [rad/s].
+    Wheel speeds are the rolling speeds of :func:`wheel_speeds`, ``[w_right, w_left]``.
 
     Attributes:
         v_max: Forward speed limit [m/s].
         a_max: Forward acceleration limit [m/s^2].
         omega_max: Yaw rate limit [rad/s].
         alpha_max: Yaw acceleration limit [rad/s^2].
-        wheel_radius: r [m] (default: Fetch's 0.0613).
-        wheel_separation: b, distance between the wheel contact points [m] (Fetch: 0.37476).
-        wheel_speed_max: Limit on each wheel's speed |v +- omega b/2| / r [rad/s] (Fetch: 17.4).
+        wheel_radius: r [m].
+        wheel_separation: b, distance between the wheel contact points [m].
+        wheel_speed_max: Limit on each wheel's speed |v +- omega b/2| / r [rad/s].
         lateral_accel_max: Optional centripetal acceleration limit ``|kappa| v^2`` [m/s^2].
     """
 
@@ -84,9 +100,9 @@ class DiffDriveLimits:
     a_max: float
     omega_max: float
     alpha_max: float
-    wheel_radius: float = 0.0613
-    wheel_separation: float = 0.37476
-    wheel_speed_max: float = 17.4
+    wheel_radius: float
+    wheel_separation: float
+    wheel_speed_max: float
     lateral_accel_max: float | None = None
 
     def __post_init__(self) -> None:
@@ -96,7 +112,8 @@ class DiffDriveLimits:
             names.append("lateral_accel_max")
         for name in names:
             value = getattr(self, name)
-            ok = isinstance(value, (int, float, np.floating)) and np.isfinite(value) and value > 0
+            ok = (isinstance(value, (int, float, np.floating)) and not isinstance(value, bool)
+                  and np.isfinite(value) and value > 0)
             if not ok:
                 raise InvalidInputError(f"DiffDriveLimits.{name}: expected a positive number, "
                                         f"got {value!r}")
@@ -108,56 +125,51 @@ class DiffDriveLimits:
         return min(self.omega_max,
                    2.0 * self.wheel_radius * self.wheel_speed_max / self.wheel_separation)
 
-    def wheel_speeds(self, v, omega) -> tuple[np.ndarray, np.ndarray]:
-        """(left, right) wheel speeds [rad/s] for forward speed v [m/s] and yaw rate [rad/s]."""
-        v = np.asarray(v, dtype=float)
-        half = 0.5 * self.wheel_separation * np.asarray(omega, dtype=float)
-        return (v - half) / self.wheel_radius, (v + half) / self.wheel_radius
+    def wheel_speeds(self, v, omega) -> np.ndarray:
+        """``[w_right, w_left]`` rolling speeds [rad/s] (:func:`wheel_speeds`)."""
+        return wheel_speeds(v, omega, self.wheel_radius, self.wheel_separation)
 
 
 @dataclass(frozen=True)
 class DiffDriveBase:
-    """Geometry of a differential-drive base.
+    """A differential-drive base: its wheel joints, footprint and limits.
+
+    The wheel geometry (radius, separation) is stored once, in :attr:`limits`.
 
     Attributes:
         right_wheel: Name of the right wheel's joint (at -y in the base frame).
         left_wheel: Name of the left wheel's joint (at +y).
-        wheel_radius: r [m].
-        wheel_separation: b [m].
         footprint_radius: Radius of a disc covering the base [m], for grid inflation.
-        limits: The base's :class:`DiffDriveLimits`.
+        limits: The base's :class:`DiffDriveLimits` (with r and b).
         right_sign: +1 when a positive right-wheel joint rate drives the base forward, else -1.
         left_sign: The same for the left wheel.
     """
 
     right_wheel: str
     left_wheel: str
-    wheel_radius: float
-    wheel_separation: float
     footprint_radius: float
     limits: DiffDriveLimits
     right_sign: float = 1.0
     left_sign: float = 1.0
 
+    @property
+    def wheel_radius(self) -> float:
+        """r [m]."""
+        return self.limits.wheel_radius
+
+    @property
+    def wheel_separation(self) -> float:
+        """b [m]."""
+        return self.limits.wheel_separation
+
     def wheel_speeds(self, v: float | np.ndarray, omega: float | np.ndarray) -> np.ndarray:
-        """Wheel joint rates from the base twist.
-
-        w_r = (v + omega b/2) / r,  w_l = (v - omega b/2) / r  (times each wheel's sign).
-
-        Args:
-            v: Forward speed of base_link [m/s].
-            omega: Yaw rate [rad/s].
-
-        Returns:
-            ``[w_right, w_left]`` [rad/s] (arrays broadcast along a leading axis).
-        """
-        half_b = 0.5 * self.wheel_separation
-        w_r = self.right_sign * (np.asarray(v) + np.asarray(omega) * half_b) / self.wheel_radius
-        w_l = self.left_sign * (np.asarray(v) - np.asarray(omega) * half_b) / self.wheel_radius
-        return np.stack([w_r, w_l], axis=-1)
+        """The wheel JOINT rates ``[right, left]`` [rad/s] of the base twist: the rolling speeds
+        of :func:`wheel_speeds` times each joint's sign (its axis along +y or -y)."""
+        signs = np.array([self.right_sign, self.left_sign])
+        return signs * wheel_speeds(v, omega, self.wheel_radius, self.wheel_separation)
 
     def twist_from_wheel_speeds(self, w_right, w_left) -> tuple[np.ndarray, np.ndarray]:
-        """Inverse of :meth:`wheel_speeds`: ``(v [m/s], omega [rad/s])``."""
+        """Inverse of :meth:`wheel_speeds`: ``(v [m/s], omega [rad/s])`` from joint rates."""
         u_r = self.right_sign * np.asarray(w_right) * self.wheel_radius
         u_l = self.left_sign * np.asarray(w_left) * self.wheel_radius
         return 0.5 * (u_r + u_l), (u_r - u_l) / self.wheel_separation
@@ -170,6 +182,31 @@ class GripperSpec:
     fingers: tuple[str, ...]
     max_effort: float  # [N] per finger
     finger_pad_offset: float = 0.0  # [m] |y| of a finger's zero position in the gripper frame
+
+
+@dataclass(frozen=True)
+class ManipulationSpec:
+    """How this robot picks and places (robot.yaml ``manipulation``); distances in [m].
+
+    Attributes:
+        reach_distance: Horizontal distance base_link -> object that a pick's standoff aims for.
+        shoulder_above_object: Height of the shoulder (the arm's second joint) above the object
+            that the torso lift aims for: a comfortable elbow-up horizontal reach.
+        p_base_stow: Carry position of the gripper in base_link with the torso at 0 (x, y, z);
+            the torso lift adds to z.
+        pre_grasp_distance: Back from the grasp along the approach axis.
+        lift_height: Lift of a grasped object off its support.
+        retreat_distance: Back out of a shelf after a pick.
+        place_retreat_distance: Back away from a zone after a release.
+    """
+
+    reach_distance: float
+    shoulder_above_object: float
+    p_base_stow: tuple[float, float, float]
+    pre_grasp_distance: float
+    lift_height: float
+    retreat_distance: float
+    place_retreat_distance: float
 
 
 @dataclass
@@ -191,6 +228,7 @@ class Robot:
         poses: Named poses, each {joint name: position}.
         gains: Default controller gains as read from robot.yaml.
         gripper: The gripper's fingers and effort limit, if any.
+        manipulation: How it picks and places (:class:`ManipulationSpec`), if it can.
     """
 
     name: str
@@ -204,12 +242,21 @@ class Robot:
     poses: dict[str, dict[str, float]]
     gains: dict[str, Any]
     gripper: GripperSpec | None
-    _data: pin.Data = field(init=False, repr=False)
-
-    def __post_init__(self) -> None:
-        self._data = self.model.createData()
+    manipulation: ManipulationSpec | None = None
 
     # ----------------------------------------------------------------- sizes and names
+    @cached_property
+    def tracked_joints(self) -> tuple[str, ...]:
+        """The joints a joint-space controller tracks: every joint of the robot.yaml groups
+        except the base's wheels and the gripper's fingers, in group order."""
+        skip = set(self.groups["base"].joints) if "base" in self.groups else set()
+        if self.gripper is not None:
+            skip |= set(self.gripper.fingers)
+        out: list[str] = []
+        for group in self.groups.values():
+            out += [j for j in group.joints if j not in skip and j not in out]
+        return tuple(out)
+
     @property
     def nq(self) -> int:
         return self.model.nq
@@ -375,13 +422,7 @@ class Robot:
         """Per-v viscous damping [N m s/rad or N s/m] from the URDF."""
         return np.array(self.model.damping, dtype=float)
 
-    # ----------------------------------------------------------------- kinematics
-    def frame_placement(self, q: np.ndarray, frame: str) -> pin.SE3:
-        """``T_world_frame`` at configuration q."""
-        fid = self.frame_id(frame)
-        pin.forwardKinematics(self.model, self._data, q)
-        return pin.updateFramePlacement(self.model, self._data, fid).copy()
-
+    # ----------------------------------------------------------------- geometry
     @cached_property
     def geometry(self) -> tuple[pin.GeometryModel, pin.GeometryModel]:
         """(visual, collision) geometry models built from the URDF's primitives."""
@@ -515,7 +556,7 @@ def _robot_from_yaml(yaml_path: Path) -> Robot:
         except InvalidInputError as exc:
             raise RobotDescriptionError(f"{yaml_path}: base.limits: {exc}") from exc
         base = DiffDriveBase(
-            right_wheel=right, left_wheel=left, wheel_radius=r, wheel_separation=b,
+            right_wheel=right, left_wheel=left,
             footprint_radius=float(base_desc.get("footprint_radius", b)), limits=limits,
             right_sign=_wheel_sign(model, right), left_sign=_wheel_sign(model, left))
         groups["base"] = _make_group(model, "base", (right, left))
@@ -554,10 +595,49 @@ def _robot_from_yaml(yaml_path: Path) -> Robot:
         gripper = GripperSpec(fingers=fingers, max_effort=float(need("max_effort", g, "gripper.")),
                               finger_pad_offset=float(g.get("finger_pad_offset", 0.0)))
 
+    manipulation = None
+    if "manipulation" in desc:
+        manipulation = _manipulation(desc["manipulation"], yaml_path)
+
     return Robot(name=str(need("name")), model=model, urdf_path=urdf,
                  description_path=yaml_path, groups=groups, base=base,
                  end_effector=check_frame("end_effector"), arm_base=check_frame("arm_base"),
-                 poses=poses, gains=dict(desc.get("gains") or {}), gripper=gripper)
+                 poses=poses, gains=dict(desc.get("gains") or {}), gripper=gripper,
+                 manipulation=manipulation)
+
+
+def _manipulation(spec: Any, yaml_path: Path) -> ManipulationSpec:
+    """``manipulation:`` of a robot.yaml: every field required, lengths in [m]."""
+    names = [f for f in ManipulationSpec.__dataclass_fields__]
+    if not isinstance(spec, Mapping):
+        raise RobotDescriptionError(f"{yaml_path}: manipulation: expected a mapping of "
+                                    f"{', '.join(names)}")
+    values: dict[str, Any] = {}
+    for name in names:
+        if name not in spec:
+            raise RobotDescriptionError(f"{yaml_path}: manipulation.{name}: missing")
+        value = spec[name]
+        if name == "p_base_stow":
+            ok = (isinstance(value, list) and len(value) == 3
+                  and all(_is_finite_number(x) for x in value))
+            if not ok:
+                raise RobotDescriptionError(f"{yaml_path}: manipulation.p_base_stow: expected "
+                                            f"3 numbers [m], got {value!r}")
+            values[name] = tuple(float(x) for x in value)
+        else:
+            if not (_is_finite_number(value) and value >= 0):
+                raise RobotDescriptionError(f"{yaml_path}: manipulation.{name}: expected a "
+                                            f"non-negative length [m], got {value!r}")
+            values[name] = float(value)
+    unknown = sorted(set(spec) - set(names))
+    if unknown:
+        raise RobotDescriptionError(f"{yaml_path}: manipulation.{unknown[0]}: unknown field; "
+                                    f"valid: {', '.join(names)}")
+    return ManipulationSpec(**values)
+
+
+def _is_finite_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and bool(np.isfinite(x))
 
 
 def _build_model(urdf: Path, yaml_path: Path, root_link: str | None) -> pin.Model:

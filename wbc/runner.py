@@ -20,22 +20,22 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from wbc.control.gripper import GripperController, grasp_check
-from wbc.controllers import build_controller
+from wbc.configuration import Configuration
+from wbc.control.build import build_controller
+from wbc.control.gripper import GripperController
 from wbc.errors import SimulationDiverged
+from wbc.grasp import grasp_check
 from wbc.log import RunLog
 from wbc.planning.world_grid import grid_from_world
+from wbc.references import BaseReference, JointReference
 from wbc.report import RunReport, task_metrics, write_json, write_markdown, write_plots
 from wbc.robot import Robot, load_robot
 from wbc.scenario import Scenario
 from wbc.sim.simulator import SimOptions, Simulator
+from wbc.sim.world_sim import SimulatedWorld
+from wbc.task.context import TaskContext
 from wbc.task.fsm import FAILED
-from wbc.task.pick_place import TaskContext, build_task
-from wbc.task.references import BaseReference, JointReference
-
-# An object counts as between the pads when its centre, in the gripper frame, has |x| <= 0.035 m
-# (along the pads), |z| <= 0.02 m, and its half width + |y| fits in half the gap + 0.02 m.
-GRASP_REGION = (0.035, 0.02, 0.02)  # [m]
+from wbc.task.pick_place import build_task
 
 
 @dataclass
@@ -46,62 +46,6 @@ class RunResult:
     log: RunLog
     run_dir: Path | None
     context: TaskContext
-
-
-class _Grasping:
-    """Finger-object contact: the object stops the closing fingers at its surface.
-
-    While an object lies between the pads, each finger's lower position bound becomes the
-    object's half width (the pads meet at q = 0), so the simulator's inelastic hard stop is the
-    contact; the finger motor then presses with its saturated effort.
-    """
-
-    def __init__(self, ctx: TaskContext, sim: Simulator):
-        self.ctx, self.sim = ctx, sim
-        self.fingers = ctx.robot.gripper.fingers
-        self.contact_with: str | None = None
-
-    def between_pads(self, name: str) -> float | None:
-        """Half width of the object if its centre is between the pads, else None."""
-        ctx = self.ctx
-        T_world_gripper = ctx.T_world(ctx.robot.end_effector)
-        obj = ctx.world.objects[name]
-        p = T_world_gripper.actInv(obj.T_world_object.translation)
-        half = 0.5 * obj.width_across(T_world_gripper.rotation[:, 1])
-        gap = ctx.gripper.gap(ctx.state.q)
-        ok = (abs(p[0]) <= GRASP_REGION[0] and abs(p[2]) <= GRASP_REGION[1]
-              and abs(p[1]) + half <= 0.5 * gap + GRASP_REGION[2])
-        return half if ok else None
-
-    def update(self) -> None:
-        ctx = self.ctx
-        candidate = ctx.held
-        if candidate is None:
-            for name in ctx.world.objects:
-                if self.between_pads(name) is not None:
-                    candidate = name
-                    break
-        half = None
-        if candidate is not None:
-            obj = ctx.world.objects[candidate]
-            half = 0.5 * obj.width_across(ctx.T_world(ctx.robot.end_effector).rotation[:, 1])
-        if half is not None and ctx.gripper.gap(ctx.state.q) >= 2 * half - 1e-4:
-            if self.contact_with != candidate:
-                for f in self.fingers:
-                    self.sim.set_joint_bounds(f, lower=half)
-                self.contact_with = candidate
-        elif self.contact_with is not None:
-            for f in self.fingers:
-                self.sim.set_joint_bounds(f)
-            self.contact_with = None
-
-    def in_contact(self, name: str) -> bool:
-        if self.contact_with != name:
-            return False
-        q = self.ctx.state.q
-        lo = [self.sim.joint_bounds(f)[0] for f in self.fingers]
-        return all(q[self.ctx.robot.joint_q(f).start] <= b + 2e-3 for f, b in
-                   zip(self.fingers, lo, strict=True))
 
 
 def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None,
@@ -131,22 +75,24 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
 
     sim_dt = scenario.sim.dt
     sim = Simulator(robot, q0, options=SimOptions(dt=sim_dt))
-    arm_joints = tuple(j for g in ("torso", "arm", "head") for j in robot.groups[g].joints)
+    arm_joints = robot.tracked_joints
     arm_ref = JointReference(arm_joints, np.array([robot.get_joint(q0, j) for j in arm_joints]))
     base_ref = BaseReference(np.array([x0, y0, yaw0]))
     gripper = None
     if robot.gripper is not None:
         gripper = GripperController(robot)
         gripper.set_command(gripper.gap(q0), gripper.limit)
-    ctx = TaskContext(robot=robot, scenario=scenario, world=world, grid=grid,
+    controller = build_controller(robot, arm_ref, base_ref, gripper, arm=scenario.control.arm,
+                                  base=scenario.control.base, gains=scenario.control.gains,
+                                  rate_hz=scenario.control.rate_hz)
+    conf = Configuration(robot, q0)  # the robot's FK at the latest state, shared below
+    env = SimulatedWorld(world, sim, conf, payload_listeners=[controller.arm])
+    ctx = TaskContext(robot=robot, scenario=scenario, env=env, grid=grid,
                       arm_joints=arm_joints, arm_ref=arm_ref, base_ref=base_ref,
-                      gripper=gripper, rng=np.random.default_rng(scenario.sim.seed))
-    ctx.state = sim.state
+                      gripper=gripper, rng=np.random.default_rng(scenario.sim.seed),
+                      conf=conf, state=sim.state)
     fsm = build_task(ctx)
     ctx.fsm = fsm
-    grasping = _Grasping(ctx, sim) if gripper is not None else None
-    controller = build_controller(robot, scenario.control, arm_ref, base_ref, gripper)
-    _bind_world_actions(ctx, sim, controller.arm, grasping)
     log = RunLog(decimation=max(1, int(round(1.0 / (scenario.sim.log_rate_hz * sim_dt)))),
                  meta=_meta(robot, scenario, fsm, arm_joints))
     state_index = {name: k for k, name in enumerate(fsm.states)}
@@ -159,24 +105,22 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
     try:
         fsm.start(ctx, state.t)
         for k in range(n_steps):
-            if k % control_every == 0:  # the control tick
-                ctx.state = state
-                if ctx.held is not None:  # the held object follows the gripper
-                    world.carry(robot.frame_placement(state.q, robot.end_effector))
+            if k % control_every == 0:  # the control tick: FK once, then the task
+                ctx.observe(state)
+                env.follow_gripper()
                 fsm.step(ctx, state.t)
                 _monitor_grasp(ctx)
                 if fsm.finished:
                     break
-                if grasping is not None:
-                    grasping.update()
+                env.update_contacts()
             tau = controller.command(state.t, state)
             if log.due():
-                if ctx.held is not None and k % control_every:
-                    world.carry(robot.frame_placement(state.q, robot.end_effector))
+                if k % control_every:
+                    ctx.observe(state)
+                    env.follow_gripper()
                 _record(log, ctx, state, sim.tau_applied, state_index)
             state = sim.step(tau)
-            if world.falling:
-                world.step(sim_dt)
+            env.step(sim_dt)
             if viewer is not None and k % 33 == 0:
                 viewer.update(state.t, state.q, world)
             if progress is not None and k % 1000 == 0:
@@ -194,9 +138,8 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
             log.meta["error"] = f"{type(exc).__name__}: {exc}"
             log.save(run_dir / "log.npz")
         raise
-    ctx.state = state
-    if ctx.held is not None:
-        world.carry(robot.frame_placement(state.q, robot.end_effector))
+    ctx.observe(state)
+    env.follow_gripper()
     _record(log, ctx, state, sim.tau_applied, state_index, force=True)
     success = fsm.succeeded and error is None
     reason = None if success else (error or fsm.failure_reason or "unknown")
@@ -212,33 +155,6 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
     return result
 
 
-def _bind_world_actions(ctx: TaskContext, sim: Simulator, arm_controller,
-                        grasping: _Grasping | None) -> None:
-    """Give the task context its hooks into the simulated world. A grasped object loads the
-    simulated arm with its inertia, and the arm controller's model with the object's nominal
-    inertia (the scenario's mass)."""
-    robot = ctx.robot
-
-    def attach(name: str) -> None:
-        T_world_gripper = robot.frame_placement(ctx.state.q, robot.end_effector)
-        ctx.world.attach(name, T_world_gripper)
-        obj = ctx.world.objects[name]
-        sim.set_payload(robot.end_effector, obj.inertia(), ctx.world.T_gripper_object)
-        arm_controller.set_payload(robot.end_effector, obj.inertia(), ctx.world.T_gripper_object)
-        ctx.held = name
-
-    def detach() -> str | None:
-        name = ctx.world.release()
-        sim.clear_payload()
-        arm_controller.clear_payload()
-        ctx.held = None
-        return name
-
-    ctx.attach = attach
-    ctx.detach = detach
-    ctx.sim_contact = grasping.in_contact if grasping is not None else None
-
-
 def _monitor_grasp(ctx: TaskContext) -> None:
     """While holding: the grasp must keep holding (the effort may be too small). A commanded
     opening is a release, not a slip."""
@@ -247,7 +163,7 @@ def _monitor_grasp(ctx: TaskContext) -> None:
     obj = ctx.world.objects[ctx.held]
     check = grasp_check(obj, ctx.gripper.squeeze_force())
     if not check.holds:
-        name = ctx.detach()
+        name = ctx.env.detach()
         ctx.note(ctx.state.t, f"{name!r} slipped out of the gripper")
         ctx.fsm.abort(ctx, ctx.state.t, check.reason)
 

@@ -25,7 +25,7 @@ import pinocchio as pin
 import yaml
 
 from wbc.errors import InvalidInputError
-from wbc.sim.world import DropZone, Obstacle, Shelf, World, WorldObject
+from wbc.world import DropZone, Obstacle, Shelf, World, WorldObject
 
 SURFACE_TOLERANCE = 0.005  # [m] an object "rests on" a surface when its bottom is this close
 

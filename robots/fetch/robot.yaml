@@ -32,6 +32,15 @@ gripper:
   max_effort: 60.0              # [N] per finger
   finger_pad_offset: 0.0        # [m] inner pad face at |y| = offset + q_finger in gripper_link
 
+manipulation:                   # how this robot picks and places (wbc.task), lengths in [m]
+  reach_distance: 0.72          # horizontal base_link -> object distance a pick's standoff aims for
+  shoulder_above_object: 0.25   # torso lift puts the shoulder this far above the object
+  p_base_stow: [0.55, 0.0, 0.60]  # carry position of the gripper in base_link (+ torso lift in z)
+  pre_grasp_distance: 0.15      # back from the grasp along the approach axis
+  lift_height: 0.05             # lift of a grasped object off its support
+  retreat_distance: 0.15        # back out of a shelf after a pick
+  place_retreat_distance: 0.20  # back away from a zone after a release
+
 poses:                          # keyed by joint name; joints not named keep their neutral value
   home:
     torso_lift_joint: 0.0

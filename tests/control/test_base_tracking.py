@@ -13,7 +13,7 @@ from wbc.control.compose import compose
 from wbc.control.pid import JointPID
 from wbc.errors import InvalidInputError, UnknownNameError
 from wbc.sim.simulator import Simulator
-from wbc.sim.state import State
+from wbc.state import State
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ import pytest
 
 from wbc.control.compose import compose
 from wbc.errors import InvalidInputError
-from wbc.sim.state import State
+from wbc.state import State
 
 
 class Const:

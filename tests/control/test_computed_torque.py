@@ -13,11 +13,11 @@ from wbc.control.base_tracking import BaseTracker
 from wbc.control.compose import compose
 from wbc.control.computed_torque import ComputedTorque
 from wbc.control.pid import JointPID
-from wbc.control.reference import Hold
 from wbc.errors import InvalidInputError
 from wbc.planning.quintic import JointTrajectory
+from wbc.references import Hold
 from wbc.sim.simulator import Simulator
-from wbc.sim.state import State
+from wbc.state import State
 
 ARM = ["torso_lift_joint", "shoulder_pan_joint", "shoulder_lift_joint", "upperarm_roll_joint",
        "elbow_flex_joint", "forearm_roll_joint", "wrist_flex_joint", "wrist_roll_joint"]

@@ -5,10 +5,11 @@ import pinocchio as pin
 import pytest
 
 import wbc
-from wbc.control.gripper import GripperController, grasp_check
+from wbc.control.gripper import GripperController
 from wbc.errors import InvalidInputError
-from wbc.sim.state import State
-from wbc.sim.world import WorldObject
+from wbc.grasp import grasp_check
+from wbc.state import State
+from wbc.world import WorldObject
 
 
 @pytest.fixture(scope="module")

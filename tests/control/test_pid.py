@@ -9,11 +9,11 @@ from control_fixtures import Still
 from wbc.control.base_tracking import BaseTracker
 from wbc.control.compose import compose
 from wbc.control.pid import JointPID
-from wbc.control.reference import Hold
 from wbc.errors import InvalidInputError, UnknownNameError
 from wbc.planning.quintic import JointTrajectory
+from wbc.references import Hold
 from wbc.sim.simulator import Simulator
-from wbc.sim.state import State
+from wbc.state import State
 
 
 def _run(robot, controller, q0, duration):

@@ -7,8 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from wbc.control.reference import Hold, RateLimited
+from wbc.control.rate_limited import RateLimited
 from wbc.errors import InvalidInputError
+from wbc.references import Hold
 
 
 class Cubic:

@@ -24,7 +24,8 @@ from wbc.planning.base_path import (
 from wbc.planning.grid import OccupancyGrid
 
 DT = 1e-3  # 1 kHz
-LIMITS = DiffDriveLimits(v_max=1.0, a_max=0.5, omega_max=1.5, alpha_max=2.0)  # Fetch wheels
+FETCH_WHEELS = {"wheel_radius": 0.0613, "wheel_separation": 0.37476, "wheel_speed_max": 17.4}
+LIMITS = DiffDriveLimits(v_max=1.0, a_max=0.5, omega_max=1.5, alpha_max=2.0, **FETCH_WHEELS)
 REL = 1e-9
 
 
@@ -61,8 +62,8 @@ def _check(traj, grid, limits, pose_start, pose_goal, check_alpha=True):
     # Limits (pointwise and by finite differences for the accelerations).
     assert np.all(v >= 0.0) and v.max() <= limits.v_max * (1 + REL)
     assert np.abs(om).max() <= limits.omega_max * (1 + REL)
-    wl, wr = limits.wheel_speeds(v, om)
-    assert max(np.abs(wl).max(), np.abs(wr).max()) <= limits.wheel_speed_max * (1 + REL)
+    wheels = limits.wheel_speeds(v, om)  # [..., (right, left)]
+    assert np.abs(wheels).max() <= limits.wheel_speed_max * (1 + REL)
     assert np.abs(np.diff(v) / DT).max() <= limits.a_max * (1 + 1e-6)
     if check_alpha:
         assert np.abs(np.diff(om) / DT).max() <= limits.alpha_max * (1 + 1e-6)
@@ -172,13 +173,14 @@ def test_turn_only_trapezoid_in_omega():
 
 
 def test_wheel_speed_limit_binds_turn_in_place():
-    limits = DiffDriveLimits(v_max=1.0, a_max=0.5, omega_max=20.0, alpha_max=20.0)
+    limits = DiffDriveLimits(v_max=1.0, a_max=0.5, omega_max=20.0, alpha_max=20.0,
+                             **FETCH_WHEELS)
     grid = OccupancyGrid.empty((2.0, 2.0), 0.05)
     start, goal = (1.0, 1.0, 0.0), (1.0, 1.0, 3.0)
     traj = plan_base_trajectory(grid, start, goal, None, limits)
     t = np.arange(0.0, traj.duration, DT)
-    wl, wr = traj.wheel_speeds(t)
-    assert np.abs(wr).max() == pytest.approx(limits.wheel_speed_max, rel=1e-9)
+    w_right = traj.wheel_speeds(t)[:, 0]
+    assert np.abs(w_right).max() == pytest.approx(limits.wheel_speed_max, rel=1e-9)
     _check(traj, grid, limits, start, goal)
 
 
@@ -269,8 +271,7 @@ def test_vectorised_sample_equals_scalar():
 def test_limits_hold_when_curvature_binds():
     # Slow turning, fast driving: the rounded corners cap the speed by omega_max and alpha_max.
     limits = DiffDriveLimits(
-        v_max=1.0, a_max=1.0, omega_max=0.4, alpha_max=0.5, lateral_accel_max=0.3
-    )
+        v_max=1.0, a_max=1.0, omega_max=0.4, alpha_max=0.5, lateral_accel_max=0.3, **FETCH_WHEELS)
     grid = _z_grid()
     options = PathOptions(turn_in_place_threshold_rad=math.radians(100.0))
     traj = plan_base_trajectory(grid, (1.0, 1.0, 0.0), (11.0, 6.0, 0.0), Z_ROUTE, limits, options)
@@ -295,9 +296,9 @@ def test_bad_inputs_raise():
     with pytest.raises(InvalidInputError, match="route"):
         build_path(grid, (0.5, 0.5, 0.0), (3.5, 3.5, 0.0), np.zeros((3, 3)))
     with pytest.raises(InvalidInputError, match="v_max: expected a positive number"):
-        DiffDriveLimits(v_max=0.0, a_max=1.0, omega_max=1.0, alpha_max=1.0)
+        DiffDriveLimits(v_max=0.0, a_max=1.0, omega_max=1.0, alpha_max=1.0, **FETCH_WHEELS)
     with pytest.raises(InvalidInputError, match="alpha_max: expected a positive number"):
-        DiffDriveLimits(v_max=1.0, a_max=1.0, omega_max=1.0, alpha_max=np.nan)
+        DiffDriveLimits(v_max=1.0, a_max=1.0, omega_max=1.0, alpha_max=np.nan, **FETCH_WHEELS)
     with pytest.raises(InvalidInputError, match="turn_in_place_threshold_rad"):
         PathOptions(turn_in_place_threshold_rad=4.0)
     with pytest.raises(InvalidInputError, match="cells_to_polyline"):

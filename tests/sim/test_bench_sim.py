@@ -9,6 +9,7 @@ import pytest
 
 import wbc
 from wbc.bench import sim as bench
+from wbc.configuration import Configuration
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +26,7 @@ def test_arm_reach_targets(robot):
     # the pre-grasp pose: gripper level, about 1 m high, stretched forward
     traj, joints, q0 = bench.arm_reach_trajectory(robot)
     q_goal = robot.configuration(dict(zip(joints, traj.q_end, strict=True)), q0)
-    p = robot.frame_placement(q_goal, "gripper_link").translation
+    p = Configuration(robot, q_goal).frame_placement("gripper_link").translation
     assert 0.9 <= p[2] <= 1.0 and p[0] > 1.0
 
 

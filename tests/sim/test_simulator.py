@@ -7,6 +7,7 @@ import pinocchio as pin
 import pytest
 
 import wbc
+from wbc.configuration import Configuration
 from wbc.errors import InvalidInputError, SimulationDiverged
 from wbc.kinematics import ReducedCoordinates
 from wbc.log import RunLog
@@ -336,8 +337,8 @@ def test_payload_adds_m_g_r_at_the_shoulder(robot):
     T = pin.SE3(np.eye(3), np.array([0.05, 0.0, 0.0]))
     sim.set_payload("gripper_link", pin.Inertia.FromBox(m, 0.1, 0.1, 0.1), T)
     g1 = pin.computeGeneralizedGravity(sim.model, sim.data, q)[i]
-    p_obj = robot.frame_placement(q, "gripper_link").act(T.translation)
-    p_axis = robot.frame_placement(q, "shoulder_lift_link").translation
+    p_obj = Configuration(robot, q).frame_placement("gripper_link").act(T.translation)
+    p_axis = Configuration(robot, q).frame_placement("shoulder_lift_link").translation
     r = p_obj[0] - p_axis[0]  # horizontal lever arm along x (the arm points along +x)
     assert r > 0.8
     # g is the torque that holds the arm (M a + g = tau); holding it up takes a negative

@@ -3,10 +3,10 @@
 import pytest
 
 from wbc.errors import InvalidInputError
-from wbc.task.fsm import DONE, FAILED, State, StateMachine
+from wbc.task.fsm import DONE, FAILED, StateMachine, TaskState
 
 
-class Counter(State):
+class Counter(TaskState):
     """Leaves with 'next' after n updates; records its hooks."""
 
     def __init__(self, name, n, transitions, timeout=None):
@@ -56,7 +56,7 @@ def test_timeout_fires_and_names_the_state():
 
 
 def test_failure_can_recover_and_keeps_the_reason_for_the_recovery_state():
-    class Failing(State):
+    class Failing(TaskState):
         def update(self, ctx, t):
             return ctx.fail("no IK solution")
 

@@ -5,8 +5,8 @@ from types import SimpleNamespace
 import numpy as np
 import pinocchio as pin
 
+from wbc.references import BaseReference
 from wbc.task import pick_place as pp
-from wbc.task.references import BaseReference
 
 
 class Ctx(SimpleNamespace):

@@ -3,9 +3,9 @@ prefetching sampler."""
 
 import numpy as np
 
-from wbc.control.reference import RateLimited
+from wbc.control.rate_limited import RateLimited
 from wbc.planning.quintic import JointTrajectory
-from wbc.task.references import BaseReference, JointReference
+from wbc.references import BaseReference, JointReference
 
 NAMES = ("a", "b")
 

@@ -5,8 +5,8 @@ import pinocchio as pin
 import pytest
 
 from wbc.planning.grid import OccupancyGrid
-from wbc.sim.world import DropZone, Shelf, WorldObject
 from wbc.task import targets
+from wbc.world import DropZone, Shelf, WorldObject
 
 
 def test_grasp_frame_points_x_along_the_approach_and_z_up():

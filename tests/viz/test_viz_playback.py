@@ -13,6 +13,7 @@ import pytest
 from viz_fixtures import DURATION, RATE, T_GRASP, FakeLog, make_world
 
 from wbc.cli import main as wbc_main
+from wbc.configuration import Configuration
 from wbc.errors import InvalidInputError
 from wbc.viz import playback as pb
 from wbc.viz import scene as sc
@@ -77,7 +78,8 @@ def gripper_path(robot) -> tuple[str, np.ndarray]:
 def playback(robot, run):
     log, world, _ = run
     return pb.build_playback(log, robot, world, fps=30, base_path=[[1.5, 2.0], [2.7, 2.0]],
-                             targets={"grasp": robot.frame_placement(log.q[200], "gripper_link")})
+                             targets={"grasp": Configuration(robot, log.q[200])
+                                      .frame_placement("gripper_link")})
 
 
 # ----------------------------------------------------------------------- frames
@@ -163,7 +165,8 @@ def test_carried_object_rides_with_the_gripper_in_the_animation(robot, playback)
     box = anim.tracks[sc.object_path("box_1")]
     k_grasp = int(round(T_GRASP * anim.fps))
     for k in range(k_grasp, anim.n_frames, 7):
-        T_world_gripper = robot.frame_placement(playback.frames.q[k], robot.end_effector)
+        conf = Configuration(robot, playback.frames.q[k])
+        T_world_gripper = conf.frame_placement(robot.end_effector)
         T_gripper_object = T_world_gripper.inverse().homogeneous @ box.transform(k)
         # 1e-5: between log samples q and the box pose are interpolated separately
         np.testing.assert_allclose(T_gripper_object, OFFSET.homogeneous, atol=1e-5)
@@ -210,7 +213,8 @@ def test_robot_in_the_page_follows_the_log(robot, playback):
 def test_page_is_self_contained_and_small(robot, run, tmp_path):
     log, world, _ = run
     out = pb.write_playback(log, robot, world, tmp_path, base_paths=[None, [[1, 1], [2, 2]]],
-                            targets=[robot.frame_placement(log.q[-1], "gripper_link")])
+                            targets=[Configuration(robot, log.q[-1])
+                                     .frame_placement("gripper_link")])
     assert out == tmp_path / "playback.html"
     text = out.read_text(encoding="utf-8")
     for pattern in (r'src="http', r"src='http", r'href="http', r"url\(\s*['\"]?http",
@@ -236,7 +240,7 @@ def test_sixty_second_run_at_30_fps_stays_small(robot, tmp_path):
             robot.set_joint(q, name, value)
         qs.append(q)
     box = [np.r_[T.translation, pin.Quaternion(T.rotation).coeffs()]
-           for T in (robot.frame_placement(q, "gripper_link") * OFFSET for q in qs)]
+           for T in (Configuration(robot, q).frame_placement("gripper_link") * OFFSET for q in qs)]
     log = FakeLog(t, np.array(qs), {"object/box_1": np.array(box)}, {})
     out = pb.write_playback(log, robot, make_world(), tmp_path / "long.html")
     page = PageScene(out.read_text())

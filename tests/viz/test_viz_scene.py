@@ -145,7 +145,7 @@ def test_view_is_centred_on_the_start_pose(robot):
 
 
 def test_a_world_without_extent_still_gets_a_floor(robot):
-    from wbc.sim.world import World
+    from wbc.world import World
 
     rec = RecordingWindow()
     sc.add_floor(meshcat.Visualizer(window=rec), World(size_xy=(0.0, 0.0)))
@@ -158,7 +158,7 @@ def _commands(rec) -> list[dict]:
 
 
 def test_a_raised_bin_stands_on_a_stand_from_the_floor(robot):
-    from wbc.sim.world import DropZone, World
+    from wbc.world import DropZone, World
 
     rec = RecordingWindow()
     world = World(size_xy=(4.0, 4.0), zones={

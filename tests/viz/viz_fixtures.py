@@ -10,7 +10,9 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from wbc.sim.world import DropZone, Obstacle, Shelf, World, WorldObject
+from wbc.configuration import Configuration
+from wbc.sim.objects import ObjectMotion
+from wbc.world import DropZone, Obstacle, Shelf, World, WorldObject
 
 T_GRASP = 2.0  # [s] the box is held from here on
 DURATION = 4.0  # [s]
@@ -44,6 +46,7 @@ def make_world() -> World:
 def make_run(robot):
     """(log, world at the start, carried object name)."""
     world = make_world()
+    motion = ObjectMotion(world)
     start = make_world()
     t = np.arange(0.0, DURATION + 1e-9, 1.0 / RATE)
     q_tuck, q_ready = robot.pose("tuck"), robot.pose("ready")
@@ -62,20 +65,20 @@ def make_run(robot):
         robot.set_joint(q, torso, 0.05 + 0.1 * s)
         for wheel in robot.groups["base"].joints:  # wheels spin (continuous joints)
             robot.set_joint(q, wheel, 5.0 * tk)
-        T_world_gripper = robot.frame_placement(q, robot.end_effector)
+        T_world_gripper = Configuration(robot, q).frame_placement(robot.end_effector)
         if abs(tk - T_GRASP) < 0.5 / RATE:
             offset = pin.SE3(np.eye(3), np.array([0.12, 0.0, 0.0]))
             obj = world.objects["box_1"]
             world.objects["box_1"] = type(obj)(**{**obj.__dict__,
                                                   "T_world_object": T_world_gripper * offset})
-            world.attach("box_1", T_world_gripper)
-        if world.held_by:
-            world.carry(T_world_gripper)
+            motion.attach("box_1", T_world_gripper)
+        if motion.held:
+            motion.carry(T_world_gripper)
         qs.append(q)
         for name, out in (("box_1", boxes), ("can_1", cans)):
             T = world.objects[name].T_world_object
             out.append(np.r_[T.translation, pin.Quaternion(T.rotation).coeffs()])
-        held.append([1.0 if world.held_by else 0.0])
+        held.append([1.0 if motion.held else 0.0])
     channels = {"object/box_1": np.array(boxes), "object/can_1": np.array(cans),
                 "held": np.array(held)}
     meta = {"robot": robot.name, "nq": robot.nq, "nv": robot.nv, "dt": 1.0 / RATE}

@@ -36,13 +36,15 @@ import numpy as np
 
 import wbc
 from wbc import metrics
+from wbc.angles import unwrap_near
 from wbc.bench.common import machine_info, write_json
 from wbc.control.base_tracking import BaseTracker
 from wbc.control.compose import compose
 from wbc.control.computed_torque import ComputedTorque
 from wbc.control.pid import JointPID
-from wbc.control.reference import Hold, RateLimited
+from wbc.control.rate_limited import RateLimited
 from wbc.log import RunLog
+from wbc.references import Hold
 from wbc.robot import Robot
 from wbc.sim.simulator import SimOptions, Simulator
 
@@ -92,21 +94,11 @@ def arm_reach_trajectory(robot: Robot, t0: float = 0.0):
     p1 = np.array([robot.get_joint(q_goal, j) for j in joints])
     for k, j in enumerate(joints):  # continuous joints: the short way round
         if robot.is_continuous(j):
-            p1[k] = p0[k] + (p1[k] - p0[k] + np.pi) % (2 * np.pi) - np.pi
+            p1[k] = unwrap_near(p1[k], p0[k])
     v_max = 0.8 * robot.velocity_limit[[robot.joint_v(j).start for j in joints]]
     a_max = np.array([0.1 if j == "torso_lift_joint" else 1.5 for j in joints])
     traj = JointTrajectory.quintic(joints, p0, p1, v_max=v_max, a_max=a_max, t0=t0)
     return traj, joints, q_start
-
-
-def _diff_drive_limits(robot: Robot):
-    from wbc.planning.base_path import DiffDriveLimits
-
-    lim = robot.base.limits
-    return DiffDriveLimits(v_max=lim.v_max, a_max=lim.a_max, omega_max=lim.omega_max,
-                           alpha_max=lim.alpha_max, wheel_radius=lim.wheel_radius,
-                           wheel_separation=lim.wheel_separation,
-                           wheel_speed_max=lim.wheel_speed_max)
 
 
 def base_route(robot: Robot):
@@ -120,7 +112,7 @@ def base_route(robot: Robot):
     inflated = grid.inflate(robot.base.footprint_radius)
     start, goal = (1.0, 1.0, 0.0), (8.0, 4.3, 0.0)
     route = plan_world(inflated, start[:2], goal[:2])
-    traj = plan_base_trajectory(inflated, start, goal, route, _diff_drive_limits(robot),
+    traj = plan_base_trajectory(inflated, start, goal, route, robot.base.limits,
                                 PathOptions(turn_in_place_threshold_rad=math.radians(100.0)))
     return traj, grid, route
 

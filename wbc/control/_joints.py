@@ -8,9 +8,10 @@ import numba
 import numpy as np
 import pinocchio as pin
 
+from wbc.angles import kernel_wrap
 from wbc.errors import InvalidInputError, UnknownNameError
+from wbc.payload import PayloadMixin
 from wbc.robot import BASE_JOINT, Robot
-from wbc.sim.simulator import PayloadMixin
 
 
 def resolve_joints(robot: Robot, joints: Sequence[str] | str) -> tuple[str, ...]:
@@ -113,9 +114,7 @@ def joint_error(q_ref, q, k, continuous):
     """``q_ref - q_k`` for one joint whose position starts at q index k [rad | m]; for a
     continuous joint (q holds cos, sin) the angle error wrapped to [-pi, pi)."""
     if continuous:
-        two_pi = 2.0 * np.pi
-        e = q_ref - np.arctan2(q[k + 1], q[k])
-        return e - two_pi * np.floor((e + np.pi) / two_pi)
+        return kernel_wrap(q_ref - np.arctan2(q[k + 1], q[k]))
     return q_ref - q[k]
 
 

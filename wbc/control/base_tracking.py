@@ -40,10 +40,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wbc.control.reference import RateLimited
+from wbc.angles import wrap_angle
+from wbc.control.rate_limited import RateLimited
 from wbc.errors import InvalidInputError, UnknownNameError
 from wbc.robot import BASE_JOINT, Robot
-from wbc.sim.state import State
+from wbc.state import State
 
 __all__ = ["BaseTracker", "HeadingPIDGains", "KanayamaGains", "WheelPIGains", "tracking_errors"]
 
@@ -99,10 +100,6 @@ class WheelPIGains:
         _check_gains(self)
 
 
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
-
-
 def tracking_errors(pose, reference) -> tuple[float, float, float]:
     """(e_x, e_y, e_theta): the reference pose relative to the robot, in the robot frame.
 
@@ -113,7 +110,7 @@ def tracking_errors(pose, reference) -> tuple[float, float, float]:
     x, y, yaw = pose[0], pose[1], pose[2]
     dx, dy = reference[0] - x, reference[1] - y
     c, s = math.cos(yaw), math.sin(yaw)
-    return c * dx + s * dy, -s * dx + c * dy, _wrap(reference[2] - yaw)
+    return c * dx + s * dy, -s * dx + c * dy, wrap_angle(reference[2] - yaw)
 
 
 class BaseTracker:
@@ -228,18 +225,12 @@ class BaseTracker:
 
     def saturate(self, v: float, omega: float) -> tuple[float, float]:
         """Scale (v, omega) so no wheel exceeds wheel_speed_max, keeping omega / v."""
-        w_r, w_l = self._wheel_speeds(v, omega)
+        w_r, w_l = self.robot.base.wheel_speeds(v, omega)
         peak = max(abs(w_r), abs(w_l))
         if peak > self._w_max:
             k = self._w_max / peak
             return v * k, omega * k
         return v, omega
-
-    def _wheel_speeds(self, v: float, omega: float) -> tuple[float, float]:
-        b = self.base
-        half = 0.5 * b.wheel_separation
-        return (b.right_sign * (v + omega * half) / b.wheel_radius,
-                b.left_sign * (v - omega * half) / b.wheel_radius)
 
     # ----------------------------------------------------------------- command
     def command(self, t: float, state: State) -> np.ndarray:
@@ -255,7 +246,7 @@ class BaseTracker:
             ref = self._sampler.sample(t)
             self.reference = ref
             self.twist_command = self.saturate(*self.twist(t, self.pose(q), ref))
-            self.wheel_speed_ref = self._wheel_speeds(*self.twist_command)
+            self.wheel_speed_ref = tuple(self.robot.base.wheel_speeds(*self.twist_command))
         dt = 0.0 if self._t_prev is None else t - self._t_prev
         self._t_prev = t
         kp, ki = self._kp, self._ki

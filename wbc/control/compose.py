@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from wbc.errors import InvalidInputError
-from wbc.sim.state import State
+from wbc.state import State
 
 __all__ = ["Composite", "compose"]
 

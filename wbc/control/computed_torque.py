@@ -58,11 +58,11 @@ import pinocchio as pin
 
 from wbc._linalg import cholesky, cholesky_solve
 from wbc.control._joints import JointController, joint_error
-from wbc.control.reference import RateLimited
+from wbc.control.rate_limited import RateLimited
 from wbc.errors import InvalidInputError
+from wbc.kinematics import ReducedCoordinates
 from wbc.robot import Robot
-from wbc.sim.simulator import reduced_map, sparse_columns
-from wbc.sim.state import State
+from wbc.state import State
 
 __all__ = ["ComputedTorque"]
 
@@ -95,7 +95,7 @@ class ComputedTorque(JointController):
         robot: The robot (its model is copied).
         joints: Controlled joints: names, a group (``"arm"``) or groups (``"torso+arm"``).
         reference: ``sample(t) -> (q, v, a)`` in the order of ``joints`` (a JointTrajectory,
-            a :class:`~wbc.control.reference.Hold`...).
+            a :class:`~wbc.references.Hold`...).
         kp: Position gain(s) [1/s^2]: scalar, per joint, or {joint: kp}; default
             ``robot.gains["computed_torque"]["kp"]``.
         kd: Rate gain(s) [1/s]; default ``robot.gains["computed_torque"]["kd"]``.
@@ -105,7 +105,7 @@ class ComputedTorque(JointController):
         rate_hz: Rate at which the reference is sampled (200 Hz like the robot's command
             stream); ``math.inf`` samples every call.
         reference_mode: ``"extrapolate"`` (default) or ``"hold"`` between reference samples
-            (:class:`~wbc.control.reference.RateLimited`).
+            (:class:`~wbc.control.rate_limited.RateLimited`).
         uncontrolled_acceleration: ``"estimate"`` or ``"zero"`` (module docstring).
         compensate_damping: Add ``D_c v_c`` to cancel the URDF joint damping.
         saturate: Clip the output at the effort limits.
@@ -150,9 +150,12 @@ class ComputedTorque(JointController):
         lim = np.array(robot.effort_limit, dtype=float)[self.idx_v]
         self._limit = lim if saturate else np.full_like(lim, np.inf)
         # Reduced coordinates for the consistent estimate of the uncontrolled accelerations.
-        S, _ = reduced_map(robot)
-        self._rows, self._vals, self._cnt = sparse_columns(S)
-        col_of_v = {int(self._rows[i, 0]): i for i in range(S.shape[1])}
+        reduced = ReducedCoordinates.of(robot)
+        S = reduced.S
+        self._rows, self._vals, self._cnt = reduced.sparse_columns()
+        self._pivot = np.array(reduced.pivot, dtype=np.int64)
+        self._pivot_val = S[reduced.pivot, np.arange(S.shape[1])]
+        col_of_v = {int(r): i for i, r in enumerate(reduced.pivot)}
         self._C = np.array([col_of_v[int(iv)] for iv in self.idx_v], dtype=np.int64)
         self._U = np.array(sorted(set(range(S.shape[1])) - set(self._C.tolist())),
                            dtype=np.int64)
@@ -200,7 +203,8 @@ class ComputedTorque(JointController):
             np.asarray(a_ref, dtype=float), age, j.idx_q, self.idx_v, j.continuous, self.kp,
             self.kd, self.ki, self._integral, self._i_bound, self._saturated,
             0.0 if self._t_prev is None else t - self._t_prev,
-            self.last_error, estimate, M, self._rows, self._vals, self._cnt, self._U,
+            self.last_error, estimate, M, self._rows, self._vals, self._cnt, self._pivot,
+            self._pivot_val, self._U,
             self._C, v_prev, inv_dt, self._A, self._L, a)
         if not ok:
             raise InvalidInputError("ComputedTorque: the reduced mass matrix of the "
@@ -216,7 +220,8 @@ class ComputedTorque(JointController):
 @numba.njit(cache=True)
 def _commanded_acceleration(q, v, q0, v0, a0, age, idx_q, idx_v, continuous, kp, kd, ki,
                             integral, i_bound, saturated, dt, err,
-                            estimate, M, rows, vals, cnt, U, C, v_prev, inv_dt, A, L, a):
+                            estimate, M, rows, vals, cnt, pivot, pivot_val, U, C, v_prev, inv_dt,
+                            A, L, a):
     """The acceleration a (nv) given to RNEA.
 
     The reference is the held sample extrapolated by ``age`` [s]; a_c = a_ref + Kd (v_ref - v_c)
@@ -239,7 +244,8 @@ def _commanded_acceleration(q, v, q0, v0, a0, age, idx_q, idx_v, continuous, kp,
         for i in range(n_c):
             a[idx_v[i]] = a_c[i]
         return True
-    return _consistent_acceleration(M, rows, vals, cnt, U, C, v, v_prev, inv_dt, a_c, A, L, a)
+    return _consistent_acceleration(M, rows, vals, cnt, pivot, pivot_val, U, C, v, v_prev,
+                                    inv_dt, a_c, A, L, a)
 
 
 @numba.njit(cache=True)
@@ -253,13 +259,14 @@ def _mr(M, rows, vals, cnt, i, j):
 
 
 @numba.njit(cache=True)
-def _consistent_acceleration(M, rows, vals, cnt, U, C, v, v_prev, inv_dt, a_c, A, L, a):
+def _consistent_acceleration(M, rows, vals, cnt, pivot, pivot_val, U, C, v, v_prev, inv_dt,
+                             a_c, A, L, a):
     """a = S (a_U, a_C), a_U = a_hat_U + M_UU^-1 M_UC (a_hat_C - a_C) (module docstring)."""
     n = rows.shape[0]
     a_hat = np.empty(n)
-    for i in range(n):  # reduced rates from v: each column's first row is its own entry
-        r = rows[i, 0]
-        a_hat[i] = (v[r] - v_prev[r]) * inv_dt / vals[i, 0]
+    for i in range(n):  # reduced rates from v, read at each column's pivot row
+        r = pivot[i]
+        a_hat[i] = (v[r] - v_prev[r]) * inv_dt / pivot_val[i]
     nU = U.shape[0]
     rhs = np.empty(nU)
     x = np.empty(nU)

@@ -7,14 +7,8 @@ the gap, saturated at ``max_effort``:
 
     F_i = clip(kp (gap/2 - q_i) - kd q_i_dot, -max_effort, max_effort).
 
-Grasp physics (quasi-static). The object stops a closing finger at its surface, so a finger
-pressed against the object pushes with the saturated force F. The grasp holds while
-
-    2 mu F >= margin * m (g + a_up),
-
-the friction of the two pads against the object's weight (with the upward acceleration of the
-gripper when lifting). :func:`grasp_check` evaluates it; the task fails honestly when it does not
-hold (the object slips).
+A finger pressed against an object pushes with the saturated force F; whether friction then
+holds the object is :func:`wbc.grasp.grasp_check`.
 """
 
 from __future__ import annotations
@@ -24,12 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from wbc.errors import InvalidInputError
+from wbc.grasp import pad_gap
 from wbc.robot import Robot
-from wbc.sim.state import State
-from wbc.sim.world import WorldObject
-
-GRAVITY = 9.81  # [m/s^2]
-HARDWARE_MAX_EFFORT = 60.0  # [N] per finger (Fetch)
+from wbc.state import State
 
 
 @dataclass(frozen=True)
@@ -61,7 +52,7 @@ class GripperController:
         self.idx_v = np.array([robot.joint_v(f).start for f in robot.gripper.fingers])
         lo, hi = robot.position_limits
         self.max_gap = 2.0 * float(np.min(hi[self.idx_q]))
-        self.limit = min(robot.gripper.max_effort, HARDWARE_MAX_EFFORT)
+        self.limit = robot.gripper.max_effort  # [N] per finger, from robot.yaml
         self.cmd = GripperCommand(self.max_gap, self.limit)
         self.last_force = np.zeros(len(self.idx_v))  # [N] per finger, + opens
 
@@ -94,32 +85,9 @@ class GripperController:
         return tau
 
     def gap(self, q: np.ndarray) -> float:
-        """Current gap between the pads [m]."""
-        return float(np.sum(q[self.idx_q]))
+        """Current gap between the pads [m] (:func:`wbc.grasp.pad_gap`)."""
+        return pad_gap(self.robot, q)
 
     def squeeze_force(self) -> float:
         """Force [N] with which the pads press inward (0 when opening), the smaller finger's."""
         return float(max(0.0, -np.max(self.last_force)))
-
-
-@dataclass(frozen=True)
-class GraspCheck:
-    """Whether a grasp holds, and why."""
-
-    holds: bool
-    friction_force: float  # 2 mu F [N]
-    required_force: float  # margin * m (g + a_up) [N]
-    reason: str
-
-
-def grasp_check(obj: WorldObject, squeeze_force: float, a_up: float = 0.0,
-                margin: float = 1.5) -> GraspCheck:
-    """Friction of two pads against the object's weight: 2 mu F >= margin m (g + a_up)."""
-    friction = 2.0 * obj.friction * squeeze_force
-    required = margin * obj.mass * (GRAVITY + max(0.0, a_up))
-    holds = friction >= required
-    reason = ("" if holds else
-              f"object {obj.name!r} slipped: friction 2*mu*F = 2*{obj.friction:g}*"
-              f"{squeeze_force:.1f} N = {friction:.1f} N < {margin:g} x weight = "
-              f"{required:.1f} N")
-    return GraspCheck(holds, friction, required, reason)

@@ -27,10 +27,11 @@ import numpy as np
 import pinocchio as pin
 
 from wbc.control._joints import JointController, joint_error
-from wbc.control.reference import Hold, RateLimited
+from wbc.control.rate_limited import RateLimited
 from wbc.errors import InvalidInputError
+from wbc.references import Hold
 from wbc.robot import Robot
-from wbc.sim.state import State
+from wbc.state import State
 
 __all__ = ["JointPID"]
 

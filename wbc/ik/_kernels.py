@@ -28,6 +28,7 @@ import numba as nb
 import numpy as np
 
 from wbc._linalg import cholesky, cholesky_solve
+from wbc.angles import kernel_wrap
 
 # Layout of the per-problem configuration vector ``cfg`` (see ``pack_config``):
 #   RtT (9) | pt (3) | bounds (6) | mask (6) | lo (n) | hi (n) | params (N_PARAMS)
@@ -429,11 +430,10 @@ def pose_defect(R, p):
 def wrap_within(q, continuous, lo, hi, out):
     """out = q with continuous joints wrapped to [-pi, pi); returns True if lo <= out <= hi."""
     ok = True
-    two_pi = 2.0 * math.pi
     for j in range(q.shape[0]):
         v = q[j]
         if continuous[j]:
-            v = (v + math.pi) % two_pi - math.pi
+            v = kernel_wrap(v)
         out[j] = v
         if not (lo[j] <= v <= hi[j]):
             ok = False

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from wbc.angles import wrap_angle
 from wbc.errors import InvalidInputError, UnknownNameError
 from wbc.ik._kernels import pose_defect, to_full, wrap_within
 
@@ -249,14 +250,14 @@ class Chain:
         """Copy of q with the continuous joints wrapped to [-pi, pi)."""
         q = np.array(q, dtype=float)
         c = self.continuous
-        q[c] = np.mod(q[c] + np.pi, 2.0 * np.pi) - np.pi
+        q[c] = wrap_angle(q[c])
         return q
 
     def difference(self, q_a: np.ndarray, q_b: np.ndarray) -> np.ndarray:
         """q_a - q_b, with the continuous joints' differences wrapped to [-pi, pi)."""
         d = np.asarray(q_a, dtype=float) - np.asarray(q_b, dtype=float)
         c = self.continuous
-        d[c] = np.mod(d[c] + np.pi, 2.0 * np.pi) - np.pi
+        d[c] = wrap_angle(d[c])
         return d
 
     def wrap_within(self, q: np.ndarray, out: np.ndarray) -> bool:

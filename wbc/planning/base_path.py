@@ -58,6 +58,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.special import fresnel
 
+from wbc.angles import wrap_angle
 from wbc.errors import InvalidInputError, WbcError
 from wbc.planning._util import finite_scalar, sample_times
 from wbc.robot import DiffDriveLimits
@@ -78,14 +79,8 @@ __all__ = [
     "time_parameterise",
 ]
 
-_TWO_PI = 2.0 * math.pi
 #: Grid-unit tolerance of the closed-square rule (a touch within this counts as a touch).
 _EPS_CELLS = 1e-9
-
-
-def _wrap(angle: float) -> float:
-    """Angle wrapped to [-pi, pi) [rad]."""
-    return (angle + math.pi) % _TWO_PI - math.pi
 
 
 def _positive(name: str, value) -> float:
@@ -516,7 +511,7 @@ def build_path(grid, pose_start, pose_goal, route=None, options: PathOptions | N
     yaw = start[2]
     sections: list[TurnInPlace | DriveSection] = []
     if len(W) < 2:
-        turn = _wrap(goal[2] - yaw)
+        turn = wrap_angle(goal[2] - yaw)
         if turn != 0.0:
             sections.append(TurnInPlace(start[0], start[1], yaw, turn))
         return BasePath(start, goal, tuple(sections), W, yaw + turn)
@@ -527,7 +522,7 @@ def build_path(grid, pose_start, pose_goal, route=None, options: PathOptions | N
     K = len(W)
     delta = np.zeros(K)
     for k in range(1, K - 1):
-        delta[k] = _wrap(heading[k] - heading[k - 1])
+        delta[k] = wrap_angle(heading[k] - heading[k - 1])
     th = options.turn_in_place_threshold_rad
     smoothable = np.zeros(K, dtype=bool)
     if options.smooth:
@@ -536,7 +531,7 @@ def build_path(grid, pose_start, pose_goal, route=None, options: PathOptions | N
     # Tangent lengths of the rounded corners (0 = stop and turn in place).
     d = np.zeros(K)
     corners: dict[int, tuple[PathPiece, PathPiece]] = {}
-    yaw_in = yaw + _wrap(heading[0] - yaw)
+    yaw_in = yaw + wrap_angle(heading[0] - yaw)
     yaws_in = np.zeros(K)  # unwrapped heading of the segment arriving at vertex k
     for k in range(1, K):
         yaws_in[k] = yaw_in
@@ -559,7 +554,7 @@ def build_path(grid, pose_start, pose_goal, route=None, options: PathOptions | N
             corners[k], d[k] = found
 
     pieces: list[PathPiece] = []
-    turn0 = _wrap(heading[0] - yaw)
+    turn0 = wrap_angle(heading[0] - yaw)
     if turn0 != 0.0:
         sections.append(TurnInPlace(start[0], start[1], yaw, turn0))
     yaw = float(yaw + turn0)
@@ -587,7 +582,7 @@ def build_path(grid, pose_start, pose_goal, route=None, options: PathOptions | N
             cursor = W[k + 1].copy()
     if pieces:
         sections.append(DriveSection(tuple(pieces)))
-    turn = _wrap(goal[2] - yaw)
+    turn = wrap_angle(goal[2] - yaw)
     if turn != 0.0:
         sections.append(TurnInPlace(goal[0], goal[1], yaw, turn))
     return BasePath(start, goal, tuple(sections), W, yaw + turn)
@@ -848,7 +843,7 @@ class BaseTrajectory:
         return self._sample_all(t)[5:]
 
     def wheel_speeds(self, t):
-        """(left, right) wheel speeds [rad/s] at time(s) ``t`` [s]."""
+        """``[w_right, w_left]`` rolling speeds [rad/s] at time(s) ``t`` [s] (last axis)."""
         _, _, _, v, om = self.sample(t)
         return self.limits.wheel_speeds(v, om)
 

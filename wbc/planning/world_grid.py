@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from wbc.planning.grid import OccupancyGrid, load_ros_map
-from wbc.sim.world import World
+from wbc.world import World
 
 
 def grid_from_world(world: World, resolution: float, map_file: Path | None = None

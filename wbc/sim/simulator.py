@@ -87,12 +87,14 @@ import pinocchio as pin
 from wbc._linalg import cholesky, cholesky_solve
 from wbc.errors import InvalidInputError, SimulationDiverged
 from wbc.kinematics import ReducedCoordinates
+from wbc.payload import PayloadMixin
 from wbc.robot import BASE_JOINT, Robot
-from wbc.sim.state import State
+from wbc.state import State
 
-__all__ = ["PayloadMixin", "SimOptions", "Simulator", "attach_payload", "reduced_map",
-           "sparse_columns"]
+__all__ = ["SimOptions", "Simulator"]
 
+# Status codes of the step kernel (numba reads module-level ints as compile-time constants).
+_STATUS_STOP_HIT = -1  # ok, and a hard stop was hit
 _STATUS_OK, _STATUS_NONFINITE_TAU, _STATUS_NOT_PD, _STATUS_NONFINITE, _STATUS_FAST = range(5)
 
 
@@ -125,96 +127,6 @@ class SimOptions:
                                     f"{self.max_speed!r}")
 
 
-def attach_payload(model: pin.Model, frame: str, inertia: pin.Inertia,
-                   T_frame_payload: pin.SE3) -> tuple[int, pin.Inertia]:
-    """Add a rigid payload's inertia to the body that carries ``frame``, in place.
-
-    The payload's spatial inertia, given about its own frame, is expressed in the parent
-    joint's frame, ``(T_joint_frame * T_frame_payload).act(inertia)``, and added to
-    ``model.inertias[joint]``.
-
-    Args:
-        model: Model to modify (a copy owned by the caller).
-        frame: Frame the payload is rigidly attached to, e.g. ``"gripper_link"``.
-        inertia: Spatial inertia of the payload in its frame (mass [kg], CoM [m], rotational
-            inertia [kg m^2] about the CoM).
-        T_frame_payload: Pose of the payload's frame in ``frame``.
-
-    Returns:
-        ``(joint_id, original_inertia)`` so the caller can restore the body.
-    """
-    if not model.existFrame(frame):
-        raise InvalidInputError(f"unknown frame {frame!r} for the payload; valid frames: "
-                                f"{', '.join(f.name for f in model.frames)}")
-    f = model.frames[model.getFrameId(frame)]
-    jid = f.parentJoint
-    original = pin.Inertia(model.inertias[jid])
-    model.inertias[jid] = original + (f.placement * T_frame_payload).act(inertia)
-    return jid, original
-
-
-class PayloadMixin:
-    """``set_payload`` / ``clear_payload`` for a class that owns a copy ``self.model``.
-
-    The class must initialise ``self._payload_original = {}``.
-    """
-
-    model: pin.Model
-    _payload_original: dict[int, pin.Inertia]
-
-    def set_payload(self, frame: str = "gripper_link", inertia: pin.Inertia | None = None,
-                    T_frame_payload: pin.SE3 | None = None) -> None:
-        """Rigidly attach a payload (a held object) to ``frame``; replaces a previous one.
-
-        Args:
-            frame: Frame holding the payload.
-            inertia: Payload's spatial inertia about its own frame.
-            T_frame_payload: Pose of the payload's frame in ``frame`` (identity by default).
-        """
-        if not isinstance(inertia, pin.Inertia):
-            raise InvalidInputError(f"set_payload: inertia must be a pin.Inertia, got "
-                                    f"{inertia!r}")
-        self.clear_payload()
-        T = pin.SE3.Identity() if T_frame_payload is None else T_frame_payload
-        jid, original = attach_payload(self.model, frame, inertia, T)
-        self._payload_original[jid] = original
-
-    def clear_payload(self) -> None:
-        """Remove the payload: restore the bodies' original inertias."""
-        for jid, original in self._payload_original.items():
-            self.model.inertias[jid] = original
-        self._payload_original.clear()
-
-
-def sparse_columns(S: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The nonzeros of each column of S: ``rows (n, w)``, ``vals (n, w)``, ``count (n,)``.
-
-    Rows are in increasing order, so the first row of a column is its own joint's (or the base's
-    v_x / omega) entry, with value 1.
-    """
-    n = S.shape[1]
-    cnt = np.count_nonzero(S, axis=0).astype(np.int64)
-    width = int(cnt.max()) if n else 0
-    rows = np.zeros((n, width), dtype=np.int64)
-    vals = np.zeros((n, width))
-    for i in range(n):
-        r = np.flatnonzero(S[:, i])
-        rows[i, :r.size] = r
-        vals[i, :r.size] = S[r, i]
-    return rows, vals, cnt
-
-
-def reduced_map(robot: Robot) -> tuple[np.ndarray, tuple[str, ...]]:
-    """(S, names of nu): the diff-drive map of :class:`ReducedCoordinates`, or the identity
-    (names of the v entries) for a robot without a differential-drive base."""
-    if robot.base is not None:
-        red = ReducedCoordinates.of(robot)
-        return np.array(red.S), red.names
-    m = robot.model
-    names = tuple(m.names[j] for j in range(1, m.njoints) for _ in range(m.joints[j].nv))
-    return np.eye(m.nv), names
-
-
 # --------------------------------------------------------------------------- numba kernel
 @numba.njit(cache=True)
 def _step_kernel(M, h, tau_cmd, v, nu, q, nu_out, v_out,
@@ -222,9 +134,9 @@ def _step_kernel(M, h, tau_cmd, v, nu, q, nu_out, v_out,
                  hard_stops, Mr, A, L, rhs, x, tau_sat, v_step, hit, side):
     """One semi-implicit Euler step of the reduced dynamics (see the module docstring).
 
-    Returns (status, index): status 0 ok, -1 ok with a hard stop hit (``hit`` flags which);
-    1 non-finite effort command at v-index; 2 M_r not positive definite; 3 non-finite rate at
-    nu-index; 4 rate above max_speed at nu-index.
+    Returns (status, index): ``_STATUS_OK``; ``_STATUS_STOP_HIT`` (ok, ``hit`` flags the
+    stops); ``_STATUS_NONFINITE_TAU`` at a v-index; ``_STATUS_NOT_PD`` (M_r not positive
+    definite); ``_STATUS_NONFINITE`` or ``_STATUS_FAST`` (rate above max_speed) at a nu-index.
     """
     nv = M.shape[0]
     n = nu.shape[0]
@@ -232,7 +144,7 @@ def _step_kernel(M, h, tau_cmd, v, nu, q, nu_out, v_out,
     for i in range(nv):
         t = tau_cmd[i]
         if not np.isfinite(t):
-            return 1, i
+            return _STATUS_NONFINITE_TAU, i
         lim = tau_lim[i]
         if t > lim:
             t = lim
@@ -262,14 +174,14 @@ def _step_kernel(M, h, tau_cmd, v, nu, q, nu_out, v_out,
             A[i, j] = s + dt * d
             A[j, i] = s + dt * d
     if not cholesky(A, L):
-        return 2, 0
+        return _STATUS_NOT_PD, 0
     cholesky_solve(L, rhs, x)
     for i in range(n):
         w = nu[i] + dt * x[i]
         if not np.isfinite(w):
-            return 3, i
+            return _STATUS_NONFINITE, i
         if abs(w) > max_speed:
-            return 4, i
+            return _STATUS_FAST, i
         nu_out[i] = w
     for r in range(nv):
         v_step[r] = 0.0
@@ -312,7 +224,7 @@ def _step_kernel(M, h, tau_cmd, v, nu, q, nu_out, v_out,
     for i in range(n):
         for a in range(cnt[i]):
             v_out[rows[i, a]] += vals[i, a] * nu_out[i]
-    return (-1 if any_hit else 0), 0
+    return (_STATUS_STOP_HIT if any_hit else _STATUS_OK), 0
 
 
 @numba.njit(cache=True)
@@ -348,10 +260,11 @@ class Simulator(PayloadMixin):
             self.model.gravity = pin.Motion.Zero()
         self.data = self.model.createData()
         nv = self.model.nv
-        self.S, self.nu_names = reduced_map(robot)
+        self.reduced = ReducedCoordinates.of(robot)
+        self.S, self.nu_names = self.reduced.S, self.reduced.names
         n = self.S.shape[1]
         # Sparse columns of S: at most 3 nonzeros each (v: v_x and both wheels).
-        self._rows, self._vals, self._cnt = sparse_columns(self.S)
+        self._rows, self._vals, self._cnt = self.reduced.sparse_columns()
         # Actuators: every v entry but the base's; limits.
         lim = np.array(robot.effort_limit, dtype=float)
         if BASE_JOINT in robot.joint_names and robot.base is not None:
@@ -367,9 +280,8 @@ class Simulator(PayloadMixin):
         for name in robot.joint_names:
             jm = robot.model.joints[robot.model.getJointId(name)]
             if jm.nq == 1 and np.isfinite(lo[jm.idx_q]) and np.isfinite(hi[jm.idx_q]):
-                cols = np.flatnonzero(self.S[jm.idx_v])
                 lim_q.append(jm.idx_q)
-                lim_nu.append(int(cols[0]))
+                lim_nu.append(int(np.flatnonzero(self.reduced.pivot == jm.idx_v)[0]))
                 lim_lo.append(lo[jm.idx_q])
                 lim_hi.append(hi[jm.idx_q])
                 self._lim_names.append(name)
@@ -461,7 +373,7 @@ class Simulator(PayloadMixin):
                 raise InvalidInputError(f"Simulator.reset: joint {name!r} at {q[iq]:.6g} is "
                                         f"outside its limits [{lo:.6g}, {hi:.6g}]")
             q[iq] = min(max(q[iq], lo), hi)
-        self._nu = v[self._rows[:, 0]] / self._vals[:, 0]
+        self._nu = self.reduced.nu_from_v(v)
         self._q = q
         self._v = self.S @ self._nu
         self._t0 = float(t)
@@ -495,10 +407,10 @@ class Simulator(PayloadMixin):
         nu_out = np.empty(self._nu.shape[0])
         v_out = np.empty(model.nv)
         status, index = _step_kernel(M, h, tau, v, self._nu, q, nu_out, v_out, *self._kargs)
-        if status > 0:
+        if status > _STATUS_OK:
             self._diverged(status, index, tau)
         q_new = pin.integrate(model, q, self._v_step)
-        if status < 0:  # a hard stop was hit: clamp those joints onto their limits
+        if status == _STATUS_STOP_HIT:  # a hard stop was hit: clamp those joints onto their limits
             _clamp_hits(q_new, self._lim_q, self._lim_lo, self._lim_hi, self._hit)
         self._q, self._v, self._nu = q_new, v_out, nu_out
         self._k += 1

@@ -1,6 +1,6 @@
 """A small generic finite state machine: states with enter/update/exit, transitions on events.
 
-Each :class:`State` reacts to ``update(ctx, t)`` by returning an event name (or None to stay).
+Each :class:`TaskState` reacts to ``update(ctx, t)`` by returning an event name (or None to stay).
 The machine looks the event up in the state's transition table and moves to the next state,
 calling ``exit`` on the old and ``enter`` on the new one. Every state may carry a timeout [s]:
 when it is exceeded the machine raises the ``"timeout"`` event for it. Two terminal states end a
@@ -31,7 +31,7 @@ class Transition:
     outcome: str | None = None
 
 
-class State:
+class TaskState:
     """Base class of the machine's states. Subclasses override the hooks they need.
 
     Attributes:
@@ -72,7 +72,7 @@ class StateMachine:
         recovered_from: The reason of the last failure that a transition recovered from.
     """
 
-    states: dict[str, State]
+    states: dict[str, TaskState]
     initial: str
     log: list[Transition] = field(default_factory=list)
     failure_reason: str | None = None
@@ -93,8 +93,8 @@ class StateMachine:
                         f"{target!r}; states: {', '.join(sorted(names))}")
 
     @classmethod
-    def of(cls, states: list[State], initial: str | None = None) -> StateMachine:
-        by_name: dict[str, State] = {}
+    def of(cls, states: list[TaskState], initial: str | None = None) -> StateMachine:
+        by_name: dict[str, TaskState] = {}
         for s in states:
             if s.name in by_name:
                 raise InvalidInputError(f"duplicate state name {s.name!r}")

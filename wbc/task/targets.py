@@ -14,7 +14,7 @@ import numpy as np
 import pinocchio as pin
 
 from wbc.planning.grid import OccupancyGrid
-from wbc.sim.world import DropZone, Shelf, WorldObject
+from wbc.world import DropZone, Shelf, WorldObject
 
 
 def grasp_frame(p_world_target: np.ndarray, approach_world: np.ndarray) -> pin.SE3:

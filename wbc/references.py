@@ -5,12 +5,14 @@ of these objects once, and its states swap the plan underneath: a new
 :class:`~wbc.planning.quintic.JointTrajectory` for the arm, a new
 :class:`~wbc.planning.base_path.BaseTrajectory` for the base, or a hold (the last point, at
 rest). Every swap increments ``version``, so a sampler that prefetches samples
-(:class:`wbc.control.reference.RateLimited`) knows to drop them.
+(:class:`wbc.control.rate_limited.RateLimited`) knows to drop them.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from wbc.errors import InvalidInputError
 
 
 class JointReference:
@@ -105,3 +107,23 @@ class BaseReference:
             return float(x), float(y), float(yaw), 0.0, 0.0
         n = len(t)
         return (np.full(n, x), np.full(n, y), np.full(n, yaw), np.zeros(n), np.zeros(n))
+
+
+class Hold:
+    """A constant reference: ``sample(t) = (q, 0, 0)``.
+
+    Args:
+        q: Joint positions to hold [rad | m], in the controller's joint order.
+    """
+
+    def __init__(self, q):
+        q = np.array(q, dtype=float).reshape(-1)
+        if not np.all(np.isfinite(q)):
+            raise InvalidInputError(f"Hold: positions must be finite, got {q.tolist()}")
+        q.setflags(write=False)
+        self.q = q
+        self._zero = np.zeros_like(q)
+        self._zero.setflags(write=False)
+
+    def sample(self, t):
+        return self.q, self._zero, self._zero

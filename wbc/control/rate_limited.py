@@ -1,4 +1,4 @@
-"""References for the joint controllers: a held position and a rate-limited trajectory.
+"""Rate-limited sampling of a reference: what a controller streaming commands at 200 Hz sees.
 
 A reference is anything with ``sample(t) -> (q, v, a)`` (positions [rad | m], rates, and
 accelerations of the controlled joints, in the controller's joint order), such as
@@ -26,29 +26,9 @@ import numpy as np
 
 from wbc.errors import InvalidInputError
 
-__all__ = ["Hold", "RateLimited"]
+__all__ = ["RateLimited"]
 
 _MODES = ("hold", "extrapolate")
-
-
-class Hold:
-    """A constant reference: ``sample(t) = (q, 0, 0)``.
-
-    Args:
-        q: Joint positions to hold [rad | m], in the controller's joint order.
-    """
-
-    def __init__(self, q):
-        q = np.array(q, dtype=float).reshape(-1)
-        if not np.all(np.isfinite(q)):
-            raise InvalidInputError(f"Hold: positions must be finite, got {q.tolist()}")
-        q.setflags(write=False)
-        self.q = q
-        self._zero = np.zeros_like(q)
-        self._zero.setflags(write=False)
-
-    def sample(self, t):
-        return self.q, self._zero, self._zero
 
 
 class RateLimited:
@@ -96,7 +76,7 @@ class RateLimited:
     def _at_tick(self, tick: int):
         """The reference's sample at ``tick / rate_hz``, from the prefetched block if any.
 
-        A reference whose plan can be swapped (``wbc.task.references``) carries a ``version``
+        A reference whose plan can be swapped (``wbc.references``) carries a ``version``
         that changes with every swap; a changed version drops the prefetched block."""
         version = getattr(self.reference, "version", None)
         if version != self._version:

@@ -1,4 +1,4 @@
-"""The simulated warehouse: shelves, objects and drop zones in the world frame.
+"""The warehouse as data: shelves, objects, drop zones and obstacles in the world frame.
 
 All poses are in the world frame (REP-103, z up, the floor at z = 0). A shelf is a box-shaped
 frame open on one side (its local +x, the side the robot reaches in from) with horizontal boards
@@ -6,10 +6,9 @@ at given heights. Objects are boxes or cylinders (axis along their local z) rest
 or held by the gripper. A drop zone is an axis-aligned region (a bin's inside) objects are placed
 into.
 
-Objects ride with the gripper while a grasp holds (``attach``) and fall straight down onto the
-highest surface under them when released (``release``): a quasi-static object model, documented
-in wbc/sim/README.md terms as "kinematic attachment" — the held object's inertia loads the arm
-through the simulator's payload, not through contact dynamics.
+This module is below every layer (planning, control, task, sim read it); how objects move when
+grasped, carried and released is the simulator's business (:mod:`wbc.sim.objects`), which
+updates the poses held here through :meth:`World.set_object_pose`.
 """
 
 from __future__ import annotations
@@ -22,7 +21,7 @@ import pinocchio as pin
 from wbc.errors import InvalidInputError
 
 BOARD_THICKNESS = 0.02  # [m]
-GRAVITY = 9.81  # [m/s^2]
+GRAVITY = 9.81  # [m/s^2], along -z of the world
 
 
 @dataclass(frozen=True)
@@ -174,8 +173,6 @@ class World:
         size_xy: Extent of the floor [m]; origin_xy: its lower-left corner in the world.
         obstacles: Static :class:`Obstacle` s (racks, pallets, columns).
         shelves, objects, zones: By name.
-        held_by: Name of the object currently held, or None.
-        T_gripper_object: Grasp offset of the held object.
     """
 
     size_xy: tuple[float, float]
@@ -184,9 +181,6 @@ class World:
     shelves: dict[str, Shelf] = field(default_factory=dict)
     objects: dict[str, WorldObject] = field(default_factory=dict)
     zones: dict[str, DropZone] = field(default_factory=dict)
-    held_by: str | None = None
-    T_gripper_object: pin.SE3 | None = None
-    falling: dict[str, float] = field(default_factory=dict)  # name -> downward speed [m/s]
 
     def surface_below(self, p_world: np.ndarray) -> float:
         """Height [m] of the highest supporting surface at or below the point (floor = 0)."""
@@ -202,54 +196,11 @@ class World:
                 best = zone.center[2]
         return best
 
-    def attach(self, name: str, T_world_gripper: pin.SE3) -> None:
-        """Start carrying object ``name``: it keeps its pose relative to the gripper."""
+    def set_object_pose(self, name: str, T_world_object: pin.SE3) -> None:
+        """Move object ``name`` to a new pose."""
         if name not in self.objects:
             raise InvalidInputError(f"unknown object {name!r}; objects: {sorted(self.objects)}")
-        self.held_by = name
-        self.T_gripper_object = T_world_gripper.inverse() * self.objects[name].T_world_object
-
-    def carry(self, T_world_gripper: pin.SE3) -> None:
-        """Move the held object with the gripper."""
-        if self.held_by is not None:
-            obj = self.objects[self.held_by]
-            self.objects[self.held_by] = replace(
-                obj, T_world_object=T_world_gripper * self.T_gripper_object)
-
-    def release(self) -> str | None:
-        """Let go of the held object: it turns upright and starts to fall (see :meth:`step`).
-
-        Returns:
-            The released object's name, or None if nothing was held.
-        """
-        name = self.held_by
-        if name is None:
-            return None
-        obj = self.objects[name]
-        R = pin.utils.rpyToMatrix(0.0, 0.0, _yaw_of(obj.T_world_object.rotation))
-        self.objects[name] = replace(obj, T_world_object=pin.SE3(R, obj.T_world_object.translation))
-        self.held_by = None
-        self.T_gripper_object = None
-        self.falling[name] = 0.0
-        self.step(0.0)
-        return name
-
-    def step(self, dt: float) -> None:
-        """Advance falling objects by dt [s]: v += g dt, z -= v dt, until each one's bottom
-        reaches the surface below it, where it stops."""
-        for name in list(self.falling):
-            obj = self.objects[name]
-            speed = self.falling[name] + GRAVITY * dt
-            p = obj.T_world_object.translation.copy()
-            surface = self.surface_below(np.array([p[0], p[1], p[2] - obj.half_height]))
-            p[2] -= speed * dt
-            if p[2] - obj.half_height <= surface:
-                p[2] = surface + obj.half_height
-                del self.falling[name]
-            else:
-                self.falling[name] = speed
-            self.objects[name] = replace(obj, T_world_object=pin.SE3(obj.T_world_object.rotation,
-                                                                     p))
+        self.objects[name] = replace(self.objects[name], T_world_object=T_world_object)
 
     def zone_of(self, name: str) -> str | None:
         """The drop zone the object's centre is in, or None."""
@@ -258,10 +209,3 @@ class World:
             if zone.contains(p):
                 return zone.name
         return None
-
-
-def _yaw_of(R: np.ndarray) -> float:
-    """Yaw of the object's upright axis frame: the heading of its local x projected on the
-    floor (of its local y if x is vertical)."""
-    x = R[:, 0] if abs(R[2, 0]) < 0.9 else R[:, 1]
-    return float(np.arctan2(x[1], x[0]))

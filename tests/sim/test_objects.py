@@ -1,10 +1,11 @@
-"""The world: surfaces, carrying, releasing (falling under gravity), zones."""
+"""The world's objects in motion: carried by the gripper, falling under gravity when released."""
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from wbc.sim.world import DropZone, Shelf, World, WorldObject
+from wbc.sim.objects import ObjectMotion
+from wbc.world import DropZone, Shelf, World, WorldObject
 
 
 def make_world():
@@ -25,22 +26,24 @@ def test_surfaces_below_points():
 
 def test_carried_object_keeps_its_pose_in_the_gripper():
     w = make_world()
+    motion = ObjectMotion(w)
     T_world_gripper = pin.SE3(np.eye(3), np.array([2.0, 0.0, 0.88]))
-    w.attach("box", T_world_gripper)
+    motion.attach("box", T_world_gripper)
     T_new = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.3, 1.0), np.array([1.0, 1.0, 1.2]))
-    w.carry(T_new)
+    motion.carry(T_new)
     assert np.allclose(w.objects["box"].T_world_object.homogeneous, T_new.homogeneous)
 
 
 def test_released_object_falls_with_gravity_and_lands_in_the_bin():
     w = make_world()
-    w.attach("box", pin.SE3(np.eye(3), np.array([2.0, 0.0, 0.88])))
+    motion = ObjectMotion(w)
+    motion.attach("box", pin.SE3(np.eye(3), np.array([2.0, 0.0, 0.88])))
     tilted = pin.SE3(pin.utils.rpyToMatrix(0.1, 0.0, 0.5), np.array([0.0, 2.0, 0.80]))
-    w.carry(tilted)
-    assert w.release() == "box" and w.held_by is None
+    motion.carry(tilted)
+    assert motion.release() == "box" and motion.held is None
     dt, t = 0.001, 0.0
-    while w.falling:
-        w.step(dt)
+    while motion.falling:
+        motion.step(dt)
         t += dt
         assert t < 1.0
     obj = w.objects["box"]

@@ -1,0 +1,257 @@
+"""What the task's states share: a context built once with typed dependencies.
+
+The states of :mod:`wbc.task.pick_place` read the robot's state through a
+:class:`~wbc.configuration.Configuration` (forward kinematics once per observed state), plan
+with the planners and IK, hand plans to the controllers through the switchable references of
+:mod:`wbc.references`, and act on the world through a :class:`WorldInterface`: the simulator's
+objects (:class:`wbc.sim.world_sim.SimulatedWorld`) or a real robot's perception and gripper.
+Nothing here imports the simulator.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+import pinocchio as pin
+
+from wbc.angles import unwrap_near, wrap_angle
+from wbc.configuration import Configuration
+from wbc.control.gripper import GripperController
+from wbc.ik import solve as ik_solve
+from wbc.planning.grid import OccupancyGrid
+from wbc.planning.quintic import JointTrajectory
+from wbc.references import BaseReference, JointReference
+from wbc.robot import ManipulationSpec, Robot
+from wbc.scenario import Scenario
+from wbc.state import State
+from wbc.world import World
+
+__all__ = ["TaskContext", "WorldInterface"]
+
+CARTESIAN_WAYPOINTS = 8  # IK points along a straight gripper motion
+JOINT_SCALE = 0.8  # slow-down of free joint motions
+IK_ITERATIONS = 4000  # per IK call (about 20 ms); the answer does not depend on wall time
+IK_TIMEOUT = 10.0  # [s] a safety net only
+
+
+class WorldInterface(Protocol):
+    """How the task acts on the world's objects.
+
+    Attributes:
+        world: The world's geometry and the objects' current poses.
+        held: Name of the object in the gripper, or None.
+        settling: True while a released object is still moving.
+    """
+
+    world: World
+
+    @property
+    def held(self) -> str | None: ...
+
+    @property
+    def settling(self) -> bool: ...
+
+    def attach(self, name: str) -> None:
+        """The grasp closed on ``name``: it now moves with the gripper."""
+
+    def detach(self) -> str | None:
+        """The gripper let go; returns the released object's name."""
+
+    def in_contact(self, name: str) -> bool:
+        """Do both pads touch ``name``?"""
+
+
+@dataclass
+class TaskContext:
+    """Everything the states share: the robot, the world, the plans and the references.
+
+    Args:
+        robot: The robot.
+        scenario: The validated scenario (planner options, control options, task steps).
+        env: The world the task acts on (:class:`WorldInterface`).
+        grid: The world's occupancy grid (not inflated).
+        arm_joints: Joints the joint controller tracks (``robot.tracked_joints``).
+        arm_ref, base_ref: The switchable references the controllers follow.
+        gripper: The gripper's command interface (None for a robot without one).
+        rng: The task's random generator (seeded from the scenario).
+        conf: The robot's configuration, kept at the observed state by :meth:`observe` (the
+            runner shares it with the simulated world: forward kinematics once per state).
+        state: The latest observed state.
+
+    Attributes:
+        fsm: The machine (for ``fail``), set once built.
+        base_plans: Every planned base trajectory (for plots and playback).
+        targets: Gripper target frames (name -> T_world_target), for playback.
+        events: Notable moments (t, text), for the report.
+    """
+
+    robot: Robot
+    scenario: Scenario
+    env: WorldInterface
+    grid: OccupancyGrid
+    arm_joints: tuple[str, ...]
+    arm_ref: JointReference
+    base_ref: BaseReference
+    gripper: GripperController | None
+    rng: np.random.Generator
+    conf: Configuration
+    state: State
+    fsm: object = None
+    base_plans: list = field(default_factory=list)
+    astar_results: list = field(default_factory=list)
+    targets: dict = field(default_factory=dict)
+    events: list = field(default_factory=list)
+    inflation_extra: float = 0.0
+    _grid_inflated: OccupancyGrid | None = None
+    _inflated_for: float | None = None
+
+    def observe(self, state: State) -> None:
+        """The robot's new state (the runner calls this at every control tick)."""
+        self.state = state
+        self.conf.update(state.q, state.v)
+
+    @property
+    def world(self) -> World:
+        """The world's geometry and object poses."""
+        return self.env.world
+
+    @property
+    def held(self) -> str | None:
+        """Name of the object in the gripper, or None."""
+        return self.env.held
+
+    @property
+    def manipulation(self) -> ManipulationSpec:
+        """The robot's pick-and-place geometry (robot.yaml ``manipulation``)."""
+        if self.robot.manipulation is None:
+            raise ValueError(f"robot {self.robot.name!r} has no 'manipulation' section in its "
+                             "robot.yaml: it cannot pick or place")
+        return self.robot.manipulation
+
+    @property
+    def torso_joint(self) -> str | None:
+        """The torso's lift joint (the ``torso`` group's only joint), or None."""
+        torso = self.robot.groups.get("torso")
+        return torso.joints[0] if torso is not None else None
+
+    # -------------------------------------------------------------- shared helpers
+    def fail(self, reason: str) -> str:
+        """Fail the task with ``reason``; returns the event that leads to FAILED."""
+        return self.fsm.fail(reason)
+
+    def note(self, t: float, text: str) -> None:
+        """Record a notable moment for the report."""
+        self.events.append((round(float(t), 4), text))
+
+    @property
+    def inflation(self) -> float:
+        """Inflation radius [m]: the footprint radius + the planner margin + replan extras."""
+        return (self.robot.base.footprint_radius + self.scenario.planner.inflation
+                + self.inflation_extra)
+
+    def grid_inflated(self) -> OccupancyGrid:
+        """The occupancy grid inflated by :attr:`inflation` (cached)."""
+        if self._inflated_for != self.inflation:
+            self._grid_inflated = self.grid.inflate(self.inflation)
+            self._inflated_for = self.inflation
+        return self._grid_inflated
+
+    def base_pose(self) -> np.ndarray:
+        """(x, y, yaw) of the base at the observed state."""
+        return self.robot.base_pose(self.state.q)
+
+    def T_world(self, frame: str) -> pin.SE3:
+        """``T_world_frame`` at the observed state."""
+        return self.conf.frame_placement(frame)
+
+    def arm_positions(self, q: np.ndarray | None = None) -> np.ndarray:
+        """Positions of :attr:`arm_joints` at q (default: the observed state)."""
+        q = self.state.q if q is None else q
+        return np.array([self.robot.get_joint(q, j) for j in self.arm_joints])
+
+    def arm_limits(self, scale: float) -> tuple[np.ndarray, np.ndarray]:
+        """Velocity and acceleration limits of the arm joints [rad/s, rad/s^2 | m/s, m/s^2]."""
+        v = np.array([self.robot.velocity_limit[self.robot.joint_v(j).start]
+                      for j in self.arm_joints])
+        return scale * v, scale * 2.0 * v  # reach full speed in about half a second
+
+    def move_joints(self, t: float, goal: dict[str, float], scale: float = JOINT_SCALE) -> None:
+        """Quintic from the reference's end to the goal (joints by name; others stay)."""
+        q0 = self.arm_ref.q_final
+        q1 = q0.copy()
+        for k, j in enumerate(self.arm_joints):
+            if j in goal:
+                q1[k] = unwrap_near(goal[j], q0[k]) if self.robot.is_continuous(j) else goal[j]
+        v_max, a_max = self.arm_limits(scale)
+        self.arm_ref.set(JointTrajectory.quintic(self.arm_joints, q0, q1, v_max, a_max, t0=t))
+
+    def move_through(self, t: float, waypoints: list[np.ndarray], scale: float) -> None:
+        """Piecewise quintic through arm-joint waypoints (first = the reference's end)."""
+        v_max, a_max = self.arm_limits(scale)
+        pts = [self.arm_ref.q_final] + [np.asarray(w) for w in waypoints]
+        self.arm_ref.set(JointTrajectory.through(self.arm_joints, np.array(pts), v_max, a_max,
+                                                 t0=t))
+
+    def chain_goal(self, q_chain: np.ndarray) -> dict[str, float]:
+        """An IK answer of the arm chain keyed by joint name."""
+        return dict(zip(self.robot.groups["arm"].joints, q_chain, strict=True))
+
+    def solve_ik(self, T_world_target: pin.SE3, q_seed_chain: np.ndarray | None = None,
+                 random_seed: bool = False):
+        """IK of the arm chain (arm_base -> end effector) for a world target, with the base and
+        torso where the references will hold them. Bounded by iterations, not wall time, so a
+        run stays a pure function of (scenario, seed)."""
+        robot = self.robot
+        q_plan = np.array(self.state.q)
+        if self.torso_joint is not None:
+            robot.set_joint(q_plan, self.torso_joint, self._final_of(self.torso_joint))
+        x, y, yaw = self.base_ref.pose_final
+        q_plan = robot.with_base_pose(q_plan, x, y, yaw)
+        T_world_base = Configuration(robot, q_plan).frame_placement(robot.arm_base)
+        T_base_target = T_world_base.inverse() * T_world_target
+        if q_seed_chain is None:
+            q_seed_chain = np.array([self._final_of(j) for j in robot.groups["arm"].joints])
+        if random_seed:
+            lo, hi = robot.position_limits
+            idx = robot.groups["arm"].idx_q
+            lo_c = np.where(np.isfinite(lo[idx]), lo[idx], -np.pi)
+            hi_c = np.where(np.isfinite(hi[idx]), hi[idx], np.pi)
+            q_seed_chain = self.rng.uniform(lo_c, hi_c)
+        return ik_solve(robot, robot.arm_base, robot.end_effector, T_base_target,
+                        q_seed=q_seed_chain, timeout=IK_TIMEOUT, mode="speed",
+                        seed=int(self.rng.integers(2**31)), max_iterations=IK_ITERATIONS)
+
+    def _final_of(self, joint: str) -> float:
+        return float(self.arm_ref.q_final[self.arm_joints.index(joint)])
+
+    def cartesian_path(self, T_a: pin.SE3, T_b: pin.SE3) -> list[np.ndarray] | str:
+        """Arm waypoints (arm-joint vectors) along the straight line T_a -> T_b, or a reason."""
+        waypoints, seed = [], None
+        for s in np.linspace(0.0, 1.0, CARTESIAN_WAYPOINTS + 1)[1:]:
+            T = pin.SE3(T_a.rotation, (1 - s) * T_a.translation + s * T_b.translation)
+            result = self.solve_ik(T, q_seed_chain=seed)
+            if not result.success:
+                return (f"no IK solution along the straight line at s = {s:.2f} "
+                        f"(position error {result.error_pos_m:.3f} m)")
+            if seed is not None and np.max(np.abs(result.q - seed)) > 0.5:
+                return "the straight-line motion needs a joint flip (IK branch change)"
+            seed = result.q
+            goal = self.chain_goal(result.q)
+            q_prev = waypoints[-1] if waypoints else self.arm_ref.q_final
+            w = np.array(q_prev, dtype=float)
+            for k, j in enumerate(self.arm_joints):
+                if j in goal:
+                    w[k] = unwrap_near(goal[j], q_prev[k]) if self.robot.is_continuous(j) \
+                        else goal[j]
+            waypoints.append(w)
+        return waypoints
+
+    def arm_error(self) -> float:
+        """Largest |reference - measured| over the arm joints (wrapped for continuous)."""
+        q_ref = self.arm_ref.q_final
+        q = self.arm_positions()
+        d = q_ref - q
+        d = np.where([self.robot.is_continuous(j) for j in self.arm_joints], wrap_angle(d), d)
+        return float(np.max(np.abs(d)))
