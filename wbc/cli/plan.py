@@ -21,7 +21,6 @@ import argparse
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -32,6 +31,7 @@ from wbc.planning.base_path import BaseTrajectory, build_path, time_parameterise
 from wbc.planning.world_grid import grid_from_world
 from wbc.robot import Robot, load_robot
 from wbc.scenario import Scenario
+from wbc.state import State
 
 
 @dataclass(frozen=True)
@@ -55,11 +55,15 @@ class Leg:
 def leg_goals(s: Scenario, robot: Robot, grid) -> tuple[list[tuple[str, object]], object]:
     """(state name, goal function) of every ``plan_base`` state of the task, in order, and
     the planning-only task context the goal functions read (no simulator, no controllers)."""
-    from wbc.task.pick_place import PlanBase, TaskContext, build_task
+    from wbc.configuration import Configuration
+    from wbc.task.context import StaticWorld, TaskContext
+    from wbc.task.pick_place import PlanBase, build_task
 
-    ctx = TaskContext(robot=robot, scenario=s, world=s.world(), grid=grid, arm_joints=(),
-                      arm_ref=None, base_ref=None, gripper=None,
-                      rng=np.random.default_rng(s.sim.seed))
+    q = robot.with_base_pose(robot.pose(s.robot.pose), *s.robot.start)
+    ctx = TaskContext(robot=robot, scenario=s, env=StaticWorld(s.world()), grid=grid,
+                      arm_joints=(), arm_ref=None, base_ref=None, gripper=None,
+                      rng=np.random.default_rng(s.sim.seed), conf=Configuration(robot, q),
+                      state=State(0.0, q, np.zeros(robot.nv)))
     fsm = build_task(ctx)
     return [(name, state.goal_fn) for name, state in fsm.states.items()
             if isinstance(state, PlanBase)], ctx
@@ -88,7 +92,7 @@ def plan_legs(s: Scenario) -> tuple[list[Leg], object, object]:
     q_rest = robot.pose(s.robot.pose)
     legs = []
     for name, goal_fn in goals:
-        ctx.state = SimpleNamespace(q=robot.with_base_pose(q_rest, *start), t=0.0)
+        ctx.observe(State(0.0, robot.with_base_pose(q_rest, *start), np.zeros(robot.nv)))
         try:
             goal = np.asarray(goal_fn(ctx), dtype=float)
             plan_world(inflated, start[:2], goal[:2], **options)  # warm-up: numba compiles

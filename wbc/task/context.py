@@ -28,7 +28,7 @@ from wbc.scenario import Scenario
 from wbc.state import State
 from wbc.world import World
 
-__all__ = ["TaskContext", "WorldInterface"]
+__all__ = ["StaticWorld", "TaskContext", "WorldInterface"]
 
 CARTESIAN_WAYPOINTS = 8  # IK points along a straight gripper motion
 JOINT_SCALE = 0.8  # slow-down of free joint motions
@@ -61,6 +61,36 @@ class WorldInterface(Protocol):
 
     def in_contact(self, name: str) -> bool:
         """Do both pads touch ``name``?"""
+
+
+class StaticWorld:
+    """A :class:`WorldInterface` where nothing moves: for planning a task without running it
+    (``wbc plan``). Grasping is refused."""
+
+    def __init__(self, world: World):
+        self.world = world
+
+    @property
+    def held(self) -> str | None:
+        """Nothing is ever held."""
+        return None
+
+    @property
+    def settling(self) -> bool:
+        """Nothing ever moves."""
+        return False
+
+    def attach(self, name: str) -> None:
+        """Refused: a static world cannot be acted on."""
+        raise ValueError(f"a static world cannot grasp {name!r}")
+
+    def detach(self) -> str | None:
+        """Nothing to release."""
+        return None
+
+    def in_contact(self, name: str) -> bool:
+        """No contact in a static world."""
+        return False
 
 
 @dataclass
