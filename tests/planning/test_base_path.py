@@ -15,13 +15,11 @@ from wbc.planning.base_path import (
     PathOptions,
     TurnInPlace,
     build_path,
-    cells_to_polyline,
     plan_base_trajectory,
-    segment_is_free,
     shortcut_polyline,
     time_parameterise,
 )
-from wbc.planning.grid import OccupancyGrid
+from wbc.planning.grid import OccupancyGrid, cells_to_polyline, segment_is_free
 
 DT = 1e-3  # 1 kHz
 FETCH_WHEELS = {"wheel_radius": 0.0613, "wheel_separation": 0.37476, "wheel_speed_max": 17.4}

@@ -71,8 +71,8 @@ HEURISTICS: dict[str, int] = {
     "chebyshev": 4,
 }
 
-_SQRT2 = math.sqrt(2.0)
-_NODE_BITS = 31
+_SQRT2 = math.sqrt(2.0)  # diagonal step [cells]
+_NODE_BITS = 31  # heap keys are (insertion sequence << _NODE_BITS) | node: FIFO among equal f, g
 _NODE_MASK = (1 << _NODE_BITS) - 1
 _FOUND, _NO_PATH, _HEAP_FULL = 0, 1, 2
 
@@ -152,8 +152,8 @@ def _h(kind, dx, dy):
     """Heuristic in cells for |dx|, |dy| (ints >= 0)."""
     if kind == 3:
         if dx > dy:
-            return dx + 0.41421356237309515 * dy
-        return dy + 0.41421356237309515 * dx
+            return dx + (_SQRT2 - 1.0) * dy
+        return dy + (_SQRT2 - 1.0) * dx
     if kind == 1:
         return float(dx + dy)
     if kind == 2:
@@ -197,7 +197,7 @@ def _search(
     found = False
     while size > 0:
         gu = hg[0]
-        u = hk[0] & 0x7FFFFFFF
+        u = hk[0] & _NODE_MASK
         # Pop: move the last entry to the root and sift it down.
         size -= 1
         if size > 0:
@@ -242,7 +242,7 @@ def _search(
             if k >= 4:
                 if cut == 0 and (free[u + dx] == 0 or free[u + dy * stride] == 0):
                     continue
-                ng = gu + 1.4142135623730951
+                ng = gu + _SQRT2
             else:
                 ng = gu + 1.0
             sv = state[v]
@@ -256,7 +256,7 @@ def _search(
             if size == cap:
                 return _HEAP_FULL, nexp, np.empty((0, 2), dtype=np.int64)
             nf = ng + _h(hkind, abs(ux + dx - gx), abs(uy + dy - gy))
-            nk = (seq << 31) | v
+            nk = (seq << _NODE_BITS) | v
             seq += 1
             # Push: sift up from the end.
             i = size

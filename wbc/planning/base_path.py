@@ -61,6 +61,13 @@ from scipy.special import fresnel
 from wbc.angles import wrap_angle
 from wbc.errors import InvalidInputError, WbcError
 from wbc.planning._util import finite_scalar, sample_times
+from wbc.planning.grid import (
+    _EPS_CELLS,
+    _chords_free,
+    _grid_frame,
+    _point_free,
+    _segment_free,
+)
 from wbc.robot import DiffDriveLimits
 
 __all__ = [
@@ -72,15 +79,12 @@ __all__ = [
     "PathPiece",
     "TurnInPlace",
     "build_path",
-    "cells_to_polyline",
     "plan_base_trajectory",
-    "segment_is_free",
     "shortcut_polyline",
     "time_parameterise",
 ]
 
 #: Grid-unit tolerance of the closed-square rule (a touch within this counts as a touch).
-_EPS_CELLS = 1e-9
 
 
 def _positive(name: str, value) -> float:
@@ -272,96 +276,7 @@ class BasePath:
         return np.concatenate(parts)
 
 
-# ---------------------------------------------------------------------------- free space
-
-
-def _grid_frame(grid):
-    occ = np.asarray(grid.occupied, dtype=bool)
-    if occ.ndim != 2:
-        raise InvalidInputError(f"grid.occupied must be a 2-D (ny, nx) array, got {occ.shape}")
-    res = _positive("grid.resolution", grid.resolution)
-    origin = np.asarray(grid.origin_xy, dtype=float).reshape(2)
-    return occ, res, origin
-
-
-def _sweep(M: np.ndarray, u0, u1, w0, w1, eps) -> bool:
-    """Closed-square supercover along the loop axis u of M[u_index, w_index] (grid units)."""
-    nu, nw = M.shape
-    umin, umax = min(u0, u1), max(u0, u1)
-    lo, hi = math.floor(umin - eps), math.floor(umax + eps)
-    if lo < 0 or hi >= nu:
-        return False
-    du, dw = u1 - u0, w1 - w0
-    for k in range(lo, hi + 1):
-        if du == 0.0:
-            wa, wb = w0, w1
-        else:
-            ua = min(max(k - eps, umin), umax)
-            ub = min(max(k + 1 + eps, umin), umax)
-            wa = w0 + (ua - u0) / du * dw
-            wb = w0 + (ub - u0) / du * dw
-        j_lo = math.floor(min(wa, wb) - eps)
-        j_hi = math.floor(max(wa, wb) + eps)
-        if j_lo < 0 or j_hi >= nw:
-            return False
-        if M[k, j_lo : j_hi + 1].any():
-            return False
-    return True
-
-
-def _segment_free(occ, res, origin, p0, p1, eps=_EPS_CELLS) -> bool:
-    gx0, gy0 = (np.asarray(p0, dtype=float) - origin) / res
-    gx1, gy1 = (np.asarray(p1, dtype=float) - origin) / res
-    if abs(gx1 - gx0) <= abs(gy1 - gy0):
-        return _sweep(occ.T, gx0, gx1, gy0, gy1, eps)  # loop over columns ix
-    return _sweep(occ, gy0, gy1, gx0, gx1, eps)  # loop over rows iy
-
-
-def segment_is_free(grid, p0_world, p1_world) -> bool:
-    """Whether the straight segment between two world points (x, y) [m] is in free space.
-
-    True when every cell whose closed square the segment touches is free and inside the grid.
-    """
-    occ, res, origin = _grid_frame(grid)
-    return _segment_free(occ, res, origin, p0_world, p1_world)
-
-
-def _chords_free(occ, res, origin, P: np.ndarray, eps_cells: float) -> bool:
-    """Every chord of a dense polyline P (N, 2) [m], each shorter than a cell, is free.
-
-    Checks the cells meeting each chord's bounding box grown by ``eps_cells``: at most 2 x 2
-    cells since chords are shorter than a cell (conservative by at most the chord length).
-    """
-    G = (P - origin) / res
-    lo = np.floor(np.minimum(G[:-1], G[1:]) - eps_cells).astype(np.int64)
-    hi = np.floor(np.maximum(G[:-1], G[1:]) + eps_cells).astype(np.int64)
-    ny, nx = occ.shape
-    if np.any(lo < 0) or np.any(hi[:, 0] >= nx) or np.any(hi[:, 1] >= ny):
-        return False
-    if np.any(hi - lo > 1):
-        raise WbcError("internal: chord longer than a cell in the free-space check")
-    return not (
-        occ[lo[:, 1], lo[:, 0]].any()
-        or occ[lo[:, 1], hi[:, 0]].any()
-        or occ[hi[:, 1], lo[:, 0]].any()
-        or occ[hi[:, 1], hi[:, 0]].any()
-    )
-
-
-def _point_free(occ, res, origin, p) -> bool:
-    return _segment_free(occ, res, origin, p, p)
-
-
 # ---------------------------------------------------------------------------- route handling
-
-
-def cells_to_polyline(grid, cells) -> np.ndarray:
-    """World centres ``origin + (cell + 0.5) * res`` [m] of cells ``(N, 2)`` given as (ix, iy)."""
-    _, res, origin = _grid_frame(grid)
-    C = np.asarray(cells)
-    if C.ndim != 2 or C.shape[1] != 2 or not np.issubdtype(C.dtype, np.integer):
-        raise InvalidInputError(f"cells must be an (N, 2) integer array of (ix, iy), got {C!r}")
-    return origin + (C + 0.5) * res
 
 
 def _route_points(route) -> np.ndarray:
