@@ -173,6 +173,51 @@ def _less(fa, ga, ka, fb, gb, kb):
     return ka < kb
 
 
+@numba.njit(cache=True, inline="always")
+def _heap_push(hf, hg, hk, size, f, g, k):
+    """Push (f, g, k) onto the binary heap of ``size`` entries (sift up); returns the size."""
+    i = size
+    while i > 0:
+        p = (i - 1) >> 1
+        if not _less(f, g, k, hf[p], hg[p], hk[p]):
+            break
+        hf[i] = hf[p]
+        hg[i] = hg[p]
+        hk[i] = hk[p]
+        i = p
+    hf[i] = f
+    hg[i] = g
+    hk[i] = k
+    return size + 1
+
+
+@numba.njit(cache=True, inline="always")
+def _heap_pop(hf, hg, hk, size):
+    """Drop the root of the heap: the last entry moves to the root and sifts down; returns
+    the size."""
+    size -= 1
+    if size == 0:
+        return 0
+    f, g, k = hf[size], hg[size], hk[size]
+    i = 0
+    while True:
+        c = 2 * i + 1
+        if c >= size:
+            break
+        if c + 1 < size and _less(hf[c + 1], hg[c + 1], hk[c + 1], hf[c], hg[c], hk[c]):
+            c += 1
+        if not _less(hf[c], hg[c], hk[c], f, g, k):
+            break
+        hf[i] = hf[c]
+        hg[i] = hg[c]
+        hk[i] = hk[c]
+        i = c
+    hf[i] = f
+    hg[i] = g
+    hk[i] = k
+    return size
+
+
 @numba.njit(cache=True)
 def _search(
     free, stride, start, goal, ndirs, hkind, cut, state, g, parent, base, hf, hg, hk, explored
@@ -198,30 +243,7 @@ def _search(
     while size > 0:
         gu = hg[0]
         u = hk[0] & _NODE_MASK
-        # Pop: move the last entry to the root and sift it down.
-        size -= 1
-        if size > 0:
-            lf = hf[size]
-            lg = hg[size]
-            lk = hk[size]
-            i = 0
-            while True:
-                c = 2 * i + 1
-                if c >= size:
-                    break
-                r = c + 1
-                if r < size and _less(hf[r], hg[r], hk[r], hf[c], hg[c], hk[c]):
-                    c = r
-                if _less(hf[c], hg[c], hk[c], lf, lg, lk):
-                    hf[i] = hf[c]
-                    hg[i] = hg[c]
-                    hk[i] = hk[c]
-                    i = c
-                else:
-                    break
-            hf[i] = lf
-            hg[i] = lg
-            hk[i] = lk
+        size = _heap_pop(hf, hg, hk, size)
         if state[u] == closed:
             continue  # a stale duplicate
         if u == goal:
@@ -258,21 +280,7 @@ def _search(
             nf = ng + _h(hkind, abs(ux + dx - gx), abs(uy + dy - gy))
             nk = (seq << _NODE_BITS) | v
             seq += 1
-            # Push: sift up from the end.
-            i = size
-            size += 1
-            while i > 0:
-                p = (i - 1) >> 1
-                if _less(nf, ng, nk, hf[p], hg[p], hk[p]):
-                    hf[i] = hf[p]
-                    hg[i] = hg[p]
-                    hk[i] = hk[p]
-                    i = p
-                else:
-                    break
-            hf[i] = nf
-            hg[i] = ng
-            hk[i] = nk
+            size = _heap_push(hf, hg, hk, size, nf, ng, nk)
     if not found:
         return _NO_PATH, nexp, np.empty((0, 2), dtype=np.int64)
     n = 1
