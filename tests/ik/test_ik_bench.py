@@ -11,7 +11,10 @@ KEYS = {"success_pct", "mean_ms", "median_ms", "p95_ms", "max_pos_err_m", "max_r
 
 def test_bench_writes_table_and_json(tmp_path, capsys):
     out = tmp_path / "ik.json"
-    assert main(["--robot", "panda", "--n", "15", "--seed", "1", "--json", str(out)]) == 0
+    # A generous budget: this checks the answers and the JSON, not the speed (a shared machine
+    # can stretch the 5 ms default past what a solve needs).
+    assert main(["--robot", "panda", "--n", "15", "--seed", "1", "--timeout", "0.5",
+                 "--json", str(out)]) == 0
     table = capsys.readouterr().out
     assert "racing" in table and "pseudoinverse" in table and "sqp" in table
     data = json.loads(out.read_text())
