@@ -1,0 +1,10 @@
+"""Whole-body limits, one per module, each linear inequalities ``G nu <= h`` (:class:`Limit`)."""
+
+from wbc.wholebody.limits.base_acceleration import BaseAccelerationLimit
+from wbc.wholebody.limits.joint_position import JointPositionLimit
+from wbc.wholebody.limits.joint_velocity import VelocityLimit
+from wbc.wholebody.limits.limit import Limit
+from wbc.wholebody.limits.wheel_speed import WheelSpeedLimit
+
+__all__ = ["BaseAccelerationLimit", "JointPositionLimit", "Limit", "VelocityLimit",
+           "WheelSpeedLimit"]
