@@ -344,7 +344,7 @@ class RecordingWindow:
 
 
 def viewer_js() -> str:
-    """meshcat's bundled viewer (main.min.js), inlined into the page."""
+    """Meshcat's bundled viewer (main.min.js), inlined into the page."""
     root = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
     return root.read_text(encoding="utf-8")
 

@@ -193,7 +193,7 @@ def mesh_geometry(mesh_path: str, scale: np.ndarray) -> tuple[g.Geometry, np.nda
 
 
 def geometry_object_geometry(geom: pin.GeometryObject) -> tuple[g.Geometry, np.ndarray]:
-    """meshcat geometry of a Pinocchio GeometryObject and its T_geom_meshcat."""
+    """Meshcat geometry of a Pinocchio GeometryObject and its T_geom_meshcat."""
     if type(geom.geometry).__name__ in ("BVHModelOBBRSS", "BVHModelOBB", "Convex",
                                         "ConvexBase"):
         return mesh_geometry(geom.meshPath, geom.meshScale)
@@ -201,7 +201,7 @@ def geometry_object_geometry(geom: pin.GeometryObject) -> tuple[g.Geometry, np.n
 
 
 def object_geometry(obj: WorldObject) -> tuple[g.Geometry, np.ndarray]:
-    """meshcat geometry of a world object (box or cylinder along its local z)."""
+    """Meshcat geometry of a world object (box or cylinder along its local z)."""
     if obj.shape == "box":
         return g.Box(np.asarray(obj.size, dtype=float)), np.eye(4)
     if obj.shape == "cylinder":

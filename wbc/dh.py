@@ -435,7 +435,7 @@ def _dh_matrix(alpha: float, a: float, theta: float, d: float) -> np.ndarray:
 
 
 def _shown(x: float) -> float:
-    """x for a 6-decimal display: no "-0.000000"."""
+    """The value x rounded for a 6-decimal display: no "-0.000000"."""
     return 0.0 if abs(x) < 5e-7 else float(x)
 
 

@@ -62,7 +62,9 @@ def mass_matrix(robot_or_model, q, data: pin.Data | None = None) -> np.ndarray:
     is mirrored here.
 
     Args:
+        robot_or_model: A :class:`wbc.robot.Robot` or a ``pin.Model``.
         q: Configuration (nq,).
+        data: A ``pin.Data`` of that model to compute in (default: a fresh one for the call).
     """
     model, data = _model_data(robot_or_model, data)
     M = pin.crba(model, data, _vec(q, model.nq, "q"))
@@ -74,8 +76,10 @@ def coriolis_matrix(robot_or_model, q, v, data: pin.Data | None = None) -> np.nd
     dM/dt - 2C skew-symmetric (``pin.computeCoriolisMatrix``).
 
     Args:
+        robot_or_model: A :class:`wbc.robot.Robot` or a ``pin.Model``.
         q: Configuration (nq,).
         v: Velocity (nv,).
+        data: A ``pin.Data`` of that model to compute in (default: a fresh one for the call).
     """
     model, data = _model_data(robot_or_model, data)
     return np.array(pin.computeCoriolisMatrix(model, data, _vec(q, model.nq, "q"),
@@ -97,12 +101,15 @@ def nonlinear_effects(robot_or_model, q, v, data: pin.Data | None = None) -> np.
 
 
 def inverse_dynamics(robot_or_model, q, v, a, data: pin.Data | None = None) -> np.ndarray:
-    """tau = M(q) a + C(q, v) v + g(q) (nv,) by the Recursive Newton-Euler Algorithm.
+    """Generalised forces tau = M(q) a + C(q, v) v + g(q) (nv,) [N | N m] by the Recursive
+    Newton-Euler Algorithm.
 
     Args:
+        robot_or_model: A :class:`wbc.robot.Robot` or a ``pin.Model``.
         q: Configuration (nq,).
         v: Velocity (nv,).
         a: Acceleration (nv,), the time derivative of v.
+        data: A ``pin.Data`` of that model to compute in (default: a fresh one for the call).
     """
     model, data = _model_data(robot_or_model, data)
     return np.array(pin.rnea(model, data, _vec(q, model.nq, "q"), _vec(v, model.nv, "v"),
@@ -110,13 +117,15 @@ def inverse_dynamics(robot_or_model, q, v, a, data: pin.Data | None = None) -> n
 
 
 def forward_dynamics(robot_or_model, q, v, tau, data: pin.Data | None = None) -> np.ndarray:
-    """a = M(q)^-1 (tau - C(q, v) v - g(q)) (nv,) by the Articulated Body Algorithm (O(n),
-    no M is formed).
+    """Acceleration a = M(q)^-1 (tau - C(q, v) v - g(q)) (nv,) by the Articulated Body
+    Algorithm (O(n), no M is formed).
 
     Args:
+        robot_or_model: A :class:`wbc.robot.Robot` or a ``pin.Model``.
         q: Configuration (nq,).
         v: Velocity (nv,).
         tau: Generalised forces (nv,) [N | N m].
+        data: A ``pin.Data`` of that model to compute in (default: a fresh one for the call).
     """
     model, data = _model_data(robot_or_model, data)
     return np.array(pin.aba(model, data, _vec(q, model.nq, "q"), _vec(v, model.nv, "v"),
@@ -145,6 +154,7 @@ def reduced_model(robot_or_model, keep: Iterable[str], q_locked=None) -> pin.Mod
     frame is where q_locked puts the base.
 
     Args:
+        robot_or_model: A :class:`wbc.robot.Robot` or a ``pin.Model``.
         keep: Names of the joints that stay free (in any order; the model order is kept).
         q_locked: Full configuration giving the locked joints' values (default: the robot's
             ``neutral()``, or ``pin.neutral`` for a bare model: base at the origin, joints at 0

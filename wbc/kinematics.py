@@ -97,7 +97,8 @@ class ReducedCoordinates:
         return self.S @ nu
 
     def nu_from_v(self, v: np.ndarray) -> np.ndarray:
-        """nu from an admissible v (exact when v = S nu for some nu): ``v[pivot]``."""
+        """The reduced velocity nu of an admissible v (exact when v = S nu for some nu), read
+        at ``v[pivot]``."""
         return np.asarray(v, dtype=float)[self.pivot] / self.S[self.pivot, np.arange(self.n)]
 
     def sparse_columns(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -75,26 +75,32 @@ class BaseReference:
         self._pose = np.array(pose_hold, dtype=float)
 
     def set(self, trajectory) -> None:
+        """Follow ``trajectory`` (a BaseTrajectory); its final pose becomes the hold pose."""
         self.trajectory = trajectory
         x, y, yaw, _, _ = trajectory.sample(trajectory.t_end)
         self._pose = np.array([float(x), float(y), float(yaw)])
         self.version += 1
 
     def hold(self, pose: np.ndarray) -> None:
+        """Stop following any trajectory and hold ``pose`` (x [m], y [m], yaw [rad]) at rest."""
         self.trajectory = None
         self._pose = np.array(pose, dtype=float)
         self.version += 1
 
     @property
     def t_end(self) -> float:
+        """End time [s] of the trajectory followed (-inf when holding)."""
         return -np.inf if self.trajectory is None else self.trajectory.t_end
 
     @property
     def pose_final(self) -> np.ndarray:
+        """The pose (x [m], y [m], yaw [rad]) the reference ends at: the trajectory's last or
+        the hold pose."""
         return self._pose.copy()
 
     @property
     def moving(self) -> bool:
+        """True while a trajectory (rather than a hold pose) is set."""
         return self.trajectory is not None
 
     def sample(self, t):
@@ -126,4 +132,5 @@ class Hold:
         self._zero.setflags(write=False)
 
     def sample(self, t):
+        """(q, 0, 0): the held positions, zero velocity and acceleration, at any time t [s]."""
         return self.q, self._zero, self._zero

@@ -60,6 +60,7 @@ class JointGroup:
 
     @property
     def nv(self) -> int:
+        """Velocity size of the group: one rate per joint."""
         return len(self.joints)
 
 
@@ -154,12 +155,12 @@ class DiffDriveBase:
 
     @property
     def wheel_radius(self) -> float:
-        """r [m]."""
+        """Wheel radius r [m]."""
         return self.limits.wheel_radius
 
     @property
     def wheel_separation(self) -> float:
-        """b [m]."""
+        """Wheel separation b [m] (distance between the wheel contact points)."""
         return self.limits.wheel_separation
 
     def wheel_speeds(self, v: float | np.ndarray, omega: float | np.ndarray) -> np.ndarray:
@@ -259,10 +260,13 @@ class Robot:
 
     @property
     def nq(self) -> int:
+        """Size of the model's configuration q (a planar base and a continuous joint take 4 and
+        2 entries)."""
         return self.model.nq
 
     @property
     def nv(self) -> int:
+        """Size of the model's velocity v (the tangent space of q)."""
         return self.model.nv
 
     @cached_property

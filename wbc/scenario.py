@@ -43,6 +43,8 @@ class ScenarioError(InvalidInputError):
 # ------------------------------------------------------------------------------ sections
 @dataclass(frozen=True)
 class RobotSpec:
+    """The scenario's ``robot`` section: which robot, where it starts and in which pose."""
+
     name: str  # robot name or robot.yaml path
     start: tuple[float, float, float]  # (x, y, yaw) of base_link in the world
     pose: str  # initial named pose
@@ -50,6 +52,8 @@ class RobotSpec:
 
 @dataclass(frozen=True)
 class MapSpec:
+    """The ``world.map`` section: the planning grid's extent and resolution, or a ROS map file."""
+
     size: tuple[float, float]  # [m]
     resolution: float  # [m/cell]
     origin: tuple[float, float]  # world xy of the map's lower-left corner
@@ -66,6 +70,8 @@ class Step:
 
 @dataclass(frozen=True)
 class PlannerSpec:
+    """The ``planner`` section: A*'s neighbourhood (4 or 8), heuristic and the base's inflation."""
+
     connectivity: int = 8
     heuristic: str = "octile"
     inflation: float = 0.05  # [m] margin added to the base's footprint radius
@@ -74,6 +80,9 @@ class PlannerSpec:
 
 @dataclass(frozen=True)
 class ControlSpec:
+    """The ``control`` section: the arm's and base's controllers, their streaming rate [Hz], gain
+    overrides and the grasp effort."""
+
     arm: str = "computed_torque"  # pid | computed_torque
     base: str = "kanayama"  # pid | kanayama
     rate_hz: float = 200.0  # trajectory streaming rate
@@ -83,14 +92,19 @@ class ControlSpec:
 
 @dataclass(frozen=True)
 class SimSpec:
-    dt: float = 0.001
-    time_limit: float = 300.0
+    """The ``sim`` section: the simulator's step, the run's time limit, the seed of every random
+    draw and the log's sampling rate."""
+
+    dt: float = 0.001  # [s] simulator step
+    time_limit: float = 300.0  # [s] simulated time after which the run fails
     seed: int = 0
-    log_rate_hz: float = 100.0
+    log_rate_hz: float = 100.0  # [Hz] rate of the logged samples
 
 
 @dataclass(frozen=True)
 class OutputSpec:
+    """The ``output`` section: which artefacts a run writes besides its log and report."""
+
     plots: bool = True
     playback: bool = True
     csv: bool = False
@@ -117,6 +131,8 @@ class Scenario:
     raw: Mapping[str, Any] = field(repr=False, default_factory=dict)
 
     def world(self) -> World:
+        """A fresh mutable :class:`World` of the scenario's map, obstacles, shelves, objects
+        and zones."""
         return World(size_xy=self.map.size, origin_xy=self.map.origin,
                      obstacles=list(self.obstacles),
                      shelves={s.name: s for s in self.shelves},
@@ -124,6 +140,7 @@ class Scenario:
                      zones={z.name: z for z in self.zones})
 
     def with_seed(self, seed: int) -> Scenario:
+        """This scenario with ``sim.seed`` replaced by ``seed``."""
         from dataclasses import replace
 
         return replace(self, sim=replace(self.sim, seed=int(seed)))

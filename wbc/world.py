@@ -63,6 +63,7 @@ class Shelf:
 
     @property
     def R_world_shelf(self) -> np.ndarray:
+        """Rotation (3, 3) of the shelf frame in the world: ``yaw`` [rad] about +z."""
         c, s = np.cos(self.yaw), np.sin(self.yaw)
         return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 

@@ -261,7 +261,8 @@ def _mr(M, rows, vals, cnt, i, j):
 @numba.njit(cache=True)
 def _consistent_acceleration(M, rows, vals, cnt, pivot, pivot_val, U, C, v, v_prev, inv_dt,
                              a_c, A, L, a):
-    """a = S (a_U, a_C), a_U = a_hat_U + M_UU^-1 M_UC (a_hat_C - a_C) (module docstring)."""
+    """Acceleration a = S (a_U, a_C), a_U = a_hat_U + M_UU^-1 M_UC (a_hat_C - a_C) (see the
+    module docstring)."""
     n = rows.shape[0]
     a_hat = np.empty(n)
     for i in range(n):  # reduced rates from v, read at each column's pivot row

@@ -66,7 +66,7 @@ def reset_state(st: np.ndarray) -> None:
 
 @nb.njit(cache=True)
 def log3(R, w):
-    """w = log(R) in so(3) (rotation vector, rad); returns the angle |w| in [0, pi]."""
+    """Write w = log(R) in so(3) (rotation vector [rad]); returns the angle |w| in [0, pi]."""
     tr = R[0, 0] + R[1, 1] + R[2, 2]
     c = 0.5 * (tr - 1.0)
     c = min(1.0, max(-1.0, c))
@@ -428,7 +428,8 @@ def pose_defect(R, p):
 
 @nb.njit(cache=True)
 def wrap_within(q, continuous, lo, hi, out):
-    """out = q with continuous joints wrapped to [-pi, pi); returns True if lo <= out <= hi."""
+    """Write q into out with continuous joints wrapped to [-pi, pi) [rad]; True if
+    lo <= out <= hi."""
     ok = True
     for j in range(q.shape[0]):
         v = q[j]

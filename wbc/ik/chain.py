@@ -261,7 +261,7 @@ class Chain:
         return d
 
     def wrap_within(self, q: np.ndarray, out: np.ndarray) -> bool:
-        """out = q with continuous joints wrapped; returns True if out is within the limits."""
+        """Write q into out with continuous joints wrapped; True if out is within the limits."""
         return wrap_within(q, self._k_continuous, self._k_lower, self._k_upper, out)
 
     def within_limits(self, q: np.ndarray, tol: float = 0.0) -> bool:

@@ -610,7 +610,7 @@ _PAIRS = np.array([(i, j) for i in range(10) for j in range(i + 1, 10)])
 
 
 def _lp_max_x(A, B, b, cap_x, cap_y) -> float:
-    """max x s.t. A x + B y <= b, 0 <= x <= cap_x, 0 <= y <= cap_y (vertex enumeration)."""
+    """Largest x s.t. A x + B y <= b, 0 <= x <= cap_x, 0 <= y <= cap_y (vertex enumeration)."""
     A = np.concatenate([A, [1.0, -1.0, 0.0, 0.0]])
     B = np.concatenate([B, [0.0, 0.0, 1.0, -1.0]])
     b = np.concatenate([b, [cap_x, 0.0, cap_y, 0.0]])

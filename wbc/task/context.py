@@ -48,10 +48,12 @@ class WorldInterface(Protocol):
     world: World
 
     @property
-    def held(self) -> str | None: ...
+    def held(self) -> str | None:
+        """Name of the object in the gripper, or None."""
 
     @property
-    def settling(self) -> bool: ...
+    def settling(self) -> bool:
+        """True while a released object is still moving."""
 
     def attach(self, name: str) -> None:
         """The grasp closed on ``name``: it now moves with the gripper."""

@@ -94,6 +94,12 @@ class StateMachine:
 
     @classmethod
     def of(cls, states: list[TaskState], initial: str | None = None) -> StateMachine:
+        """A machine of ``states`` keyed by their names, starting at ``initial`` (default: the
+        first state).
+
+        Raises:
+            InvalidInputError: Two states share a name, or a transition leads to no state.
+        """
         by_name: dict[str, TaskState] = {}
         for s in states:
             if s.name in by_name:
@@ -103,13 +109,16 @@ class StateMachine:
 
     @property
     def finished(self) -> bool:
+        """True once the machine is in DONE or FAILED."""
         return self.current in (DONE, FAILED)
 
     @property
     def succeeded(self) -> bool:
+        """True once the machine is in DONE."""
         return self.current == DONE
 
     def start(self, ctx: Any, t: float) -> None:
+        """Enter the initial state at time t [s]."""
         self._enter(self.initial, ctx, t)
 
     def fail(self, reason: str) -> str:

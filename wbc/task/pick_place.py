@@ -59,10 +59,11 @@ INFLATION_STEP = 0.05  # [m] extra inflation per replan
 
 # ==================================================================== states
 class CheckStatus(TaskState):
-    """The robot is sane (finite state, every joint within its limits) and the gripper empty.
-    (The task's objects and zones were checked when the scenario was validated.)"""
+    """The robot is sane (finite state, every joint within its limits) and the gripper empty;
+    the task's objects and zones were checked when the scenario was validated."""
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
+        """Event ``"ok"`` if the checks pass, else ``"fail"`` with the first problem found."""
         q, v = ctx.state.q, ctx.state.v
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
             return ctx.fail("the robot's state is not finite")
@@ -84,6 +85,8 @@ class PlanBase(TaskState):
         self.goal_fn = goal_fn
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
+        """Plan from the base's pose to ``goal_fn(ctx)`` (x [m], y [m], yaw [rad]) and set the
+        base reference; event ``"planned"``, or ``"fail"`` if an end is blocked or no path."""
         try:
             goal = self.goal_fn(ctx)
         except ValueError as exc:
@@ -120,6 +123,8 @@ class Navigate(TaskState):
         self.replans = 0
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
+        """Event ``"arrived"`` within the position/yaw tolerances, ``"replan"`` (with more
+        inflation) when the base is more than OFF_TRACK [m] off its path, else None or fail."""
         x, y, yaw, _, _ = ctx.base_ref.sample(t)
         pose = ctx.base_pose()
         off = float(np.hypot(pose[0] - x, pose[1] - y))
@@ -159,12 +164,16 @@ class ArmMotion(TaskState):
         self.problem: str | None = None
 
     def plan(self, ctx: TaskContext, t: float) -> str | None:
+        """Set the arm reference starting at time t [s]; None, or why no motion was found."""
         raise NotImplementedError
 
     def enter(self, ctx: TaskContext, t: float) -> None:
+        """Plan the motion; a problem is reported by the first ``update``."""
         self.problem = self.plan(ctx, t)
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
+        """Event ``"done"`` once the reference ended and the arm is within MOTION_TOLERANCE
+        [rad]; ``"retry"`` (a new IK seed) or ``"fail"`` if planning failed."""
         if self.problem is not None:
             if self.retry_ik and self.tries < IK_TRIES:
                 self.tries += 1
@@ -191,6 +200,8 @@ class MoveToPose(ArmMotion):
         self.target_fn, self.label, self.gripper_open = target_fn, label, gripper_open
 
     def plan(self, ctx: TaskContext, t: float) -> str | None:
+        """IK for T_world_gripper = ``target_fn(ctx)`` (a random seed on retries), then a
+        quintic joint motion to the solution."""
         T = self.target_fn(ctx)
         ctx.targets[self.label] = T
         result = ctx.solve_ik(T, random_seed=self.tries > 0)
@@ -211,6 +222,8 @@ class MoveStraight(ArmMotion):
         self.target_fn, self.label = target_fn, label
 
     def plan(self, ctx: TaskContext, t: float) -> str | None:
+        """IK waypoints along the straight line from the gripper's pose to ``target_fn(ctx)``,
+        followed at CARTESIAN_SCALE times the arm joints' speed limits."""
         T_a = ctx.T_world(ctx.robot.end_effector)
         T_b = self.target_fn(ctx)
         ctx.targets[self.label] = T_b
@@ -229,6 +242,7 @@ class MoveJoints(ArmMotion):
         self.goal_fn = goal_fn
 
     def plan(self, ctx: TaskContext, t: float) -> str | None:
+        """A quintic joint motion to ``goal_fn(ctx)`` ({joint name: position [rad | m]})."""
         ctx.move_joints(t, self.goal_fn(ctx))
         return None
 
@@ -245,10 +259,13 @@ class Grasp(TaskState):
         self.regrasps = 0
 
     def enter(self, ctx: TaskContext, t: float) -> None:
+        """Start closing the gripper with ``effort`` [N]."""
         ctx.gripper.close(self.effort)
         self.t0 = t
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
+        """Once the fingers stopped (or CLOSE_TIME [s] passed): event ``"grasped"`` (the object
+        is attached) if they touch it and friction holds it, ``"regrasp"`` or ``"fail"``."""
         q, v = ctx.state.q, ctx.state.v
         finger_speed = float(np.max(np.abs(v[ctx.gripper.idx_v])))
         if t - self.t0 < 0.2 or (finger_speed > 1e-3 and t - self.t0 < self.CLOSE_TIME):
@@ -277,10 +294,13 @@ class Release(TaskState):
     """Open the gripper; the object drops onto the surface below it."""
 
     def enter(self, ctx: TaskContext, t: float) -> None:
+        """Start opening the gripper."""
         ctx.gripper.open()
         self.t0 = t
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
+        """Detach the object once the gap exceeds its width by 1 cm; event ``"released"`` when
+        it has settled, ``"fail"`` if the gripper has not opened within 3 s."""
         if ctx.held is not None:
             obj = ctx.world.objects[ctx.held]
             width = obj.width_across(ctx.T_world(ctx.robot.end_effector).rotation[:, 1])
