@@ -113,7 +113,9 @@ class RunLog:
 
         Args:
             t: Time [s].
-            q, v, tau: Full-model configuration, velocity, effort (copied).
+            q: Full-model configuration (nq,) (copied).
+            v: Full-model velocity (nv,) [rad/s | m/s] (copied).
+            tau: Applied generalised efforts (nv,) [N m | N] (copied).
             **channels: Named vectors (or scalars) of a fixed width per name.
         """
         rows = self._rows
@@ -178,6 +180,7 @@ class RunLog:
 
     @property
     def channel_names(self) -> list[str]:
+        """Names of the recorded channels, in the order they first appeared."""
         return list(self._channels)
 
     def channel(self, name: str) -> np.ndarray:

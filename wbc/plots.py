@@ -75,8 +75,12 @@ def plot_joints(robot: Robot, log: RunLog, joints: Sequence[str], out_dir: str |
         joints: Joints to show (one subplot each).
         out_dir: Folder for the PNGs.
         prefix: File name prefix.
-        ref_channel, v_ref_channel, a_ref_channel: Reference channels (full q / v width or one
-            column per joint), drawn dashed when present in the log.
+        ref_channel: Channel of the position reference (full q width or one column per joint),
+            drawn dashed when present in the log; None for none.
+        v_ref_channel: Channel of the velocity reference (full v width or one column per
+            joint), likewise.
+        a_ref_channel: Channel of the acceleration reference (full v width or one column per
+            joint), likewise.
 
     Returns:
         The paths written.

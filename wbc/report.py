@@ -41,6 +41,7 @@ class RunReport:
     sim_time_s: float = 0.0
 
     def to_json(self) -> dict[str, Any]:
+        """The report as JSON-ready data (metrics made plain, times rounded to ms / 0.1 ms)."""
         return {"scenario": self.scenario, "robot": self.robot, "seed": self.seed,
                 "success": self.success, "failure_reason": self.failure_reason,
                 "fsm": self.fsm, "metrics": _jsonable(self.metrics), "objects": self.objects,
@@ -65,6 +66,7 @@ def _jsonable(x: Any) -> Any:
 
 
 def write_json(report: RunReport, run_dir: Path) -> Path:
+    """Write ``run_dir/report.json``; returns its path."""
     path = run_dir / "report.json"
     path.write_text(json.dumps(report.to_json(), indent=2) + "\n")
     return path

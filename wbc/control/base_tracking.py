@@ -188,6 +188,7 @@ class BaseTracker:
         self.reference = None
 
     def pose(self, q: np.ndarray) -> tuple[float, float, float]:
+        """The base pose (x [m], y [m], yaw [rad]) in the world read from the full q."""
         i = self._iq
         return q[i], q[i + 1], math.atan2(q[i + 3], q[i + 2])
 

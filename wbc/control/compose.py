@@ -46,6 +46,7 @@ class Composite:
         self.idx_v = np.array(sorted(owner), dtype=np.int64)
 
     def command(self, t: float, state: State) -> np.ndarray:
+        """The sum of the parts' efforts (nv,) [N m | N] at time t [s]."""
         first, *rest = self.controllers
         tau = np.array(first.command(t, state), dtype=float)
         for c in rest:
@@ -53,6 +54,7 @@ class Composite:
         return tau
 
     def reset(self) -> None:
+        """Reset every part that has a ``reset()`` (integrators, filters, held samples)."""
         for c in self.controllers:
             if callable(getattr(c, "reset", None)):
                 c.reset()

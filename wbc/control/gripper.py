@@ -65,12 +65,15 @@ class GripperController:
                                   float(min(max_effort, self.limit)))
 
     def open(self, max_effort: float | None = None) -> None:
+        """Command the widest gap with ``max_effort`` [N] per finger (default: the limit)."""
         self.set_command(self.max_gap, max_effort or self.limit)
 
     def close(self, max_effort: float) -> None:
+        """Command a zero gap: the fingers squeeze what they meet with ``max_effort`` [N]."""
         self.set_command(0.0, max_effort)
 
     def reset(self) -> None:
+        """Forget the last finger forces [N]."""
         self.last_force[:] = 0.0
 
     def command(self, t: float, state: State) -> np.ndarray:

@@ -114,6 +114,8 @@ class RateLimited:
         return self._value, t - self._t_sample
 
     def sample(self, t):
+        """The reference as streamed at time t [s]: its sample at the last tick, held or (in
+        ``"extrapolate"`` mode) advanced by ``q + v s + a s^2/2``, ``v + a s`` over the age s."""
         if math.isinf(self.rate_hz):
             return self.reference.sample(t)
         tick = math.floor(t * self.rate_hz + 1e-9)

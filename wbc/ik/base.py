@@ -97,6 +97,7 @@ class Problem:
         return g
 
     def out_of_budget(self) -> bool:
+        """True once the iteration cap or the wall-clock deadline is reached."""
         return self.iterations >= self.max_iterations or _perf_counter() > self.deadline
 
     def offer(self, q: np.ndarray, solver: str) -> bool:

@@ -87,6 +87,8 @@ class PseudoinverseIK(IKSolver):
         self._params = np.array([o.lam0, o.lam_bias, o.lam_up, float(o.stall_window), o.rho, 0.0])
 
     def attempt(self, problem: Problem, stream: int) -> _PseudoinverseAttempt:
+        """A Levenberg-Marquardt attempt from ``problem.q_seed``; ``stream`` selects its
+        random generator."""
         return _PseudoinverseAttempt(self, problem, stream)
 
 

@@ -73,6 +73,7 @@ class RacingIK(IKSolver):
         self.sqp = SQPIK(model_or_robot, base, tip, sqp_options)
 
     def attempt(self, problem: Problem, stream: int):
+        """A pseudoinverse attempt (the faster one alone; :meth:`solve` races both)."""
         return self.pseudoinverse.attempt(problem, stream)
 
     def solve(self, T_base_target: Any, q_seed: Any = None, *, timeout: float = 0.005,

@@ -125,6 +125,7 @@ class SQPIK(IKSolver):
         self.qp = qp
 
     def attempt(self, problem: Problem, stream: int) -> _SQPAttempt:
+        """An SQP attempt from ``problem.q_seed``; ``stream`` selects its random generator."""
         return _SQPAttempt(self, problem, stream)
 
 

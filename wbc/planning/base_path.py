@@ -197,6 +197,8 @@ class DriveSection:
         return tuple(out)
 
     def sample_xy(self, spacing: float) -> np.ndarray:
+        """World points (N, 2) [m] along the section, evenly spaced in arc length by at most
+        ``spacing`` [m], both ends included."""
         n = max(2, int(math.ceil(self.length / spacing)) + 1)
         x, y, _, _ = self.evaluate(np.linspace(0.0, self.length, n))
         return np.stack([x, y], axis=1)
@@ -814,7 +816,8 @@ def plan_base_trajectory(
 
     Args:
         grid_inflated: Occupancy grid inflated by the robot radius.
-        pose_start, pose_goal: (x [m], y [m], yaw [rad]) in the world frame.
+        pose_start: Start pose of the base (x [m], y [m], yaw [rad]) in the world frame.
+        pose_goal: Goal pose of the base (x [m], y [m], yaw [rad]) in the world frame.
         route: A* ``PlanResult``, ``(N, 2)`` world polyline [m], or None.
         limits: :class:`DiffDriveLimits`.
         options: :class:`PathOptions`.

@@ -165,9 +165,13 @@ def quintic_coefficients(q0, v0, a0, q1, v1, a1, T) -> np.ndarray:
     factorisation serves every joint.
 
     Args:
-        q0, v0, a0: Position [rad or m], velocity [/s] and acceleration [/s^2] at ``tau = 0``;
-            scalars or vectors over joints (broadcast together).
-        q1, v1, a1: The same at ``tau = T``.
+        q0: Position [rad or m] at ``tau = 0``; a scalar or a vector over joints (every boundary
+            value broadcasts together).
+        v0: Velocity [rad/s or m/s] at ``tau = 0``.
+        a0: Acceleration [rad/s^2 or m/s^2] at ``tau = 0``.
+        q1: Position [rad or m] at ``tau = T``.
+        v1: Velocity [rad/s or m/s] at ``tau = T``.
+        a1: Acceleration [rad/s^2 or m/s^2] at ``tau = T``.
         T: Duration [s], positive.
 
     Returns:
@@ -216,7 +220,8 @@ def rest_to_rest_coefficients(q0, q1, T) -> np.ndarray:
     """Closed-form rest-to-rest quintic: ``c3 = 10 dq/T^3``, ``c4 = -15 dq/T^4``, ``c5 = 6 dq/T^5``.
 
     Args:
-        q0, q1: Start and end positions (scalars or vectors over joints).
+        q0: Start position [rad or m] (a scalar or a vector over joints).
+        q1: End position [rad or m], same shape as ``q0``.
         T: Duration [s], positive.
 
     Returns:
@@ -329,7 +334,9 @@ def rest_to_rest_min_duration(dq, v_max, a_max, j_max=None) -> float:
 
     Args:
         dq: Displacements per joint [rad or m].
-        v_max, a_max, j_max: Limits (scalar or per joint), positive; ``j_max`` optional.
+        v_max: Velocity limit [rad/s or m/s] (scalar or per joint), positive.
+        a_max: Acceleration limit [rad/s^2 or m/s^2] (scalar or per joint), positive.
+        j_max: Optional jerk limit [rad/s^3 or m/s^3] (scalar or per joint), positive.
 
     Returns:
         The duration [s]; 0 when nothing moves.
@@ -433,10 +440,15 @@ def min_duration(
     bisection described in the module docstring (feasibility is not monotone in T).
 
     Args:
-        q0, q1: Start and end positions per joint.
-        v_max, a_max: Velocity and acceleration limits (scalar or per joint), positive.
-        j_max: Optional jerk limit.
-        v0, a0, v1, a1: Boundary velocities and accelerations (default 0).
+        q0: Start position per joint [rad or m].
+        q1: End position per joint [rad or m].
+        v_max: Velocity limit [rad/s or m/s] (scalar or per joint), positive.
+        a_max: Acceleration limit [rad/s^2 or m/s^2] (scalar or per joint), positive.
+        j_max: Optional jerk limit [rad/s^3 or m/s^3].
+        v0: Start velocity per joint [rad/s or m/s] (default 0).
+        a0: Start acceleration per joint [rad/s^2 or m/s^2] (default 0).
+        v1: End velocity per joint [rad/s or m/s] (default 0).
+        a1: End acceleration per joint [rad/s^2 or m/s^2] (default 0).
         scale: In (0, 1]; the limits become ``scale v_max, scale^2 a_max, scale^3 j_max``.
 
     Returns:
@@ -527,6 +539,7 @@ class JointTrajectory:
 
     @property
     def n_joints(self) -> int:
+        """Number n of joints the trajectory drives."""
         return len(self.joint_names)
 
     @property
@@ -626,13 +639,18 @@ class JointTrajectory:
 
         Args:
             joint_names: Names of the n joints.
-            q0, q1: Start and end positions ``(n,)`` [rad or m] (unwrapped for continuous
-                joints).
-            v_max, a_max: Velocity [/s] and acceleration [/s^2] limits, scalar or ``(n,)``.
-            j_max: Optional jerk limit [/s^3].
-            scale: In (0, 1]; slows the motion down (see the module docstring).
+            q0: Start positions ``(n,)`` [rad or m] (unwrapped for continuous joints).
+            q1: End positions ``(n,)`` [rad or m] (unwrapped for continuous joints).
+            v_max: Velocity limits [rad/s or m/s], scalar or ``(n,)``, positive.
+            a_max: Acceleration limits [rad/s^2 or m/s^2], scalar or ``(n,)``, positive.
+            j_max: Optional jerk limits [rad/s^3 or m/s^3], scalar or ``(n,)``.
+            scale: In (0, 1]; the limits become ``scale v_max, scale^2 a_max, scale^3 j_max``
+                (see the module docstring).
             t0: Start time [s].
-            v0, a0, v1, a1: Optional boundary velocities / accelerations (default 0).
+            v0: Start velocities ``(n,)`` [rad/s or m/s] (default 0).
+            a0: Start accelerations ``(n,)`` [rad/s^2 or m/s^2] (default 0).
+            v1: End velocities ``(n,)`` [rad/s or m/s] (default 0).
+            a1: End accelerations ``(n,)`` [rad/s^2 or m/s^2] (default 0).
 
         Raises:
             InvalidInputError: Bad names, shapes, NaN/inf, nonpositive limits, bad scale, or
@@ -674,8 +692,12 @@ class JointTrajectory:
 
         Args:
             joint_names: Names of the n joints.
-            waypoints: ``(m + 1, n)`` positions, first = start, last = goal, m >= 1.
-            v_max, a_max, j_max, scale, t0: As :meth:`quintic`.
+            waypoints: ``(m + 1, n)`` positions [rad or m], first = start, last = goal, m >= 1.
+            v_max: Velocity limits [rad/s or m/s], scalar or ``(n,)``, positive.
+            a_max: Acceleration limits [rad/s^2 or m/s^2], scalar or ``(n,)``, positive.
+            j_max: Optional jerk limits [rad/s^3 or m/s^3], scalar or ``(n,)``.
+            scale: In (0, 1]; the limits become ``scale v_max, scale^2 a_max, scale^3 j_max``.
+            t0: Start time [s] of the first waypoint.
 
         Raises:
             InvalidInputError: Bad names, shapes, values or limits.

@@ -317,6 +317,7 @@ class Simulator(PayloadMixin):
 
     @property
     def dt(self) -> float:
+        """Integration step [s]."""
         return self.options.dt
 
     @property
@@ -326,10 +327,12 @@ class Simulator(PayloadMixin):
 
     @property
     def q(self) -> np.ndarray:
+        """Current full-model configuration (nq,) (a copy)."""
         return self._q.copy()
 
     @property
     def v(self) -> np.ndarray:
+        """Current full-model velocity (nv,) (a copy), v = S(q) nu."""
         return self._v.copy()
 
     @property
