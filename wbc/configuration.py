@@ -153,6 +153,22 @@ class Configuration:
         """Positions of the named joints, in that order."""
         return np.array([self.robot.get_joint(self._q, j) for j in joints])
 
+    # ------------------------------------------------------------------ collision
+    def clearance(self, checker, kinds: tuple[str, ...] | None = None):
+        """The closest pair at q by a :class:`wbc.collision.CollisionChecker` (which owns the
+        collision models): a :class:`wbc.collision.Clearance` with the signed distance [m]
+        (< 0: penetration depth) and the two names. ``kinds``: ``"world"``, ``"held"``,
+        ``"self"`` (default all)."""
+        return checker.clearance(self) if kinds is None else checker.clearance(self, kinds)
+
+    def min_distance(self, checker, kinds: tuple[str, ...] | None = None) -> float:
+        """The minimum signed distance [m] over the checker's pairs at q."""
+        return float(self.clearance(checker, kinds).distance)
+
+    def closest_pair(self, checker, kinds: tuple[str, ...] | None = None) -> tuple[str, str]:
+        """The names of the closest pair at q (robot link or held object, world part or link)."""
+        return self.clearance(checker, kinds).pair
+
 
 def _vector(x, n: int, name: str) -> np.ndarray:
     try:

@@ -230,6 +230,9 @@ class Robot:
         gains: Default controller gains as read from robot.yaml.
         gripper: The gripper's fingers and effort limit, if any.
         manipulation: How it picks and places (:class:`ManipulationSpec`), if it can.
+        allowed_collisions: Link pairs the self-collision check skips (robot.yaml
+            ``collision.allowed_pairs``: adjacent links and pairs that can never meet), each a
+            sorted (link_a, link_b).
     """
 
     name: str
@@ -244,6 +247,7 @@ class Robot:
     gains: dict[str, Any]
     gripper: GripperSpec | None
     manipulation: ManipulationSpec | None = None
+    allowed_collisions: frozenset[tuple[str, str]] = frozenset()
 
     # ----------------------------------------------------------------- sizes and names
     @cached_property
@@ -607,7 +611,32 @@ def _robot_from_yaml(yaml_path: Path) -> Robot:
                  description_path=yaml_path, groups=groups, base=base,
                  end_effector=check_frame("end_effector"), arm_base=check_frame("arm_base"),
                  poses=poses, gains=dict(desc.get("gains") or {}), gripper=gripper,
-                 manipulation=manipulation)
+                 manipulation=manipulation,
+                 allowed_collisions=_allowed_collisions(desc.get("collision"), model, yaml_path))
+
+
+def _allowed_collisions(spec: Any, model: pin.Model, yaml_path: Path
+                        ) -> frozenset[tuple[str, str]]:
+    """``collision: {allowed_pairs: [[link_a, link_b, reason], ...]}`` of a robot.yaml (reason:
+    ``adjacent`` or ``never``, as written by ``wbc collision-pairs``)."""
+    if spec is None:
+        return frozenset()
+    where = f"{yaml_path}: collision.allowed_pairs"
+    if not isinstance(spec, Mapping) or not isinstance(spec.get("allowed_pairs"), list):
+        raise RobotDescriptionError(f"{where}: expected a list of [link_a, link_b, reason]")
+    links = {f.name for f in model.frames if f.type == pin.FrameType.BODY}
+    pairs = set()
+    for k, item in enumerate(spec["allowed_pairs"]):
+        if not (isinstance(item, list) and len(item) == 3 and all(isinstance(x, str) for x in item)
+                and item[2] in ("adjacent", "never")):
+            raise RobotDescriptionError(f"{where}[{k}]: expected [link_a, link_b, adjacent|never],"
+                                        f" got {item!r}")
+        for name in item[:2]:
+            if name not in links:
+                raise RobotDescriptionError(f"{where}[{k}]: unknown link {name!r}; links: "
+                                            f"{', '.join(sorted(links))}")
+        pairs.add(tuple(sorted(item[:2])))
+    return frozenset(pairs)
 
 
 def _manipulation(spec: Any, yaml_path: Path) -> ManipulationSpec:

@@ -21,6 +21,7 @@ import pinocchio as pin
 from wbc.errors import InvalidInputError
 
 BOARD_THICKNESS = 0.02  # [m]
+BIN_WALL_THICKNESS = 0.01  # [m] a drop zone's walls, outside its size
 GRAVITY = 9.81  # [m/s^2], along -z of the world
 
 
@@ -159,6 +160,27 @@ class DropZone:
     center: tuple[float, float, float]
     size: tuple[float, float]
     wall_height: float = 0.0
+
+    def boxes(self) -> list[tuple[str, np.ndarray, np.ndarray]]:
+        """Solid parts as (part name, centre_world, size), axis-aligned: the stand under a
+        raised zone (floor up to its floor, covering the walls) and the four walls
+        (``BIN_WALL_THICKNESS`` thick, outside :attr:`size`, ``wall_height`` above the floor)."""
+        cx, cy, cz = (float(v) for v in self.center)
+        sx, sy = (float(v) for v in self.size)
+        t, h = BIN_WALL_THICKNESS, float(self.wall_height)
+        parts = []
+        if cz > 0.0:
+            parts.append(("stand", np.array([cx, cy, 0.5 * cz]),
+                          np.array([sx + 2 * t, sy + 2 * t, cz])))
+        if h > 0.0:
+            z = cz + 0.5 * h
+            for sign, label in ((-1.0, "-x"), (1.0, "+x")):
+                parts.append((f"wall {label}", np.array([cx + sign * 0.5 * (sx + t), cy, z]),
+                              np.array([t, sy + 2 * t, h])))
+            for sign, label in ((-1.0, "-y"), (1.0, "+y")):
+                parts.append((f"wall {label}", np.array([cx, cy + sign * 0.5 * (sy + t), z]),
+                              np.array([sx, t, h])))
+        return parts
 
     def contains(self, p_world: np.ndarray, tol: float = 1e-9) -> bool:
         """True when the point's xy lies inside the zone."""

@@ -84,22 +84,22 @@
       <inertia ixx="0.3354" ixy="0.0" ixz="-0.0162" iyy="0.3354" iyz="-0.0006" izz="0.0954"/>
     </inertial>
     <visual name="torso_lift_link_column">
-      <origin xyz="0 0 0.3" rpy="0 0 0"/>
+      <origin xyz="-0.065 0 0.3" rpy="0 0 0"/>
       <geometry><box size="0.21 0.29 0.64"/></geometry>
       <material name="torso_lift_link_column_colour"><color rgba="0.9 0.9 0.9 1"/></material>
     </visual>
     <collision name="torso_lift_link_column">
-      <origin xyz="0 0 0.3" rpy="0 0 0"/>
+      <origin xyz="-0.065 0 0.3" rpy="0 0 0"/>
       <geometry><box size="0.21 0.29 0.64"/></geometry>
     </collision>
     <visual name="torso_lift_link_shoulder_mount">
       <origin xyz="0.09 0 0.35" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.07" length="0.12"/></geometry>
+      <geometry><cylinder radius="0.055" length="0.12"/></geometry>
       <material name="torso_lift_link_shoulder_mount_colour"><color rgba="0.356 0.361 0.376 1"/></material>
     </visual>
     <collision name="torso_lift_link_shoulder_mount">
       <origin xyz="0.09 0 0.35" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.07" length="0.12"/></geometry>
+      <geometry><cylinder radius="0.055" length="0.12"/></geometry>
     </collision>
   </link>
   <link name="bellows_link">
@@ -109,12 +109,12 @@
       <inertia ixx="0.00331159128762117" ixy="0" ixz="-5.38622201018293E-08" iyy="0.00174447292786627" iyz="0" izz="0.00169417568121457"/>
     </inertial>
     <visual name="bellows_link_bellows">
-      <origin xyz="0 0 -0.15" rpy="0 0 0"/>
+      <origin xyz="-0.065 0 -0.15" rpy="0 0 0"/>
       <geometry><box size="0.2 0.27 0.3"/></geometry>
       <material name="bellows_link_bellows_colour"><color rgba="0.15 0.15 0.15 1"/></material>
     </visual>
     <collision name="bellows_link_bellows">
-      <origin xyz="0 0 -0.15" rpy="0 0 0"/>
+      <origin xyz="-0.065 0 -0.15" rpy="0 0 0"/>
       <geometry><box size="0.2 0.27 0.3"/></geometry>
     </collision>
   </link>

@@ -1,4 +1,5 @@
-"""``wbc dh``, ``wbc robots``, ``wbc bench``: DH table, shipped robots, benchmarks."""
+"""``wbc dh``, ``wbc robots``, ``wbc collision-pairs``, ``wbc bench``: DH table, shipped robots,
+the self-collision pairs to allow, benchmarks."""
 
 from __future__ import annotations
 
@@ -24,6 +25,16 @@ def _robots(args: argparse.Namespace) -> int:
     return 0
 
 
+def _collision_pairs(args: argparse.Namespace) -> int:
+    from wbc.collision.allowed_pairs import generate_allowed_pairs, yaml_block
+    from wbc.robot import load_robot
+
+    robot = load_robot(args.robot)
+    pairs = generate_allowed_pairs(robot, samples=args.samples, seed=args.seed)
+    print(yaml_block(robot, pairs, args.samples, args.seed), end="")
+    return 0
+
+
 def _bench(args: argparse.Namespace) -> int:
     module = importlib.import_module(f"wbc.bench.{args.what}")
     return module.main(args.rest)
@@ -45,11 +56,21 @@ def add_parsers(sub) -> None:
                        description="The robots wbc ships: joints, end effector, joint groups.")
     p.set_defaults(func=_robots)
 
+    p = sub.add_parser("collision-pairs", help="the self-collision pairs to allow (robot.yaml)",
+                       description="Adjacent link pairs and pairs apart in every sampled "
+                                   "configuration, as robot.yaml's collision: block (review it).")
+    p.add_argument("robot", help="robot name (see `wbc robots`) or robot.yaml path")
+    p.add_argument("--samples", type=int, default=10000,
+                   help="random configurations a pair must be apart in (default 10000)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the draws (default 0)")
+    p.set_defaults(func=_collision_pairs)
+
     p = sub.add_parser("bench", help="benchmarks (see `wbc bench ik --help`)",
                        description="Benchmarks: a table on stdout, JSON with --json.")
-    p.add_argument("what", choices=["ik", "astar", "sim"],
+    p.add_argument("what", choices=["ik", "astar", "sim", "collision"],
                    help="ik: IK solvers vs TRAC-IK; astar: A* vs libtcod on MovingAI maps; "
-                        "sim: tracking errors and simulation speed")
+                        "sim: tracking errors and simulation speed; collision: distance "
+                        "queries and the demo's collision checks")
     p.add_argument("rest", nargs=argparse.REMAINDER,
                    help="options of that benchmark (`wbc bench WHAT --help`)")
     p.set_defaults(func=_bench)
