@@ -79,6 +79,8 @@ class ZmqWindow:
                                     f"{self.timeout_ms / 1000:g} s") from exc
 
     def send(self, command) -> None:
+        """Send one meshcat command (its ``lower()`` packed with msgpack) and wait for the
+        reply."""
         data = command.lower()
         self.request([data["type"].encode("utf-8"), data["path"].encode("utf-8"),
                       umsgpack.packb(data)])
@@ -88,6 +90,7 @@ class ZmqWindow:
         return self.request([b"get_scene"]).decode("utf-8")
 
     def close(self) -> None:
+        """Close the socket at once (pending messages are dropped)."""
         if self._socket is not None:
             self._socket.close(linger=0)
             self._socket = None
@@ -189,6 +192,7 @@ class LiveViewer:
 
     @property
     def url(self) -> str:
+        """Address of the viewer page (http://127.0.0.1:PORT/static/)."""
         return self.server.web_url
 
     @property

@@ -93,6 +93,7 @@ class Frames:
 
     @property
     def n_frames(self) -> int:
+        """Number K of frames."""
         return len(self.t)
 
 
@@ -236,6 +237,7 @@ class PlaybackAnimation:
 
     @property
     def n_frames(self) -> int:
+        """Number K of frames."""
         return len(self.t)
 
     @property
@@ -337,9 +339,11 @@ class RecordingWindow:
         self.commands: list[bytes] = []
 
     def send(self, command) -> None:
+        """Record one meshcat command (its ``lower()`` form)."""
         self.send_data(command.lower())
 
     def send_data(self, data: dict) -> None:
+        """Record one lowered command, packed with msgpack."""
         self.commands.append(umsgpack.packb(data))
 
 

@@ -102,6 +102,7 @@ def colour_int(rgb: Sequence[float]) -> int:
 
 
 def material(rgb: Sequence[float], opacity: float = 1.0) -> g.MeshLambertMaterial:
+    """A Lambert (matte) material of colour ``rgb`` (components in [0, 1]) and opacity."""
     return g.MeshLambertMaterial(color=colour_int(rgb), opacity=float(opacity))
 
 
@@ -149,6 +150,7 @@ class Plane(g.Geometry):
         self.height = float(height)
 
     def lower(self, object_data):
+        """The geometry as THREE.js JSON (one segment each way)."""
         return {"uuid": self.uuid, "type": "PlaneGeometry", "width": self.width,
                 "height": self.height, "widthSegments": 1, "heightSegments": 1}
 
@@ -489,6 +491,7 @@ def add_obstacles(vis: meshcat.Visualizer, world: World) -> None:
 
 
 def object_path(name: str) -> str:
+    """The scene path of a world object's node."""
     return f"{ROOT}/objects/{node_name(name)}"
 
 

@@ -207,6 +207,7 @@ class MeshcatServer:
 
     @property
     def running(self) -> bool:
+        """True while the server's child process is alive."""
         return self._proc is not None and self._proc.poll() is None
 
     def close(self, timeout: float = 5.0) -> None:

@@ -168,6 +168,8 @@ def _compare(leg: Leg, inflated, out: Path) -> Path:
 
 
 def main(args: argparse.Namespace) -> int:
+    """``wbc plan``: print each base leg's A* cost, nodes and time, write base_legs.png/.json
+    (and, with --compare, one comparison figure per leg); returns the exit code 0."""
     s = load(args.scenario)
     legs, grid, inflated = plan_legs(s)
     out = Path(args.out or Path("runs") / "plan" / s.name)
@@ -191,6 +193,7 @@ def main(args: argparse.Namespace) -> int:
 
 
 def add_parsers(sub) -> None:
+    """Add the ``plan`` subcommand to the CLI's subparsers ``sub``."""
     p = sub.add_parser("plan", help="plan a scenario's base legs with A* and draw them",
                        description="Plan every base leg of a scenario's task (go_to, pick, "
                                    "place) with A* and a drivable path; print costs and "

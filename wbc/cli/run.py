@@ -93,6 +93,7 @@ class ProgressBar:
                 f"elapsed {_format_duration(elapsed)}  eta {eta}  {state or ''}").rstrip()
 
     def __call__(self, t: float, fraction: float, state: str | None) -> None:
+        """Redraw (terminal) or print on a state change (elsewhere) the bar of :meth:`line`."""
         self.fraction = fraction
         text = self.line(t, fraction, state)
         if self.tty:
@@ -195,6 +196,7 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def add_parsers(sub) -> None:
+    """Add the ``run`` subcommand to the CLI's subparsers ``sub``."""
     p = sub.add_parser("run", help="simulate a scenario and write a run directory",
                        description="Simulate a scenario; write report.html, report.md, "
                                    "report.json, plots/, log.npz and playback.html.")

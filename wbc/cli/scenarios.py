@@ -34,6 +34,7 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def add_parsers(sub) -> None:
+    """Add the ``scenarios`` and ``validate`` subcommands to the CLI's subparsers ``sub``."""
     p = sub.add_parser("scenarios", help="list the shipped scenarios",
                        description="The scenarios installed with wbc; run one by name, e.g. "
                                    "`wbc run warehouse_pick`.")

@@ -41,6 +41,7 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def add_parsers(sub) -> None:
+    """Add the ``dh``, ``robots`` and ``bench`` subcommands to the CLI's subparsers ``sub``."""
     p = sub.add_parser("dh", help="DH table of a robot's arm chain",
                        description="Modified (Craig) DH table of a robot's arm, derived from its "
                                    "model.")

@@ -17,6 +17,7 @@ def _view(args: argparse.Namespace) -> int:
 
 
 def add_parsers(sub) -> None:
+    """Add the ``view`` subcommand to the CLI's subparsers ``sub``."""
     p = sub.add_parser("view", help="open a run's playback in the browser",
                        description="Open a run's playback.html in the default browser (when "
                                    "there is a display) and print its path.")

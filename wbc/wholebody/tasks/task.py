@@ -63,7 +63,7 @@ class Task(abc.ABC):
         """J (m, n_nu): ``de/dt = J nu`` for a static target."""
 
     def feedforward(self, conf: Configuration) -> np.ndarray | None:
-        """f (m,): the rate J nu must add to follow a moving target; None means zero."""
+        """Feed-forward f (m,): the rate J nu must add to follow a moving target (None: zero)."""
         return None
 
     def residual(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray]:
