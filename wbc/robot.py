@@ -390,6 +390,17 @@ class Robot:
         return out
 
     # ----------------------------------------------------------------- base pose
+    def mobile_base(self) -> DiffDriveBase:
+        """The differential-drive base, for code that needs one (planning, base control).
+
+        Raises:
+            InvalidInputError: The robot has no mobile base (``base:`` absent in robot.yaml).
+        """
+        if self.base is None:
+            raise InvalidInputError(f"robot {self.name!r} has no mobile base (no 'base:' "
+                                    "section in its robot.yaml)")
+        return self.base
+
     def base_pose(self, q: np.ndarray) -> np.ndarray:
         """``(x [m], y [m], yaw [rad])`` of base_link in the world."""
         sl = self.joint_q(BASE_JOINT)

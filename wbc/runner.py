@@ -34,7 +34,7 @@ from wbc.scenario import Scenario
 from wbc.sim.simulator import SimOptions, Simulator
 from wbc.sim.world_sim import SimulatedWorld
 from wbc.task.context import TaskContext
-from wbc.task.fsm import FAILED
+from wbc.task.fsm import FAILED, StateMachine
 from wbc.task.pick_place import build_task
 
 
@@ -109,7 +109,7 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
                 ctx.observe(state)
                 env.follow_gripper()
                 fsm.step(ctx, state.t)
-                _monitor_grasp(ctx)
+                _monitor_grasp(ctx, fsm)
                 if fsm.finished:
                     break
                 env.update_contacts()
@@ -118,14 +118,13 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
                 if k % control_every:
                     ctx.observe(state)
                     env.follow_gripper()
-                _record(log, ctx, state, sim.tau_applied, state_index)
+                _record(log, ctx, fsm, state, sim.tau_applied, state_index)
             state = sim.step(tau)
             env.step(sim_dt)
             if viewer is not None and k % 33 == 0:
                 viewer.update(state.t, state.q, world)
             if progress is not None and k % 1000 == 0:
-                progress(state.t, state_index.get(fsm.current, 0) / len(fsm.states),
-                         fsm.current)
+                progress(state.t, _state_fraction(fsm, state_index), fsm.current)
         else:
             if not fsm.finished:
                 fsm.failure_reason = (f"time limit of {scenario.sim.time_limit:g} s reached in "
@@ -140,7 +139,7 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
         raise
     ctx.observe(state)
     env.follow_gripper()
-    _record(log, ctx, state, sim.tau_applied, state_index, force=True)
+    _record(log, ctx, fsm, state, sim.tau_applied, state_index, force=True)
     success = fsm.succeeded and error is None
     reason = None if success else (error or fsm.failure_reason or "unknown")
     log.meta["success"] = success
@@ -149,23 +148,30 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
                      state.t)
     result = RunResult(report=report, log=log, run_dir=run_dir, context=ctx)
     if run_dir is not None:
-        write_outputs(result)
+        write_outputs(result, run_dir)
         report.wall_time_s = time.perf_counter() - wall0
-        write_reports(result)
+        write_reports(result, run_dir)
     return result
 
 
-def _monitor_grasp(ctx: TaskContext) -> None:
+def _state_fraction(fsm: StateMachine, state_index: dict[str, int]) -> float:
+    """Share of the task's states begun, for the progress bar."""
+    current = fsm.current
+    return (state_index.get(current, 0) if current is not None else 0) / len(fsm.states)
+
+
+def _monitor_grasp(ctx: TaskContext, fsm: StateMachine) -> None:
     """While holding: the grasp must keep holding (the effort may be too small). A commanded
     opening is a release, not a slip."""
-    if ctx.held is None or ctx.fsm.finished or ctx.gripper.cmd.position > 0.0:
+    gripper = ctx.gripper
+    if ctx.held is None or gripper is None or fsm.finished or gripper.cmd.position > 0.0:
         return
     obj = ctx.world.objects[ctx.held]
-    check = grasp_check(obj, ctx.gripper.squeeze_force())
+    check = grasp_check(obj, gripper.squeeze_force())
     if not check.holds:
         name = ctx.env.detach()
         ctx.note(ctx.state.t, f"{name!r} slipped out of the gripper")
-        ctx.fsm.abort(ctx, ctx.state.t, check.reason)
+        fsm.abort(ctx, ctx.state.t, check.reason)
 
 
 def _meta(robot: Robot, scenario: Scenario, fsm, arm_joints) -> dict:
@@ -175,19 +181,21 @@ def _meta(robot: Robot, scenario: Scenario, fsm, arm_joints) -> dict:
             "objects": sorted(scenario.world().objects)}
 
 
-def _record(log: RunLog, ctx: TaskContext, state, tau, state_index, force: bool = False):
+def _record(log: RunLog, ctx: TaskContext, fsm: StateMachine, state, tau, state_index,
+            force: bool = False):
     if force and len(log) and log.t[-1] == state.t:
         return
     t = state.t
     q_ref, v_ref, a_ref = ctx.arm_ref.sample(t)
     x, y, yaw, v_b, w_b = ctx.base_ref.sample(t)
-    base = ctx.robot.base
+    base = ctx.robot.mobile_base()
     wheels = np.array([state.v[ctx.robot.joint_v(base.right_wheel).start],
                        state.v[ctx.robot.joint_v(base.left_wheel).start]])
     channels = {"q_ref": np.asarray(q_ref), "v_ref": np.asarray(v_ref),
                 "a_ref": np.asarray(a_ref), "base_ref": np.array([x, y, yaw, v_b, w_b]),
                 "wheel_speed": wheels, "held": np.array([0.0 if ctx.held is None else 1.0]),
-                "state_index": np.array([float(state_index.get(ctx.fsm.current, -1))]),
+                "state_index": np.array([-1.0 if fsm.current is None
+                                         else float(state_index.get(fsm.current, -1))]),
                 "gripper_force": np.array([ctx.gripper.squeeze_force() if ctx.gripper else 0.0])}
     for name, obj in ctx.world.objects.items():
         T = obj.T_world_object
@@ -213,10 +221,9 @@ def _report(scenario: Scenario, ctx: TaskContext, fsm, log: RunLog, success: boo
                      events=list(ctx.events), sim_time_s=t_end)
 
 
-def write_outputs(result: RunResult) -> None:
-    """log.npz, report.json (early: a crash in plotting keeps it), plots and playback.html
-    (unless disabled)."""
-    run_dir = result.run_dir
+def write_outputs(result: RunResult, run_dir: Path) -> None:
+    """Write log.npz, report.json (early: a crash in plotting keeps it), plots and
+    playback.html (unless disabled) into ``run_dir``."""
     run_dir.mkdir(parents=True, exist_ok=True)
     ctx, report, log = result.context, result.report, result.log
     log.save(run_dir / "log.npz")
@@ -234,10 +241,10 @@ def write_outputs(result: RunResult) -> None:
         report.playback = "playback.html"
 
 
-def write_reports(result: RunResult) -> None:
-    """report.json, report.md and report.html, from the finished report."""
+def write_reports(result: RunResult, run_dir: Path) -> None:
+    """Write report.json, report.md and report.html of the finished report into ``run_dir``."""
     from wbc.viz.report_html import write_report_html
 
-    write_json(result.report, result.run_dir)
-    write_markdown(result.report, result.run_dir)
-    write_report_html(result.run_dir)
+    write_json(result.report, run_dir)
+    write_markdown(result.report, run_dir)
+    write_report_html(run_dir)

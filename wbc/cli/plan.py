@@ -19,8 +19,10 @@ from __future__ import annotations
 
 import argparse
 import json
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -28,10 +30,16 @@ from wbc.cli.scenarios import load
 from wbc.errors import InvalidInputError
 from wbc.planning.astar import PlanResult, compare_heuristics, plan_world, plot_comparison
 from wbc.planning.base_path import BaseTrajectory, build_path, time_parameterise
+from wbc.planning.grid import OccupancyGrid
 from wbc.planning.world_grid import grid_from_world
 from wbc.robot import Robot, load_robot
 from wbc.scenario import Scenario
 from wbc.state import State
+
+if TYPE_CHECKING:
+    from wbc.task.context import TaskContext
+
+GoalFn = Callable[["TaskContext"], np.ndarray]  # a plan_base state's goal (x, y, yaw)
 
 
 @dataclass(frozen=True)
@@ -52,16 +60,19 @@ class Leg:
     trajectory: BaseTrajectory
 
 
-def leg_goals(s: Scenario, robot: Robot, grid) -> tuple[list[tuple[str, object]], object]:
+def leg_goals(s: Scenario, robot: Robot,
+              grid: OccupancyGrid) -> tuple[list[tuple[str, GoalFn]], TaskContext]:
     """(state name, goal function) of every ``plan_base`` state of the task, in order, and
     the planning-only task context the goal functions read (no simulator, no controllers)."""
     from wbc.configuration import Configuration
+    from wbc.references import BaseReference, JointReference
     from wbc.task.context import StaticWorld, TaskContext
     from wbc.task.pick_place import PlanBase, build_task
 
     q = robot.with_base_pose(robot.pose(s.robot.pose), *s.robot.start)
     ctx = TaskContext(robot=robot, scenario=s, env=StaticWorld(s.world()), grid=grid,
-                      arm_joints=(), arm_ref=None, base_ref=None, gripper=None,
+                      arm_joints=(), arm_ref=JointReference((), np.zeros(0)),
+                      base_ref=BaseReference(np.array(s.robot.start, dtype=float)), gripper=None,
                       rng=np.random.default_rng(s.sim.seed), conf=Configuration(robot, q),
                       state=State(0.0, q, np.zeros(robot.nv)))
     fsm = build_task(ctx)
@@ -69,7 +80,7 @@ def leg_goals(s: Scenario, robot: Robot, grid) -> tuple[list[tuple[str, object]]
             if isinstance(state, PlanBase)], ctx
 
 
-def plan_legs(s: Scenario) -> tuple[list[Leg], object, object]:
+def plan_legs(s: Scenario) -> tuple[list[Leg], OccupancyGrid, OccupancyGrid]:
     """Plan every base leg of a scenario (see the module docstring).
 
     Returns:
@@ -101,7 +112,7 @@ def plan_legs(s: Scenario) -> tuple[list[Leg], object, object]:
             raise InvalidInputError(f"{s.path}: {name}: {exc}") from exc
         path = build_path(inflated, tuple(start), tuple(goal), result.path_world)
         legs.append(Leg(name, start.copy(), goal, result,
-                        time_parameterise(path, robot.base.limits)))
+                        time_parameterise(path, robot.mobile_base().limits)))
         start = goal
     return legs, grid, inflated
 
@@ -174,7 +185,7 @@ def main(args: argparse.Namespace) -> int:
     legs, grid, inflated = plan_legs(s)
     out = Path(args.out or Path("runs") / "plan" / s.name)
     out.mkdir(parents=True, exist_ok=True)
-    margin = s.planner.inflation + load_robot(s.robot.name).base.footprint_radius
+    margin = s.planner.inflation + load_robot(s.robot.name).mobile_base().footprint_radius
     print(f"{s.name}: grid {inflated.nx} x {inflated.ny} cells at {inflated.resolution:g} m, "
           f"inflated by {margin:.2f} m; {s.planner.connectivity}-connected "
           f"{s.planner.heuristic}")

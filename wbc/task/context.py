@@ -19,6 +19,7 @@ import pinocchio as pin
 from wbc.angles import unwrap_near, wrap_angle
 from wbc.configuration import Configuration
 from wbc.control.gripper import GripperController
+from wbc.errors import InvalidInputError
 from wbc.ik import solve as ik_solve
 from wbc.planning.grid import OccupancyGrid
 from wbc.planning.quintic import JointTrajectory
@@ -26,6 +27,7 @@ from wbc.references import BaseReference, JointReference
 from wbc.robot import ManipulationSpec, Robot
 from wbc.scenario import Scenario
 from wbc.state import State
+from wbc.task.fsm import StateMachine
 from wbc.world import World
 
 __all__ = ["StaticWorld", "TaskContext", "WorldInterface"]
@@ -130,7 +132,7 @@ class TaskContext:
     rng: np.random.Generator
     conf: Configuration
     state: State
-    fsm: object = None
+    fsm: StateMachine | None = None
     base_plans: list = field(default_factory=list)
     astar_results: list = field(default_factory=list)
     targets: dict = field(default_factory=dict)
@@ -162,6 +164,17 @@ class TaskContext:
                              "robot.yaml: it cannot pick or place")
         return self.robot.manipulation
 
+    def require_gripper(self) -> GripperController:
+        """The gripper, for the states that grasp and release.
+
+        Raises:
+            InvalidInputError: The robot has no gripper (``gripper`` is None).
+        """
+        if self.gripper is None:
+            raise InvalidInputError(f"robot {self.robot.name!r} has no gripper: it cannot grasp "
+                                    "or release")
+        return self.gripper
+
     @property
     def torso_joint(self) -> str | None:
         """The torso's lift joint (the ``torso`` group's only joint), or None."""
@@ -171,6 +184,9 @@ class TaskContext:
     # -------------------------------------------------------------- shared helpers
     def fail(self, reason: str) -> str:
         """Fail the task with ``reason``; returns the event that leads to FAILED."""
+        if self.fsm is None:
+            raise RuntimeError("TaskContext.fail: no state machine yet (set ctx.fsm to the "
+                               "machine build_task returns)")
         return self.fsm.fail(reason)
 
     def note(self, t: float, text: str) -> None:
@@ -180,12 +196,12 @@ class TaskContext:
     @property
     def inflation(self) -> float:
         """Inflation radius [m]: the footprint radius + the planner margin + replan extras."""
-        return (self.robot.base.footprint_radius + self.scenario.planner.inflation
+        return (self.robot.mobile_base().footprint_radius + self.scenario.planner.inflation
                 + self.inflation_extra)
 
     def grid_inflated(self) -> OccupancyGrid:
         """The occupancy grid inflated by :attr:`inflation` (cached)."""
-        if self._inflated_for != self.inflation:
+        if self._grid_inflated is None or self._inflated_for != self.inflation:
             self._grid_inflated = self.grid.inflate(self.inflation)
             self._inflated_for = self.inflation
         return self._grid_inflated
@@ -260,7 +276,8 @@ class TaskContext:
 
     def cartesian_path(self, T_a: pin.SE3, T_b: pin.SE3) -> list[np.ndarray] | str:
         """Arm waypoints (arm-joint vectors) along the straight line T_a -> T_b, or a reason."""
-        waypoints, seed = [], None
+        waypoints: list[np.ndarray] = []
+        seed: np.ndarray | None = None
         for s in np.linspace(0.0, 1.0, CARTESIAN_WAYPOINTS + 1)[1:]:
             T = pin.SE3(T_a.rotation, (1 - s) * T_a.translation + s * T_b.translation)
             result = self.solve_ik(T, q_seed_chain=seed)

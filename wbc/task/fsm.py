@@ -141,7 +141,7 @@ class StateMachine:
         """Update the active state and follow at most one transition."""
         if self.current is None:
             self.start(ctx, t)
-        if self.finished:
+        if self.finished or self.current is None:
             return
         state = self.states[self.current]
         event = state.update(ctx, t)

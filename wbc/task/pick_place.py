@@ -106,7 +106,7 @@ class PlanBase(TaskState):
         except NoPathError as exc:
             return ctx.fail(f"{self.name}: {exc}")
         path = build_path(grid, tuple(start), tuple(goal), result.path_world)
-        traj = time_parameterise(path, ctx.robot.base.limits, t0=t)
+        traj = time_parameterise(path, ctx.robot.mobile_base().limits, t0=t)
         ctx.base_ref.set(traj)
         ctx.base_plans.append(traj)
         ctx.astar_results.append(result)
@@ -260,28 +260,29 @@ class Grasp(TaskState):
 
     def enter(self, ctx: TaskContext, t: float) -> None:
         """Start closing the gripper with ``effort`` [N]."""
-        ctx.gripper.close(self.effort)
+        ctx.require_gripper().close(self.effort)
         self.t0 = t
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
         """Once the fingers stopped (or CLOSE_TIME [s] passed): event ``"grasped"`` (the object
         is attached) if they touch it and friction holds it, ``"regrasp"`` or ``"fail"``."""
         q, v = ctx.state.q, ctx.state.v
-        finger_speed = float(np.max(np.abs(v[ctx.gripper.idx_v])))
+        gripper = ctx.require_gripper()
+        finger_speed = float(np.max(np.abs(v[gripper.idx_v])))
         if t - self.t0 < 0.2 or (finger_speed > 1e-3 and t - self.t0 < self.CLOSE_TIME):
             return None
         obj = ctx.world.objects[self.obj_name]
         width = obj.width_across(ctx.T_world(ctx.robot.end_effector).rotation[:, 1])
-        gap = ctx.gripper.gap(q)
+        gap = gripper.gap(q)
         if gap < width - 0.004 or not ctx.env.in_contact(self.obj_name):
             if self.regrasps < REGRASP_TRIES:
                 self.regrasps += 1
-                ctx.gripper.open()
+                gripper.open()
                 ctx.note(t, f"grasp missed {self.obj_name!r} (gap {gap:.3f} m): re-grasping")
                 return "regrasp"
             return ctx.fail(f"{self.name}: the fingers closed on nothing (gap {gap:.3f} m, "
                             f"object {width:.3f} m wide)")
-        check = grasp_check(obj, ctx.gripper.squeeze_force())
+        check = grasp_check(obj, gripper.squeeze_force())
         if not check.holds:
             return ctx.fail(check.reason)
         ctx.env.attach(self.obj_name)
@@ -295,7 +296,7 @@ class Release(TaskState):
 
     def enter(self, ctx: TaskContext, t: float) -> None:
         """Start opening the gripper."""
-        ctx.gripper.open()
+        ctx.require_gripper().open()
         self.t0 = t
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
@@ -304,9 +305,10 @@ class Release(TaskState):
         if ctx.held is not None:
             obj = ctx.world.objects[ctx.held]
             width = obj.width_across(ctx.T_world(ctx.robot.end_effector).rotation[:, 1])
-            if ctx.gripper.gap(ctx.state.q) > width + 0.01:
+            if ctx.require_gripper().gap(ctx.state.q) > width + 0.01:
                 name = ctx.env.detach()
-                ctx.note(t, f"released {name!r} into zone {ctx.world.zone_of(name)!r}")
+                zone = ctx.world.zone_of(name) if name is not None else None
+                ctx.note(t, f"released {name!r} into zone {zone!r}")
         if ctx.held is None and not ctx.env.settling and t - self.t0 > 0.5:
             return "released"
         if t - self.t0 > 3.0:

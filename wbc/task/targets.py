@@ -11,6 +11,7 @@ Base poses are (x, y, yaw) of base_link in the world.
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 import pinocchio as pin
 
 from wbc.planning.grid import OccupancyGrid
@@ -29,7 +30,7 @@ def grasp_frame(p_world_target: np.ndarray, approach_world: np.ndarray) -> pin.S
     return pin.SE3(np.column_stack([x, y, z]), np.asarray(p_world_target, dtype=float))
 
 
-def offset(T_world_frame: pin.SE3, d_frame: np.ndarray) -> pin.SE3:
+def offset(T_world_frame: pin.SE3, d_frame: npt.ArrayLike) -> pin.SE3:
     """The frame moved by a displacement expressed in its own axes [m]."""
     return pin.SE3(T_world_frame.rotation,
                    T_world_frame.translation + T_world_frame.rotation @ np.asarray(d_frame))
