@@ -68,3 +68,6 @@ sim:
 output:
   plots: true
   playback: true                # playback.html, a self-contained Meshcat animation
+  camera: chase                 # the playback's first camera (its buttons switch it): chase
+  #                               (follows and orbits to the side nothing blocks), follow
+  #                               (slides with the base, fixed direction), fixed, top (from above)

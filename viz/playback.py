@@ -18,17 +18,27 @@ joint, data.liMi[j]: revolute joints animate only their node's rotation, prismat
 its position. Tracks whose value never changes are dropped; the others are thinned by keyframe
 reduction: a key is dropped when linear interpolation (slerp for rotations, as THREE.js does)
 between the kept neighbours reproduces it within ``KeyframeTolerance`` (default 0.5 mm, 1 mrad).
-First and last frames are always kept, so every track spans the whole run. By default the scene
-root is animated as a chase camera (:mod:`wbc.viz.camera`): the view follows the base and turns with
-its smoothed heading, so the orbit camera stays on the robot and on what its arm does. Keys are
-float32 typed arrays (msgpack ext 0x17) instead of meshcat.animation's per-key float64 dicts.
+First and last frames are always kept, so every track spans the whole run. Keys are float32
+typed arrays (msgpack ext 0x17) instead of meshcat.animation's per-key float64 dicts.
+
+Camera: the scene root ``wbc`` is not a meshcat track. Each camera mode of
+:mod:`wbc.viz.camera` (chase, follow, fixed, top) gives a T_view_world per frame, stored in the
+page as float32 (position, quaternion xyzw) per frame; the page applies the chosen mode's
+transform right after meshcat's animator advances (so the view and the robot always show the
+same instant) and switches modes without reloading. It also fades what stands between the
+camera and the robot or the objects: every frame, rays from the camera to each robot and
+object mesh are cast against the world's solids (shelves, obstacles, zone stands) and the
+solids they hit are drawn translucent, whatever the camera mode or orbit.
 
 The HTML inlines meshcat's viewer JavaScript and the scene as base64 msgpack commands that are
 replayed synchronously on load, the same as ``meshcat.Visualizer.static_html()`` but without a
 server: no network access is needed to write or to open it. ``window.viewer`` is the meshcat
-viewer; ``window.wbcPlayback`` holds {fps, frames, duration, t0, robot, states} where states
-lists the task state machine's [t_start, name] changes (from the log's ``state_index`` channel and
-``meta["states"]``; empty without them), shown next to the clock.
+viewer; ``window.wbcPlayback`` holds {fps, frames, duration, t0, robot, states, camera, cameras,
+views} where states lists the task state machine's [t_start, name] changes (from the log's
+``state_index`` channel and ``meta["states"]``; empty without them): marked on the full-width
+timeline (a click seeks to the state's start) and shown next to the clock; ``camera`` is the
+mode shown first (the URL's ``#camera=MODE`` overrides it). ``setCamera(mode)``, ``seek(t)``,
+``toggle(name, visible)`` and ``time()`` are the page's API (also used by the tests).
 """
 
 from __future__ import annotations
@@ -268,23 +278,16 @@ def _pose_matrices(pose: np.ndarray) -> np.ndarray:
     return Ts
 
 
-def build_animation(frames: Frames, robot_scene: sc.RobotScene, world: World,
-                    camera: str = "chase",
-                    chase: cam.ChaseOptions | None = None) -> PlaybackAnimation:
+def build_animation(frames: Frames, robot_scene: sc.RobotScene, world: World
+                    ) -> PlaybackAnimation:
     """One NodeTrack per joint node (data.liMi[j] per frame) and per logged object that is in
     the world (T_world_object per frame); nodes that never move get no track. The scene root
-    gets T_view_world per frame for the ``camera`` mode (:func:`wbc.viz.camera.view_transforms`):
-    "chase" (default) follows the base and turns with its smoothed heading, "follow" only
-    translates with it, "fixed" keeps the start's view."""
+    (the camera, :func:`camera_views`) is not among them."""
     n_joints = len(robot_scene.moving_joints)
     Ts = np.empty((frames.n_frames, n_joints, 4, 4))
     for k, q in enumerate(frames.q):
         Ts[k] = robot_scene.joint_transforms(q)
     tracks = {}
-    views = cam.view_transforms(robot_scene.robot, frames.q, frames.fps, camera, chase)
-    track = _matrices_to_tracks(views)
-    if track.position is not None or track.quaternion is not None:
-        tracks[sc.ROOT] = track
     for col, j in enumerate(robot_scene.moving_joints):
         track = _matrices_to_tracks(Ts[:, col])
         if track.position is not None or track.quaternion is not None:
@@ -296,6 +299,59 @@ def build_animation(frames: Frames, robot_scene: sc.RobotScene, world: World,
         if track.position is not None or track.quaternion is not None:
             tracks[sc.object_path(name)] = track
     return PlaybackAnimation(fps=frames.fps, t=frames.t, tracks=tracks)
+
+
+def camera_views(frames: Frames, robot: Robot, world: World,
+                 chase: cam.ChaseOptions | None = None) -> dict[str, np.ndarray]:
+    """T_view_world per frame (K, 4, 4) of the distinct camera motions: "chase" (looking past
+    the world's solids), "follow" (also the top camera's) and "fixed" (one frame)."""
+    return {"chase": cam.view_transforms(robot, frames.q, frames.fps, "chase", chase, world),
+            "follow": cam.view_transforms(robot, frames.q, frames.fps, "follow"),
+            "fixed": cam.view_transforms(robot, frames.q[:1], frames.fps, "fixed")}
+
+
+def _css(rgb) -> str:
+    return f"#{sc.colour_int(rgb):06x}"
+
+
+def legend(world: World, grid=None, inflated_grid=None, planned: bool = False,
+           executed: bool = False, targets: bool = False) -> list[list[str]]:
+    """[label, CSS colour] of what the scene shows (only what is in it), for the page's
+    legend."""
+    items = []
+    if planned:
+        items.append(["planned base path", _css(sc.PLANNED_PATH_COLOUR)])
+    if executed:
+        items.append(["driven base path", _css(sc.EXECUTED_PATH_COLOUR)])
+    if grid is not None:
+        items.append(["occupied cells (A* grid)", _css(np.array(sc.OCCUPIED_CELL_RGBA[:3]) / 255)])
+    if inflated_grid is not None:
+        items.append(["planner's safety margin",
+                      _css(np.array(sc.INFLATED_CELL_RGBA[:3]) / 255)])
+    if targets:
+        items.append(["gripper targets (x, y, z axes)",
+                      "linear-gradient(90deg, #e00 33%, #0c0 33% 66%, #00e 66%)"])
+    if world.shelves:
+        items.append(["shelf (boards, frame)", _css(sc.SHELF_FRAME_COLOUR)])
+    if world.zones:
+        items.append(["drop zone", _css(sc.ZONE_COLOUR)])
+    if world.obstacles:
+        items.append(["obstacle", _css(sc.OBSTACLE_COLOUR)])
+    return items
+
+
+def _views_b64(Ts: np.ndarray) -> str:
+    """(K, 4, 4) -> base64 of float32 (K, 7): position, quaternion xyzw (sign-continuous)."""
+    track = _matrices_to_tracks(Ts)
+    p = Ts[:, :3, 3] if track.position is None else track.position
+    quat = track.quaternion
+    if quat is None:
+        quat = np.repeat(pin.Quaternion(Ts[0, :3, :3]).normalized().coeffs()[None], len(Ts), 0)
+    data = np.ascontiguousarray(np.hstack([p, quat]), dtype="<f4")
+    return base64.b64encode(data.tobytes()).decode("ascii")
+
+
+CAMERA_VIEWS = {"chase": "chase", "follow": "follow", "fixed": "fixed", "top": "follow"}
 
 
 def _float32_ext(x: np.ndarray) -> umsgpack.Ext:
@@ -359,15 +415,43 @@ _HTML = """<!DOCTYPE html>
 <meta charset="utf-8">
 <title>{title}</title>
 <style>
-body {{ margin: 0; }}
-#meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
-#wbc-clock {{ position: absolute; left: 10px; bottom: 10px; padding: 4px 8px;
-  font: 14px monospace; color: #222; background: rgba(255, 255, 255, 0.7); border-radius: 3px; }}
+body {{ margin: 0; font: 13px system-ui, sans-serif; color: #222; overflow: hidden; }}
+#meshcat-pane {{ width: 100vw; height: calc(100vh - 62px); overflow: hidden; }}
+#wbc-bar {{ position: absolute; left: 0; right: 0; bottom: 0; height: 62px;
+  background: #f4f4f2; border-top: 1px solid #bbb; padding: 4px 10px; box-sizing: border-box; }}
+#wbc-row {{ display: flex; align-items: center; gap: 10px; height: 24px; white-space: nowrap; }}
+#wbc-clock {{ font: 13px monospace; min-width: 340px; }}
+#wbc-bar button {{ font: 12px system-ui, sans-serif; padding: 1px 7px; border: 1px solid #999;
+  background: #fff; border-radius: 3px; cursor: pointer; }}
+#wbc-bar button.on {{ background: #2a6fb0; color: #fff; border-color: #2a6fb0; }}
+#wbc-bar .group {{ display: flex; gap: 3px; align-items: center; }}
+#wbc-bar .group b {{ font-weight: 600; margin-right: 2px; }}
+#wbc-timeline {{ position: relative; height: 28px; margin-top: 3px; }}
+#wbc-marks {{ position: absolute; left: 0; right: 0; top: 0; height: 14px; }}
+#wbc-marks div {{ position: absolute; top: 0; height: 14px; overflow: hidden; cursor: pointer;
+  font-size: 10px; line-height: 14px; padding-left: 2px; box-sizing: border-box;
+  border-left: 1px solid #555; text-overflow: ellipsis; white-space: nowrap; }}
+#wbc-slider {{ position: absolute; left: 0; right: 0; top: 12px; width: 100%; margin: 0; }}
+#wbc-legend {{ position: absolute; left: 8px; top: 8px; padding: 5px 8px; font-size: 12px;
+  background: rgba(255, 255, 255, 0.82); border: 1px solid #bbb; border-radius: 3px; }}
+#wbc-legend div {{ display: flex; align-items: center; gap: 6px; line-height: 17px; }}
+#wbc-legend span.swatch {{ width: 18px; height: 9px; border: 1px solid #777;
+  display: inline-block; }}
 </style>
 </head>
 <body>
 <div id="meshcat-pane"></div>
-<div id="wbc-clock"></div>
+<div id="wbc-legend"></div>
+<div id="wbc-bar">
+  <div id="wbc-row">
+    <button id="wbc-play" title="play / pause (space)">play</button>
+    <span id="wbc-clock"></span>
+    <span class="group" id="wbc-cameras"><b>camera</b></span>
+    <span class="group" id="wbc-toggles"><b>show</b></span>
+  </div>
+  <div id="wbc-timeline"><div id="wbc-marks"></div>
+    <input id="wbc-slider" type="range" min="0" value="0" step="0.001"></div>
+</div>
 <script>
 {viewer_js}
 </script>
@@ -385,25 +469,225 @@ window.wbcPlayback = {info};
     for (var i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
     viewer.handle_command_bytearray(bytes);
   }}
-  viewer.gui.open();
-  // keep the controls panel short (play / pause / time); the scene tree opens on a click
-  var sceneFolder = viewer.gui.__folders && viewer.gui.__folders["Scene"];
-  if (sceneFolder) sceneFolder.close();
-  var clock = document.getElementById("wbc-clock");
+  var THREE = MeshCat.THREE;
+  var info = window.wbcPlayback;
+  var animator = viewer.animator;
   var label = {label};
-  var states = window.wbcPlayback.states || [];
+  var FADE_OPACITY = 0.18;
+  viewer.gui.close();  // the page's own bar below has the controls
+
+  function decode(b64) {{
+    var bin = atob(b64), buf = new ArrayBuffer(bin.length), u8 = new Uint8Array(buf);
+    for (var i = 0; i < bin.length; i++) u8[i] = bin.charCodeAt(i);
+    return new Float32Array(buf);
+  }}
+  var views = {{}};
+  for (var name in info.views) views[name] = decode(info.views[name]);
+  var mode = info.camera;
+  var fromUrl = /camera=([a-z]+)/.exec(window.location.hash);
+  if (fromUrl && info.cameras[fromUrl[1]]) mode = fromUrl[1];
+  function node(path) {{ return viewer.scene_tree.find(["meshcat"].concat(path)).object; }}
+  var root = node(["wbc"]);
+
+  // -- time: the animation's own clock (every track spans the run, so all actions agree)
+  function animTime() {{
+    return animator.actions.length ? animator.actions[0].time : (animator.time || 0);
+  }}
+
+  // -- camera: T_view_world of the mode's motion at the animation's time
+  var qa = new THREE.Quaternion(), qb = new THREE.Quaternion();
+  function applyCamera() {{
+    var v = views[info.cameras[mode].views], n = v.length / 7;
+    var f = Math.min(Math.max(animTime() * info.fps, 0), n - 1);
+    var k = Math.floor(f), a = f - k, k1 = Math.min(k + 1, n - 1);
+    root.position.set(v[7 * k] + a * (v[7 * k1] - v[7 * k]),
+                      v[7 * k + 1] + a * (v[7 * k1 + 1] - v[7 * k + 1]),
+                      v[7 * k + 2] + a * (v[7 * k1 + 2] - v[7 * k + 2]));
+    qa.set(v[7 * k + 3], v[7 * k + 4], v[7 * k + 5], v[7 * k + 6]);
+    qb.set(v[7 * k1 + 3], v[7 * k1 + 4], v[7 * k1 + 5], v[7 * k1 + 6]);
+    root.quaternion.copy(qa).slerp(qb, a);
+  }}
+  function setCamera(m) {{
+    if (!info.cameras[m]) return false;
+    mode = m;
+    var p = info.cameras[m].position;  // view frame, z up; meshcat's camera frame is x, z, -y
+    viewer.set_property(["Cameras", "default", "rotated", "<object>"], "position",
+                        [p[0], p[2], -p[1]]);
+    var buttons = document.querySelectorAll("#wbc-cameras button");
+    for (var b = 0; b < buttons.length; b++)
+      buttons[b].className = buttons[b].textContent === m ? "on" : "";
+    refresh();
+    return true;
+  }}
+
+  // -- fading: world solids between the camera and a robot or object mesh turn translucent
+  var fadeOn = true, occluders = [], watched = [];
+  ["shelves", "obstacles", "zones"].forEach(function (name) {{
+    node([ "wbc", name]).traverse(function (o) {{ if (o.isMesh) occluders.push(o); }});
+  }});
+  ["robot", "objects"].forEach(function (name) {{
+    node(["wbc", name]).traverse(function (o) {{ if (o.isMesh) watched.push(o); }});
+  }});
+  var ray = new THREE.Raycaster(), eye = new THREE.Vector3(), p = new THREE.Vector3();
+  var dir = new THREE.Vector3();
+  function setFaded(o, on) {{
+    if (!!o.userData.wbcFaded === on) return;
+    var m = o.material;
+    if (o.userData.wbcOpacity === undefined) {{
+      o.userData.wbcOpacity = m.opacity;
+      o.userData.wbcTransparent = m.transparent;
+      o.userData.wbcDepthWrite = m.depthWrite;
+    }}
+    m.transparent = on ? true : o.userData.wbcTransparent;
+    m.opacity = on ? Math.min(FADE_OPACITY, o.userData.wbcOpacity) : o.userData.wbcOpacity;
+    m.depthWrite = on ? false : o.userData.wbcDepthWrite;
+    m.needsUpdate = true;
+    o.userData.wbcFaded = on;
+    viewer.set_dirty();
+  }}
+  function fade() {{
+    var hit = new Set();
+    if (fadeOn && occluders.length) {{
+      viewer.scene.updateMatrixWorld();
+      viewer.camera.getWorldPosition(eye);
+      for (var w = 0; w < watched.length; w++) {{
+        watched[w].getWorldPosition(p);
+        dir.subVectors(p, eye);
+        var d = dir.length();
+        if (d < 1e-6) continue;
+        ray.set(eye, dir.multiplyScalar(1 / d));
+        ray.far = d;
+        var hits = ray.intersectObjects(occluders, false);
+        for (var h = 0; h < hits.length; h++) hit.add(hits[h].object);
+      }}
+    }}
+    for (var o = 0; o < occluders.length; o++) setFaded(occluders[o], hit.has(occluders[o]));
+    info.faded = hit.size;
+  }}
+
+  // -- clock, timeline and its state marks
+  var clock = document.getElementById("wbc-clock");
+  var slider = document.getElementById("wbc-slider");
+  var playButton = document.getElementById("wbc-play");
+  var states = info.states || [];
+  slider.max = String(info.duration);
   function stateAt(t) {{
     var name = "";
     for (var s = 0; s < states.length && states[s][0] <= t + 1e-6; s++) name = states[s][1];
     return name;
   }}
-  function tick() {{
-    var t = window.wbcPlayback.t0 + (viewer.animator ? viewer.animator.time : 0);
-    var state = stateAt(t);
-    clock.textContent = label + "  t = " + t.toFixed(2) + " s" + (state ? "  " + state : "");
-    requestAnimationFrame(tick);
+  var marks = document.getElementById("wbc-marks");
+  var palette = ["#dbe7f3", "#f3e5d0", "#dcefd9", "#eedcef", "#f4f0cf", "#d6eeee"];
+  states.forEach(function (st, s) {{
+    var t0 = st[0] - info.t0;
+    var t1 = s + 1 < states.length ? states[s + 1][0] - info.t0 : info.duration;
+    var el = document.createElement("div");
+    el.style.left = (100 * t0 / Math.max(info.duration, 1e-9)) + "%";
+    el.style.width = (100 * Math.max(t1 - t0, 0) / Math.max(info.duration, 1e-9)) + "%";
+    el.style.background = palette[s % palette.length];
+    el.textContent = st[1];
+    el.title = st[1] + "  t = " + st[0].toFixed(2) + " s (click: go there)";
+    el.onclick = function () {{ seek(t0); }};
+    marks.appendChild(el);
+  }});
+  var dragging = false;
+  slider.addEventListener("input", function () {{ dragging = true; seek(+slider.value); }});
+  slider.addEventListener("change", function () {{ dragging = false; }});
+  function refresh() {{
+    applyCamera();
+    fade();
+    var t = animTime();
+    if (!dragging) slider.value = String(t);
+    var st = stateAt(info.t0 + t);
+    clock.textContent = label + "  t = " + (info.t0 + t).toFixed(2) + " s" + (st ? "  " + st : "");
+    playButton.textContent = animator.playing ? "pause" : "play";
+    viewer.set_dirty();
   }}
-  tick();
+  function seek(t) {{
+    t = Math.min(Math.max(t, 0), info.duration);
+    animator.seek(t);
+    animator.display_progress(t);
+    refresh();
+  }}
+  var wasPlaying = false, lastTime = 0;
+  var update = animator.update.bind(animator);
+  animator.update = function () {{
+    update();
+    if (wasPlaying && !animator.playing && lastTime > info.duration - 0.1) {{
+      animator.seek(info.duration);  // meshcat rewinds a finished clip; stay at the end
+    }}
+    wasPlaying = animator.playing;
+    lastTime = animTime();
+    applyCamera();
+    fade();
+    if (wasPlaying || dragging) refresh();
+  }};
+  function togglePlay() {{
+    if (animator.playing) animator.pause();
+    else {{
+      if (animTime() >= info.duration - 1e-3) seek(0);
+      animator.play();
+    }}
+    refresh();
+  }}
+  playButton.onclick = togglePlay;
+  document.addEventListener("keydown", function (e) {{
+    if (e.code === "Space" && e.target.tagName !== "INPUT") {{ e.preventDefault(); togglePlay(); }}
+  }});
+
+  // -- camera buttons, toggles, legend
+  Object.keys(info.cameras).forEach(function (m) {{
+    var b = document.createElement("button");
+    b.textContent = m;
+    b.onclick = function () {{ setCamera(m); }};
+    document.getElementById("wbc-cameras").appendChild(b);
+  }});
+  var toggles = {{
+    paths: [["wbc", "path"]], targets: [["wbc", "targets"]],
+    grid: [["wbc", "floor", "occupancy"], ["wbc", "floor", "lines"]],
+    axes: (info.axes || []).map(function (a) {{ return a.split("/"); }}),
+    fade: null
+  }};
+  var shown = {{paths: true, targets: true, grid: true, axes: false, fade: true}};
+  function toggle(name, visible) {{
+    if (!(name in toggles)) return false;
+    shown[name] = visible === undefined ? !shown[name] : !!visible;
+    if (name === "fade") fadeOn = shown[name];
+    else toggles[name].forEach(function (path) {{
+      viewer.set_property(["meshcat"].concat(path), "visible", shown[name]);
+    }});
+    var b = document.getElementById("wbc-toggle-" + name);
+    if (b) b.className = shown[name] ? "on" : "";
+    refresh();
+    return shown[name];
+  }}
+  Object.keys(toggles).forEach(function (name) {{
+    var b = document.createElement("button");
+    b.id = "wbc-toggle-" + name;
+    b.textContent = name;
+    b.className = shown[name] ? "on" : "";
+    b.title = name === "fade" ? "fade what hides the robot" : "show / hide the " + name;
+    b.onclick = function () {{ toggle(name); }};
+    document.getElementById("wbc-toggles").appendChild(b);
+  }});
+  var legend = document.getElementById("wbc-legend");
+  (info.legend || []).forEach(function (item) {{
+    var row = document.createElement("div");
+    var sw = document.createElement("span");
+    sw.className = "swatch";
+    sw.style.background = item[1];
+    row.appendChild(sw);
+    row.appendChild(document.createTextNode(item[0]));
+    legend.appendChild(row);
+  }});
+  if (!legend.children.length) legend.style.display = "none";
+
+  info.setCamera = setCamera;
+  info.seek = seek;
+  info.toggle = toggle;
+  info.time = animTime;
+  info.mode = function () {{ return mode; }};
+  setCamera(mode);
   window.wbcPlayback.ready = true;
 }})();
 </script>
@@ -470,11 +754,13 @@ class Playback:
         html: The page.
         animation: The (unreduced) animation, for inspection.
         frames: The resampled log.
+        views: T_view_world per frame of each camera motion (:func:`camera_views`).
     """
 
     html: str
     animation: PlaybackAnimation
     frames: Frames
+    views: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 def build_playback(log, robot: Robot, world: World, fps: float = 30.0, grid=None,
@@ -494,15 +780,29 @@ def build_playback(log, robot: Robot, world: World, fps: float = 30.0, grid=None
     for name, pose in frames.objects.items():  # the logged start pose wins over the world's
         if name in world.objects:
             vis[sc.object_path(name)].set_transform(_pose_matrices(pose[:1])[0])
-    anim = build_animation(frames, robot_scene, world, camera=camera, chase=chase)
-    if sc.ROOT in anim.tracks:  # the view before the animation starts: its first frame
-        vis[sc.ROOT].set_transform(anim.tracks[sc.ROOT].transform(0))
+    if camera not in cam.CAMERA_MODES:
+        raise InvalidInputError(f"camera {camera!r}: expected one of "
+                                f"{', '.join(cam.CAMERA_MODES)}")
+    axes = sc.add_frame_axes(vis, robot_scene, ("base_link", robot.end_effector))
+    anim = build_animation(frames, robot_scene, world)
+    views = camera_views(frames, robot, world, chase)
+    vis[sc.ROOT].set_transform(views[CAMERA_VIEWS[camera]][0])  # before the page applies it
+    sc.set_camera(vis, sc.camera_position(robot, frames.q[0], cam.camera_offset(camera)))
     if anim.tracks:
         rec.send_data(animation_command(anim, tolerance))
+    cameras = {mode: {"views": CAMERA_VIEWS[mode],
+                      "position": [round(float(v), 4) for v in sc.camera_position(
+                          robot, frames.q[0], cam.camera_offset(mode))]}
+               for mode in cam.CAMERA_MODES}
     info = {"fps": frames.fps, "frames": frames.n_frames, "duration": anim.duration,
-            "t0": float(frames.t[0]), "robot": robot.name, "states": state_changes(log)}
+            "t0": float(frames.t[0]), "robot": robot.name, "states": state_changes(log),
+            "camera": camera, "cameras": cameras, "axes": axes,
+            "legend": legend(world, grid=grid, inflated_grid=inflated_grid,
+                             planned=base_path is not None or bool(base_paths),
+                             executed=executed is not None, targets=bool(targets)),
+            "views": {name: _views_b64(Ts) for name, Ts in views.items()}}
     html = render_html(rec.commands, info, title or f"wbc playback: {robot.name}")
-    return Playback(html=html, animation=anim, frames=frames)
+    return Playback(html=html, animation=anim, frames=frames, views=views)
 
 
 def write_playback(log, robot: Robot, world: World, path, fps: float = 30.0, grid=None,
@@ -531,12 +831,13 @@ def write_playback(log, robot: Robot, world: World, path, fps: float = 30.0, gri
             name -> pose or a sequence.
         tolerance: Keyframe reduction tolerance; None keeps every frame (larger file).
         show_executed_path: Also draw the base path the log followed.
-        camera: "chase" (default): keep the robot's base (a little ahead of it) in the
-            middle of the view and turn the view with its smoothed heading, so the camera
-            stays behind-left of the robot and sees what the arm does; "follow": only slide
-            the world under the camera (the view's direction stays the start's); "fixed": a
-            fixed world, the view centred on the start pose. The camera still orbits and
-            zooms freely in every mode.
+        camera: The mode the page starts with (its buttons switch it): "chase" (default):
+            keep the robot's base (a little ahead of it) in the middle of the view, turn the
+            view with its smoothed heading and orbit to whichever side the world's solids do
+            not block; "follow": only slide the world under the camera (the view's
+            direction stays the start's); "fixed": a fixed world, the view centred on the
+            start pose; "top": follow from 8 m above. The camera still orbits and zooms
+            freely in every mode, and occluders are faded in every mode.
         chase: Parameters of the chase camera (:class:`wbc.viz.camera.ChaseOptions`).
 
     Returns:

@@ -568,6 +568,37 @@ def add_targets(vis: meshcat.Visualizer, targets, scale: float = TARGET_TRIAD_SC
         vis[path].set_transform(se3_matrix(T))
 
 
+AXES_PATH = "axes"  # child name of every frame-axes node (hidden until the page shows them)
+FRAME_AXES_SCALE = 0.25  # [m]
+WORLD_AXES_SCALE = 1.0  # [m]
+
+
+def add_frame_axes(vis: meshcat.Visualizer, robot_scene: RobotScene,
+                   frames: Iterable[str]) -> list[str]:
+    """Hidden triads (x red, y green, z blue) at the world origin (WORLD_AXES_SCALE) and at
+    each named robot frame (FRAME_AXES_SCALE), the latter hung below the frame's parent joint
+    node with the frame's constant placement so they move with the robot. Frames the model
+    does not have are skipped.
+
+    Returns:
+        The meshcat paths of the triads made.
+    """
+    model = robot_scene.model
+    paths = [f"{ROOT}/{AXES_PATH}/world"]
+    vis[paths[0]].set_object(g.triad(WORLD_AXES_SCALE))
+    for name in frames:
+        if not model.existFrame(name):
+            continue
+        frame = model.frames[model.getFrameId(name)]
+        path = f"{robot_scene.joint_paths[frame.parentJoint]}/{AXES_PATH}_{node_name(name)}"
+        vis[path].set_object(g.triad(FRAME_AXES_SCALE))
+        vis[path].set_transform(se3_matrix(frame.placement))
+        paths.append(path)
+    for path in paths:
+        vis[path].set_property("visible", False)
+    return paths
+
+
 def build_scene(vis: meshcat.Visualizer, robot: Robot, world: World, q0: np.ndarray,
                 grid=None, base_path=None, targets: Mapping | Iterable | None = None,
                 executed_path=None, base_paths: Iterable | None = None,

@@ -237,7 +237,8 @@ def write_outputs(result: RunResult, run_dir: Path) -> None:
 
         write_playback(log, ctx.robot, ctx.scenario.world(), run_dir / "playback.html",
                        grid=ctx.grid, inflated_grid=ctx.grid_inflated(),
-                       base_paths=[tr.path_xy for tr in ctx.base_plans], targets=ctx.targets)
+                       base_paths=[tr.path_xy for tr in ctx.base_plans], targets=ctx.targets,
+                       camera=ctx.scenario.output.camera)
         report.playback = "playback.html"
 
 

@@ -101,6 +101,9 @@ class SimSpec:
     log_rate_hz: float = 100.0  # [Hz] rate of the logged samples
 
 
+CAMERA_MODES = ("chase", "follow", "fixed", "top")  # the playback's cameras (wbc.viz.camera)
+
+
 @dataclass(frozen=True)
 class OutputSpec:
     """The ``output`` section: which artefacts a run writes besides its log and report."""
@@ -108,6 +111,7 @@ class OutputSpec:
     plots: bool = True
     playback: bool = True
     csv: bool = False
+    camera: str = "chase"  # the playback's first camera, one of CAMERA_MODES (wbc.viz.camera)
 
 
 @dataclass(frozen=True)
@@ -468,8 +472,9 @@ def _sim(r: _Reader, raw: Any) -> SimSpec:
 
 
 def _output(r: _Reader, raw: Any) -> OutputSpec:
-    return _section(r, raw, "output", {"plots": r.boolean, "playback": r.boolean,
-                                       "csv": r.boolean}, OutputSpec)
+    return _section(r, raw, "output", {
+        "plots": r.boolean, "playback": r.boolean, "csv": r.boolean,
+        "camera": lambda v, w: r.string(v, w, CAMERA_MODES)}, OutputSpec)
 
 
 def _unique(r: _Reader, names: list[str], where: str) -> None:

@@ -9,42 +9,34 @@ downloaded.
 
 from __future__ import annotations
 
-import os
 import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
 from PIL import Image
+from viz_fixtures import CHROMIUM, CHROMIUM_ARGS, FakeLog, need_browser
 
 from wbc.viz import playback as pb
 
-CHROMIUM = os.environ.get("WBC_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-]
 LOAD_TIMEOUT_MS = 90_000
 VIEWPORT = {"width": 900, "height": 640}
 
 
-def _need(condition: bool, reason: str) -> None:
-    if not condition:
-        if os.environ.get("CI"):
-            pytest.fail(f"{reason} (required under CI)")
-        pytest.skip(reason)
-
-
 @pytest.fixture(scope="module")
 def browser_page(robot, run, tmp_path_factory):
-    _need(Path(CHROMIUM).is_file(), f"Chromium not found at {CHROMIUM}")
+    need_browser(Path(CHROMIUM).is_file(), f"Chromium not found at {CHROMIUM}")
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
-        _need(False, "the playwright package is not installed")
+        need_browser(False, "the playwright package is not installed")
     log, world, _ = run
-    out = pb.write_playback(log, robot, world, tmp_path_factory.mktemp("playback"))
+    states = (log.t >= 1.0).astype(float) + (log.t >= 3.0)  # three states: 0-1, 1-3, 3-4 s
+    log = FakeLog(log.t, log.q, {**log.channels, "state_index": states[:, None]},
+                  {**log.meta, "states": ["pick/navigate", "pick/grasp", "pick/lift"]})
+    out = pb.write_playback(log, robot, world, tmp_path_factory.mktemp("playback"),
+                            base_paths=[np.array([[1.5, 2.0], [2.7, 2.0]])],
+                            targets={"grasp": np.eye(4)})
     profile = tmp_path_factory.mktemp("chromium-profile")
     requests, errors = [], []
     with sync_playwright() as p:
@@ -111,3 +103,66 @@ def test_playback_renders_plays_and_seeks_in_chromium(browser_page, tmp_path):
     t_paused = page.evaluate("viewer.animator.time")
     page.wait_for_timeout(300)
     assert page.evaluate("viewer.animator.time") == t_paused
+
+
+def test_timeline_marks_seek_and_the_bar_switches_cameras_and_toggles(browser_page):
+    page, _, _, errors = browser_page
+    marks = page.locator("#wbc-marks div")
+    assert marks.count() == 3
+    assert [marks.nth(k).text_content() for k in range(3)] == ["pick/navigate", "pick/grasp",
+                                                               "pick/lift"]
+    box = page.locator("#wbc-marks").bounding_box()
+    slider = page.locator("#wbc-slider").bounding_box()
+    assert box["width"] >= 0.95 * VIEWPORT["width"] - 20 and slider["width"] == box["width"]
+    left = marks.nth(1).bounding_box()["x"] - box["x"]
+    assert left / box["width"] == pytest.approx(1.0 / 4.0, abs=0.01)  # t = 1 s of 4 s
+    page.evaluate("() => viewer.animator.pause()")
+    marks.nth(2).click()
+    assert page.evaluate("wbcPlayback.time()") == pytest.approx(3.0, abs=1e-3)
+    assert "pick/lift" in page.locator("#wbc-clock").text_content()
+    assert float(page.locator("#wbc-slider").input_value()) == pytest.approx(3.0, abs=1e-3)
+    # camera buttons: the top camera sits 8 m up (meshcat's camera frame is x, z, -y)
+    page.locator("#wbc-cameras button", has_text="top").click()
+    assert page.evaluate("wbcPlayback.mode()") == "top"
+    assert page.evaluate("viewer.camera.position.y") == pytest.approx(8.0, abs=1e-6)
+    page.locator("#wbc-cameras button", has_text="chase").click()
+    assert page.evaluate("viewer.camera.position.y") == pytest.approx(1.75, abs=1e-6)
+    # toggles: paths and targets hide, axes show (they start hidden)
+    visible = "p => viewer.scene_tree.find(['meshcat'].concat(p)).object.visible"
+    assert page.evaluate(visible, ["wbc", "path"]) is True
+    page.locator("#wbc-toggle-paths").click()
+    assert page.evaluate(visible, ["wbc", "path"]) is False
+    page.locator("#wbc-toggle-paths").click()
+    axes = page.evaluate("wbcPlayback.axes")
+    assert len(axes) == 3 and all(page.evaluate(visible, a.split("/")) is False for a in axes)
+    page.locator("#wbc-toggle-axes").click()
+    assert all(page.evaluate(visible, a.split("/")) is True for a in axes)
+    legend = page.locator("#wbc-legend div")
+    texts = [legend.nth(k).text_content() for k in range(legend.count())]
+    assert "planned base path" in texts and "gripper targets (x, y, z axes)" in texts
+    assert errors == []
+
+
+def test_an_occluder_between_camera_and_robot_is_faded(browser_page):
+    page, _, _, errors = browser_page
+    page.evaluate("() => { wbcPlayback.setCamera('fixed'); wbcPlayback.seek(0); }")
+    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+    # put a wall of the world (an obstacle) right between the camera and the robot
+    page.evaluate("""() => {
+        var cam = viewer.camera.getWorldPosition(new MeshCat.THREE.Vector3());
+        var ob = viewer.scene_tree.find(['meshcat', 'wbc', 'obstacles', '0']).object;
+        var target = cam.clone().multiplyScalar(0.5);  // halfway to the view's origin
+        ob.parent.worldToLocal(target);
+        ob.position.copy(target);
+        viewer.set_dirty();
+    }""")
+    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+    opacity = """() => { var o = []; viewer.scene_tree.find(['meshcat', 'wbc', 'obstacles', '0'])
+        .object.traverse(m => { if (m.isMesh) o.push(m.material.opacity); }); return o; }"""
+    assert page.evaluate("wbcPlayback.faded") >= 1
+    assert max(page.evaluate(opacity)) < 0.2
+    page.evaluate("() => wbcPlayback.toggle('fade', false)")
+    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+    assert min(page.evaluate(opacity)) == 1.0
+    page.evaluate("() => wbcPlayback.toggle('fade', true)")
+    assert errors == []

@@ -345,4 +345,5 @@ def test_state_changes_name_each_state_from_its_start(robot):
     page = pb.build_playback(log, robot, make_world()).html
     info = re.search(r"window.wbcPlayback = (\{.*?\});", page).group(1)
     assert '"states": [[0.0, "pick/navigate"], [1.0, "pick/grasp"], [2.0, "failed"]]' in info
-    assert 'viewer.gui.__folders["Scene"]' in page  # the scene tree starts folded
+    assert "viewer.gui.close()" in page  # meshcat's panel starts folded; the page's bar rules
+    assert 'id="wbc-slider"' in page and 'id="wbc-marks"' in page

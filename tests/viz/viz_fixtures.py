@@ -7,12 +7,35 @@ The run (4 s logged at 100 Hz): the base drives forward and turns while the arm 
 
 from __future__ import annotations
 
+import os
+import shutil
+
 import numpy as np
 import pinocchio as pin
+import pytest
 
 from wbc.configuration import Configuration
 from wbc.sim.objects import ObjectMotion
 from wbc.world import DropZone, Obstacle, Shelf, World, WorldObject
+
+# The browser tests' Chromium: $WBC_CHROMIUM, else chromium on PATH, else Debian's
+# /usr/bin/chromium (apt-get install chromium); playwright drives it, its own browsers are
+# never downloaded.
+CHROMIUM = os.environ.get("WBC_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
+CHROMIUM_ARGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+]
+
+
+def need_browser(condition: bool, reason: str) -> None:
+    """Skip (or, under CI, fail) a browser test whose requirement is missing."""
+    if not condition:
+        if os.environ.get("CI"):
+            pytest.fail(f"{reason} (required under CI)")
+        pytest.skip(reason)
+
 
 T_GRASP = 2.0  # [s] the box is held from here on
 DURATION = 4.0  # [s]
