@@ -13,6 +13,7 @@ Skips when Chromium or playwright is missing, except under CI, where it fails.
 from __future__ import annotations
 
 import io
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -69,7 +70,8 @@ def robot_in_view(page, t: float) -> float:
 @pytest.mark.parametrize("name", available())
 def test_the_robot_is_in_view_in_95_percent_of_the_playback(name, browser, tmp_path):
     s = scenario_mod.load(resolve(name))
-    result = run(s, tmp_path)  # plots, report and playback, as `wbc run` writes them
+    s = replace(s, output=replace(s.output, playback=True, plots=False))  # the page only
+    result = run(s, tmp_path)
     page_path = tmp_path / "playback.html"
     assert page_path.is_file(), result.report.failure_reason
     page = browser.new_page(viewport=VIEWPORT)

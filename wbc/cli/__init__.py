@@ -29,7 +29,7 @@ EXIT_OK, EXIT_TASK_FAILED, EXIT_INVALID = 0, 1, 2
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``wbc`` parser: one sub-parser per command, each registered by its module."""
-    from wbc.cli import plan, run, scenarios, tools, view
+    from wbc.cli import export, plan, run, scenarios, tools, view
 
     parser = argparse.ArgumentParser(
         prog="wbc", description="Whole-body control of differential-drive mobile manipulators.",
@@ -37,7 +37,7 @@ def build_parser() -> argparse.ArgumentParser:
                "Exit codes: 0 success, 1 task failed, 2 invalid input.")
     parser.add_argument("--version", action="version", version=f"wbc {wbc.__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for module in (run, scenarios, view, plan, tools):
+    for module in (run, scenarios, view, plan, export, tools):
         module.add_parsers(sub)
     return parser
 
