@@ -64,7 +64,8 @@ def test_bag_topics_types_counts_and_values_match_the_log(robot, tmp_path):
     names = joint_names(robot)
     for k in (0, 7, N - 1):
         _, js = msgs["/joint_states"][k]
-        assert js.name == names and js.header.stamp.sec * 10**9 + js.header.stamp.nanosec == stamps[k]
+        assert js.name == names
+        assert js.header.stamp.sec * 10**9 + js.header.stamp.nanosec == stamps[k]
         np.testing.assert_allclose(js.position, [robot.get_joint(log.q[k], j) for j in names])
         vi = [robot.joint_v(j).start for j in names]
         np.testing.assert_allclose(js.velocity, log.v[k, vi])

@@ -38,11 +38,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wbc.configuration import Configuration
 from wbc.errors import InvalidInputError
 from wbc.robot import Robot
 from wbc.scenario import CAMERA_MODES
-from wbc.sim.world import World
 from wbc.viz import scene as sc
+from wbc.world import World
 
 TOP_OFFSET_BASE = (-1.2, 0.0, 8.0)  # [m] the top camera: 8 m up, tilted 8.5 deg (a camera
 #                                     straight above has no defined azimuth for orbiting)
@@ -154,12 +155,14 @@ def sight_points(robot: Robot, qs: np.ndarray) -> np.ndarray:
     """(K, P, 3) world points the camera should see per frame: SIGHT_POINTS in the base frame
     and the end effector's origin [m]."""
     pts = []
+    conf = Configuration(robot, qs[0])
     for q in qs:
+        conf.update(q)
         x, y, yaw = robot.base_pose(q)
         c, s = np.cos(yaw), np.sin(yaw)
         row = [np.array([x + c * px - s * py, y + s * px + c * py, pz])
                for px, py, pz in SIGHT_POINTS]
-        row.append(np.asarray(robot.frame_placement(q, robot.end_effector).translation))
+        row.append(np.asarray(conf.frame_placement(robot.end_effector).translation))
         pts.append(row)
     return np.array(pts, dtype=float)
 

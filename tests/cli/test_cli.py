@@ -182,7 +182,8 @@ def test_viz_waits_for_a_browser_then_serves_until_ctrl_c(tmp_path):
         text = "".join(lines)
         assert "live view: http://127.0.0.1:" in text
         assert "waiting up to 1 s for a browser" in text and "no browser yet" in text
-        assert "Ctrl-C to stop" in text, text + proc.stderr.read() if proc.poll() else text
+        assert "Ctrl-C to stop" in text, text + (proc.stderr.read() if proc.poll() is not None
+                                                 else "")
         time.sleep(1.0)
         assert proc.poll() is None, "the server stopped before Ctrl-C"
         proc.send_signal(signal.SIGINT)

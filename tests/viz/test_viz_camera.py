@@ -14,10 +14,10 @@ import pinocchio as pin
 import pytest
 
 from wbc.errors import InvalidInputError
-from wbc.sim.world import Obstacle, World
 from wbc.viz import camera as cam
 from wbc.viz import playback as pb
 from wbc.viz import scene as sc
+from wbc.world import Obstacle, World
 
 FPS = 30.0
 
