@@ -18,10 +18,10 @@ def resolve_joints(robot: Robot, joints: Sequence[str] | str) -> tuple[str, ...]
     """Joint names from a list of names, a group name, or several groups joined by ``+``
     (``"torso+arm"``)."""
     if isinstance(joints, str):
-        names: list[str] = []
+        grouped: list[str] = []
         for g in joints.split("+"):
-            names += list(robot.group(g.strip()).joints)
-        joints = names
+            grouped += list(robot.group(g.strip()).joints)
+        joints = grouped
     names = tuple(joints)
     if not names:
         raise InvalidInputError("a joint controller needs at least one joint")

@@ -127,6 +127,11 @@ class BaseTracker:
         rate_hz: Rate of the outer (twist) loop [Hz]; ``math.inf`` = every call.
     """
 
+    gains: KanayamaGains | HeadingPIDGains
+    _tick: int | None  # the outer loop's last tick
+    _t_prev: float | None  # time of the last command [s]
+    _pid_t: float | None  # time of the last "pid" law update [s]
+
     def __init__(self, robot: Robot, trajectory, law: str = "kanayama", gains=None,
                  wheel_gains=None, rate_hz: float = 200.0):
         if robot.base is None:
@@ -159,7 +164,7 @@ class BaseTracker:
                                     robot.joint_v(self.base.left_wheel).start], dtype=np.int64)
         self.idx_v = self.idx_wheels
         self._tau_max = [float(x) for x in np.array(robot.effort_limit)[self.idx_wheels]]
-        self.idx_wheels = [int(i) for i in self.idx_wheels]
+        self._i_right, self._i_left = (int(i) for i in self.idx_wheels)  # scalar indexing
         self._w_max = self.base.limits.wheel_speed_max
         self.reset()
 
@@ -197,12 +202,11 @@ class BaseTracker:
         """The tracking law: (v [m/s], omega [rad/s]) before wheel-speed saturation."""
         e_x, e_y, e_th = tracking_errors(pose, reference)
         v_r, w_r = reference[3], reference[4]
-        if self.law == "kanayama":
-            g = self.gains
+        g = self.gains  # its type is the law's: KanayamaGains for "kanayama"
+        if isinstance(g, KanayamaGains):
             v = v_r * math.cos(e_th) + g.kx * e_x
             omega = w_r + v_r * (g.ky * e_y + g.ktheta * math.sin(e_th))
             return v, omega
-        g = self.gains
         d = math.hypot(e_x, e_y)
         e_d = math.copysign(d, e_x)
         bearing = math.atan2(e_y, e_x)
@@ -226,7 +230,7 @@ class BaseTracker:
 
     def saturate(self, v: float, omega: float) -> tuple[float, float]:
         """Scale (v, omega) so no wheel exceeds wheel_speed_max, keeping omega / v."""
-        w_r, w_l = self.robot.base.wheel_speeds(v, omega)
+        w_r, w_l = self.base.wheel_speeds(v, omega)
         peak = max(abs(w_r), abs(w_l))
         if peak > self._w_max:
             k = self._w_max / peak
@@ -247,12 +251,12 @@ class BaseTracker:
             ref = self._sampler.sample(t)
             self.reference = ref
             self.twist_command = self.saturate(*self.twist(t, self.pose(q), ref))
-            self.wheel_speed_ref = tuple(self.robot.base.wheel_speeds(*self.twist_command))
+            self.wheel_speed_ref = tuple(self.base.wheel_speeds(*self.twist_command))
         dt = 0.0 if self._t_prev is None else t - self._t_prev
         self._t_prev = t
         kp, ki = self._kp, self._ki
         integral = self._wheel_integral
-        i_r, i_l = self.idx_wheels
+        i_r, i_l = self._i_right, self._i_left
         w_ref_r, w_ref_l = self.wheel_speed_ref
         lim_r, lim_l = self._tau_max
         tau = np.zeros(v.shape[0])

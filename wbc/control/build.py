@@ -92,6 +92,7 @@ def build_controller(robot: Robot, arm_ref, base_ref, gripper: GripperController
     """
     gains = dict(gains or {})
     joints = tuple(arm_ref.joint_names)
+    arm_ctrl: ComputedTorque | JointPID
     if arm == "computed_torque":
         ct = dict(gains.get("computed_torque", {}))
         arm_ctrl = ComputedTorque(robot, joints, arm_ref, kp=ct.get("kp"), kd=ct.get("kd"),

@@ -174,8 +174,8 @@ class ComputedTorque(JointController):
     def reset(self) -> None:
         """Forget the previous state (acceleration estimate) and the held reference."""
         self.reference.reset()
-        self._v_prev = None
-        self._t_prev = None
+        self._v_prev: np.ndarray | None = None  # v at the previous command
+        self._t_prev: float | None = None  # time of the previous command [s]
         self.last_error = np.zeros(self.joints.n)
         self.last_acceleration = np.zeros(self.model.nv)  #: the ``a`` given to RNEA
         self._integral = np.zeros(self.joints.n)
@@ -190,19 +190,21 @@ class ComputedTorque(JointController):
         nv = v.shape[0]
         j = self.joints
         a = np.zeros(nv)
-        estimate = (self.uncontrolled_acceleration == "estimate" and self._v_prev is not None
-                    and t > self._t_prev)
-        if estimate:
+        v_seen, t_prev = self._v_prev, self._t_prev
+        if (self.uncontrolled_acceleration == "estimate" and v_seen is not None
+                and t_prev is not None and t > t_prev):
+            estimate = True
             M = pin.crba(self.model, self.data, q)
-            inv_dt = 1.0 / (t - self._t_prev)
-            v_prev = self._v_prev
+            inv_dt = 1.0 / (t - t_prev)
+            v_prev = v_seen
         else:
+            estimate = False
             M, inv_dt, v_prev = self._no_M, 0.0, v
         ok = _commanded_acceleration(
             q, v, np.asarray(q_ref, dtype=float), np.asarray(v_ref, dtype=float),
             np.asarray(a_ref, dtype=float), age, j.idx_q, self.idx_v, j.continuous, self.kp,
             self.kd, self.ki, self._integral, self._i_bound, self._saturated,
-            0.0 if self._t_prev is None else t - self._t_prev,
+            0.0 if t_prev is None else t - t_prev,
             self.last_error, estimate, M, self._rows, self._vals, self._cnt, self._pivot,
             self._pivot_val, self._U,
             self._C, v_prev, inv_dt, self._A, self._L, a)

@@ -128,12 +128,12 @@ class JointPID(JointController):
     def reset(self) -> None:
         """Zero the integral and the filter; forget the held reference."""
         self._integral = np.zeros(self.joints.n)
-        self._v_f = None
-        self._t_prev = None
+        self._v_f: np.ndarray | None = None  # filtered joint rates
+        self._t_prev: float | None = None  # time of the previous command [s]
         self.last_error = np.zeros(self.joints.n)
         if self._base_reference is None:
             self.reference = None
-        else:
+        elif self.reference is not None:
             self.reference.reset()
 
     def command(self, t: float, state: State) -> np.ndarray:

@@ -66,14 +66,14 @@ class RateLimited:
 
     def reset(self) -> None:
         """Forget the held sample and the prefetched block (the next call samples)."""
-        self._tick = None
+        self._tick: int | None = None
         self._t_sample = 0.0
-        self._value = None
-        self._block = None
+        self._value: tuple | None = None
+        self._block: tuple[np.ndarray, ...] | None = None
         self._block_start = 0
         self._version = getattr(self.reference, "version", None)
 
-    def _at_tick(self, tick: int):
+    def _at_tick(self, tick: int) -> tuple:
         """The reference's sample at ``tick / rate_hz``, from the prefetched block if any.
 
         A reference whose plan can be swapped (``wbc.references``) carries a ``version``
@@ -106,26 +106,27 @@ class RateLimited:
         (for callers that extrapolate themselves)."""
         if math.isinf(self.rate_hz):
             return self.reference.sample(t), 0.0
+        value = self._latest(t)
+        return value, t - self._t_sample
+
+    def _latest(self, t: float) -> tuple:
+        """The sample of the last tick at or before t [s] (taken when a new tick is reached)."""
         tick = math.floor(t * self.rate_hz + 1e-9)
-        if tick != self._tick:
+        if tick != self._tick or self._value is None:
             self._tick = tick
             self._t_sample = tick / self.rate_hz
             self._value = self._at_tick(tick)
-        return self._value, t - self._t_sample
+        return self._value
 
     def sample(self, t):
         """The reference as streamed at time t [s]: its sample at the last tick, held or (in
         ``"extrapolate"`` mode) advanced by ``q + v s + a s^2/2``, ``v + a s`` over the age s."""
         if math.isinf(self.rate_hz):
             return self.reference.sample(t)
-        tick = math.floor(t * self.rate_hz + 1e-9)
-        if tick != self._tick:
-            self._tick = tick
-            self._t_sample = tick / self.rate_hz
-            self._value = self._at_tick(tick)
+        value = self._latest(t)
         if self.mode == "hold":
-            return self._value
-        q, v, a = self._value
+            return value
+        q, v, a = value
         s = t - self._t_sample
         if s == 0.0:
             return q, v, a
