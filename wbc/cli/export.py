@@ -14,6 +14,7 @@ def _export(args: argparse.Namespace) -> int:
 
 
 def add_parsers(sub) -> None:
+    """Add the ``export`` subcommand to the CLI's subparsers ``sub``."""
     p = sub.add_parser("export", help="write a run as a ROS 2 bag",
                        description="Write a run's log as a ROS 2 bag (sqlite3, offline): "
                                    "/joint_states, /tf, /odom, /cmd_vel, /gripper, stamped in "
