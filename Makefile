@@ -4,8 +4,11 @@ VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 SCENARIO ?= scenarios/warehouse_pick.yaml
+# PlaCo pins pin==3.8.0 (wbc needs pin 4): its own environment, made only by bench-wbc.
+PLACO_VENV  := .venv-placo
+PLACO_STAMP := $(PLACO_VENV)/.installed
 
-.PHONY: setup demo test bench lint clean
+.PHONY: setup demo test bench bench-wbc lint clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -14,6 +17,12 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 setup: $(STAMP)
+
+$(PLACO_STAMP):
+	$(PY) -m venv $(PLACO_VENV)
+	$(PLACO_VENV)/bin/pip install --quiet --upgrade pip
+	$(PLACO_VENV)/bin/pip install --quiet placo==0.10.2
+	touch $(PLACO_STAMP)
 
 demo: $(STAMP)
 	$(BIN)/wbc run $(SCENARIO) --out runs/demo --force
@@ -27,9 +36,14 @@ bench: $(STAMP)
 	$(BIN)/wbc bench ik --robot panda --json runs/bench/ik_panda.json
 	$(BIN)/wbc bench astar --json runs/bench/astar.json
 	$(BIN)/wbc bench sim --json runs/bench/sim.json
+	$(MAKE) bench-wbc
+
+bench-wbc: $(STAMP) $(PLACO_STAMP)
+	mkdir -p runs/bench
+	$(BIN)/wbc bench wbc --json runs/bench/wbc.json
 
 lint: $(STAMP)
 	$(BIN)/ruff check wbc viz tests
 
 clean:
-	rm -rf $(VENV) runs .pytest_cache
+	rm -rf $(VENV) $(PLACO_VENV) runs .pytest_cache

@@ -1,0 +1,192 @@
+"""``wbc bench wbc``: whole-body controllers on the drive-and-reach path, side by side.
+
+The path (:mod:`wbc.bench.drive_and_reach`): Fetch's gripper 3 m ahead, then 1 m sideways to the
+base's heading, at 0.2 m/s with quintic speed ramps, 200 Hz, from :data:`START_POSITIONS`.
+Every solver tracks it from the same start, kinematically (each tick's solution integrated over
+1/200 s) unless said otherwise, and :func:`wbc.bench.tracking.summarize` measures every run the
+same way: tick time (median, 95th percentile), the gripper's RMS position and rotation errors
+against the path, and the largest sideways speed of the axle.
+
+Rows:
+
+* ``wbc_velocity``, ``wbc_torque``: wbc's own WholeBodyController (:mod:`wbc.wholebody`),
+  velocity level kinematically, torque level closed loop in the simulator, through the adapter
+
+      run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str) -> TrackedRun
+
+  (``level`` "velocity" | "torque"; a :class:`~wbc.bench.tracking.TrackedRun` holds the tick
+  times and the gripper's and base_link's poses at t_0 .. t_N; the tick is the controller's
+  per-tick work: build + solve of its QP). The rows are left out, with a note, while
+  ``wbc.wholebody`` has no controller to drive.
+* ``placo``: PlaCo 0.10.2 in its own environment (:mod:`wbc.bench.placo_peer`), one hard wheel
+  and one hard omniwheel.
+* ``rtb_holistic``: the Robotics Toolbox for Python's holistic mobile-manipulation QP
+  (Haviland et al. 2022) on a model built from our URDF (:mod:`wbc.bench.rtb_peer`).
+
+Exit codes: 0 when every solver that ran finished the path, 1 when one failed part-way, 2 on bad
+arguments.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from wbc.bench.common import machine_info, write_json
+from wbc.bench.drive_and_reach import (
+    START_POSITIONS,
+    GripperPath,
+    axle_point,
+    drive_and_reach_path,
+    start_configuration,
+)
+from wbc.bench.tracking import TrackedRun, summarize
+from wbc.errors import WbcError
+from wbc.robot import Robot, load_robot
+
+__all__ = ["SOLVERS", "PeerUnavailable", "main", "run", "run_wbc"]
+
+SOLVERS = ("wbc_velocity", "wbc_torque", "placo", "rtb_holistic")
+_PACKAGES = ("numpy", "pinocchio", "proxsuite", "qpsolvers", "roboticstoolbox")
+#: Figures the issue measured on this path elsewhere, printed beside ours for comparison.
+ISSUE_FIGURES = ("issue 11's figures: placo 0.010-0.020 ms per tick, EE RMS 0.31 mm / 3e-4 rad; "
+                 "the toolbox's QP 0.196 ms per tick, EE RMS 0.96 mm")
+
+
+class PeerUnavailable(WbcError):
+    """A solver cannot run here (not installed, or not built yet): its row is left out."""
+
+
+def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str) -> TrackedRun:
+    """wbc's WholeBodyController on the path at ``level`` ("velocity" | "torque").
+
+    Raises:
+        PeerUnavailable: ``wbc.wholebody`` has no ``WholeBodyController`` on this branch yet.
+    """
+    try:
+        from wbc.wholebody import WholeBodyController  # noqa: F401
+    except ImportError as exc:
+        raise PeerUnavailable(f"wbc.wholebody has no WholeBodyController yet ({exc})") from None
+    raise PeerUnavailable("wbc.wholebody.WholeBodyController landed but its adapter is not "
+                          "written yet")
+
+
+def _run_placo(robot: Robot, path: GripperPath, q0: np.ndarray, wheel_mode: str) -> TrackedRun:
+    from wbc.bench.placo_peer import PlacoUnavailable, run_placo
+
+    try:
+        return run_placo(robot, path, q0, wheel_mode=wheel_mode)
+    except PlacoUnavailable as exc:
+        raise PeerUnavailable(str(exc)) from None
+
+
+def _run_rtb(robot: Robot, path: GripperPath, q0: np.ndarray) -> TrackedRun:
+    if importlib.util.find_spec("roboticstoolbox") is None:
+        raise PeerUnavailable("roboticstoolbox-python is not installed (the bench extra)")
+    from wbc.bench.rtb_peer import run_rtb_holistic
+
+    return run_rtb_holistic(robot, path, q0)
+
+
+def run(solvers: tuple[str, ...] = SOLVERS, *, robot: Robot | None = None,
+        path: GripperPath | None = None, wheel_mode: str = "hard_wheel_hard_omniwheel",
+        progress: bool = False) -> dict:
+    """Run the solvers on the path.
+
+    Returns:
+        ``{"solvers": {name: figures (+ "notes")}, "skipped": {name: why},
+        "failed": {name: why}}`` (a solver that stopped part-way is in "failed" only).
+    """
+    robot = load_robot("fetch") if robot is None else robot
+    q0 = start_configuration(robot)
+    path = drive_and_reach_path(robot, q0) if path is None else path
+    p_axle = axle_point(robot)
+    runners: dict[str, Callable[[], TrackedRun]] = {
+        "wbc_velocity": lambda: run_wbc(robot, path, q0, "velocity"),
+        "wbc_torque": lambda: run_wbc(robot, path, q0, "torque"),
+        "placo": lambda: _run_placo(robot, path, q0, wheel_mode),
+        "rtb_holistic": lambda: _run_rtb(robot, path, q0),
+    }
+    out: dict = {"solvers": {}, "skipped": {}, "failed": {}}
+    for name in solvers:
+        if name not in runners:
+            raise WbcError(f"unknown solver {name!r}; valid solvers: {', '.join(SOLVERS)}")
+        if progress:
+            print(f"  {name} ...", file=sys.stderr, flush=True)
+        try:
+            tracked = runners[name]()
+        except PeerUnavailable as exc:
+            out["skipped"][name] = str(exc)
+            continue
+        notes = dict(tracked.notes)
+        if "error" in notes:
+            out["failed"][name] = notes["error"]
+            continue
+        out["solvers"][name] = {**summarize(tracked, path, p_axle), "notes": notes}
+    return out
+
+
+def _table(result: dict) -> str:
+    head = (f"{'solver':<14} {'tick median ms':>14} {'tick p95 ms':>11} {'EE RMS mm':>9}"
+            f" {'EE RMS rad':>10} {'max lateral m/s':>15}")
+    lines = [head, "-" * len(head)]
+    for name, s in result["solvers"].items():
+        lines.append(
+            f"{name:<14} {s['tick_median_ms']:>14.4f} {s['tick_p95_ms']:>11.4f}"
+            f" {s['ee_rms_pos_err_m'] * 1e3:>9.4f} {s['ee_rms_rot_err_rad']:>10.2e}"
+            f" {s['max_lateral_velocity_mps']:>15.2e}")
+    for name, why in result["skipped"].items():
+        lines.append(f"{name:<14} (not run: {why})")
+    for name, why in result["failed"].items():
+        lines.append(f"{name:<14} (FAILED: {why})")
+    lines.append(ISSUE_FIGURES)
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark; print the table, optionally write JSON (module docstring)."""
+    parser = argparse.ArgumentParser(
+        prog="wbc bench wbc",
+        description="Whole-body controllers on the drive-and-reach path (3 m ahead, 1 m "
+                    "sideways, 0.2 m/s, 200 Hz): wbc, PlaCo and the Robotics Toolbox's holistic "
+                    "QP side by side.")
+    parser.add_argument("--solvers", default=",".join(SOLVERS),
+                        help=f"comma-separated subset of {','.join(SOLVERS)} (default: all)")
+    parser.add_argument("--placo-wheels", default="hard_wheel_hard_omniwheel",
+                        choices=["hard_wheel_hard_omniwheel", "soft_wheels", "hard_wheels"],
+                        help="PlaCo's wheel tasks (default: one hard wheel + one hard omniwheel)")
+    parser.add_argument("--json", type=Path, default=None, help="write the results to this file")
+    args = parser.parse_args(argv)
+    solvers = tuple(s.strip() for s in args.solvers.split(",") if s.strip())
+    bad = [s for s in solvers if s not in SOLVERS]
+    if bad or not solvers:
+        print(f"error: --solvers: expected names from {','.join(SOLVERS)}, got "
+              f"{args.solvers!r}", file=sys.stderr)
+        return 2
+    robot = load_robot("fetch")
+    path = drive_and_reach_path(robot)
+    print(f"drive-and-reach: {path.duration:g} s, {path.times().size - 1} ticks at "
+          f"{path.rate_hz:g} Hz", file=sys.stderr)
+    try:
+        result = run(solvers, robot=robot, path=path, wheel_mode=args.placo_wheels,
+                     progress=True)
+    except WbcError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    print(_table(result))
+    if args.json is not None:
+        write_json(args.json, {
+            "machine": machine_info(_PACKAGES),
+            "path": {**path.to_dict(), "start_configuration": START_POSITIONS},
+            **result,
+        })
+    return 1 if result["failed"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
