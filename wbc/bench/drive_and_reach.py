@@ -212,7 +212,7 @@ class GripperPath:
 
 
 def start_configuration(robot: Robot) -> np.ndarray:
-    """q of :data:`START_POSITIONS` with the base at the origin heading +x (joints not named
+    """The q of :data:`START_POSITIONS` with the base at the origin heading +x (joints not named
     at the robot's neutral)."""
     return robot.configuration(START_POSITIONS)
 

@@ -63,7 +63,7 @@ class PeerUnavailable(WbcError):
 
 
 def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str) -> TrackedRun:
-    """wbc's WholeBodyController on the path at ``level`` ("velocity" | "torque").
+    """Track the path with wbc's WholeBodyController at ``level`` ("velocity" | "torque").
 
     Raises:
         PeerUnavailable: ``wbc.wholebody`` has no ``WholeBodyController`` on this branch yet.
