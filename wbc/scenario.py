@@ -18,7 +18,7 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
 import pinocchio as pin
@@ -160,8 +160,8 @@ class _Reader:
     def fail(self, field_path: str, message: str) -> ScenarioError:
         return ScenarioError(self.path, field_path, message)
 
-    def mapping(self, value: Any, where: str, allowed: set[str], required: set[str] = frozenset()
-                ) -> Mapping[str, Any]:
+    def mapping(self, value: Any, where: str, allowed: set[str],
+                required: frozenset[str] | set[str] = frozenset()) -> Mapping[str, Any]:
         if not isinstance(value, Mapping):
             raise self.fail(where, f"expected a mapping, got {_show(value)}")
         for key in value:
@@ -187,7 +187,20 @@ class _Reader:
     def positive(self, value: Any, where: str) -> float:
         return self.number(value, where, 0.0, lo_open=True)
 
+    @overload
+    def vector(self, value: Any, where: str, n: Literal[2],
+               positive: bool = False) -> tuple[float, float]: ...
+
+    @overload
+    def vector(self, value: Any, where: str, n: Literal[3],
+               positive: bool = False) -> tuple[float, float, float]: ...
+
+    @overload
+    def vector(self, value: Any, where: str, n: int,
+               positive: bool = False) -> tuple[float, ...]: ...
+
     def vector(self, value: Any, where: str, n: int, positive: bool = False) -> tuple[float, ...]:
+        """``n`` finite numbers (positive ones if ``positive``) as floats."""
         kind = "positive numbers" if positive else "numbers"
         ok = (isinstance(value, (list, tuple)) and len(value) == n
               and all(isinstance(x, (int, float)) and not isinstance(x, bool)
@@ -330,8 +343,9 @@ def _map(r: _Reader, raw: Any, base_dir: Path) -> MapSpec:
             grid = load_ros_map(file)
         except InvalidInputError as exc:
             raise r.fail("world.map.file", f"not a valid ROS map: {exc}") from exc
-        return MapSpec(size=tuple(float(x) for x in grid.size_xy_m), resolution=grid.resolution,
-                       origin=tuple(float(x) for x in grid.origin_xy), file=file)
+        (sx, sy), (ox, oy) = grid.size_xy_m, grid.origin_xy
+        return MapSpec(size=(float(sx), float(sy)), resolution=grid.resolution,
+                       origin=(float(ox), float(oy)), file=file)
     if "size" not in d:
         raise r.fail("world.map.size", "missing (required unless world.map.file is given)")
     return MapSpec(size=r.vector(d["size"], "world.map.size", 2, positive=True),
@@ -554,7 +568,7 @@ def _check_physics(r: _Reader, s: Scenario) -> None:
     # The start pose must be free of obstacles and shelves (footprint disc of the robot).
     from wbc.robot import load_robot
 
-    radius = load_robot(s.robot.name).base.footprint_radius
+    radius = load_robot(s.robot.name).mobile_base().footprint_radius
     start = np.array([sx0, sy0])
     for i, obs in enumerate(s.obstacles):
         if _disc_hits_obstacle(start, radius, obs):

@@ -154,7 +154,8 @@ class PathPiece:
 
     def end(self) -> tuple[float, float, float, float]:
         """(x, y, yaw, kappa) at ``s = length``."""
-        return tuple(float(v) for v in self.evaluate(self.length))
+        x, y, yaw, kappa = self.evaluate(self.length)
+        return float(x), float(y), float(yaw), float(kappa)
 
 
 @dataclass(frozen=True)
@@ -599,7 +600,7 @@ def _grid_for(section: DriveSection, ds: float):
     return np.concatenate(s_parts), np.concatenate(k_parts), np.concatenate(sharp)
 
 
-def _rows(D, ka, kb, ks, a_max, alpha):
+def _rows(D, ka, kb, ks, a_max, alpha) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Constraints A x + B y <= b on (x, y) = (v_i^2, v_{i+1}^2) of one interval."""
     la, lb = ka / D, kb / D
     A = np.array([-1.0, 1.0, ks - la, la - ks, -lb, lb])
@@ -786,7 +787,7 @@ def time_parameterise(
         raise InvalidInputError(f"limits must be DiffDriveLimits, got {type(limits).__name__}")
     t0 = finite_scalar("t0", t0)
     ds = _positive("ds", ds)
-    profiles = []
+    profiles: list[_TurnProfile | _DriveProfile] = []
     for sec in path.sections:
         if isinstance(sec, TurnInPlace):
             profiles.append(_TurnProfile.make(sec, limits))

@@ -129,7 +129,7 @@ class OccupancyGrid:
             raise InvalidInputError(f"size_xy_m must be two finite sizes > 0 [m], got {size_xy_m}")
         nx = max(1, math.ceil(sx / res - _EPS_CELLS))
         ny = max(1, math.ceil(sy / res - _EPS_CELLS))
-        return cls(np.zeros((ny, nx), dtype=bool), res, origin_xy)
+        return cls(np.zeros((ny, nx), dtype=bool), res, np.asarray(origin_xy, dtype=float))
 
     def with_occupied(self, occupied: np.ndarray) -> OccupancyGrid:
         """A grid with the same geometry (resolution, origin) and another ``occupied`` array."""
@@ -144,7 +144,7 @@ class OccupancyGrid:
     @property
     def shape(self) -> tuple[int, int]:
         """``(ny, nx)``, the shape of ``occupied``."""
-        return self.occupied.shape  # type: ignore[return-value]
+        return self.occupied.shape
 
     @property
     def nx(self) -> int:
@@ -497,7 +497,7 @@ def load_ros_map(map_yaml_path: str | os.PathLike, *, unknown_is_occupied: bool 
     free = (p < free_th) & ~unknown_raw
     unknown = ~(occupied | free)
     blocked = occupied | (unknown if unknown_is_occupied else np.zeros_like(unknown))
-    return OccupancyGrid(np.flipud(blocked), float(meta["resolution"]), origin[:2])
+    return OccupancyGrid(np.flipud(blocked), float(meta["resolution"]), np.asarray(origin[:2]))
 
 
 # ---------------------------------------------------------------------- MovingAI benchmark
@@ -555,7 +555,7 @@ def load_movingai_map(path: str | os.PathLike) -> OccupancyGrid:
             )
         chars = np.frombuffer(row[:width].encode("ascii", "replace"), dtype=np.uint8)
         occupied[r] = ~np.isin(chars, [ord(c) for c in _MOVINGAI_PASSABLE])
-    return OccupancyGrid(occupied, 1.0, (0.0, 0.0))
+    return OccupancyGrid(occupied, 1.0, np.zeros(2))
 
 
 @dataclass(frozen=True)

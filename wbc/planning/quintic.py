@@ -143,13 +143,13 @@ def _boundary_stack(q0, v0, a0, q1, v1, a1):
     arrays = [np.asarray(x, dtype=float) for x in (q0, v0, a0, q1, v1, a1)]
     scalar = all(x.ndim == 0 for x in arrays)
     try:
-        arrays = np.broadcast_arrays(*[np.atleast_1d(x) for x in arrays])
+        broadcast = np.broadcast_arrays(*[np.atleast_1d(x) for x in arrays])
     except ValueError as exc:
         shapes = [np.shape(x) for x in (q0, v0, a0, q1, v1, a1)]
         raise InvalidInputError(
             f"boundary values q0, v0, a0, q1, v1, a1 have mismatched shapes {shapes}"
         ) from exc
-    B = np.stack(arrays)  # (6, n)
+    B = np.stack(broadcast)  # (6, n)
     if B.ndim != 2:
         raise InvalidInputError(f"boundary values must be scalars or 1-D, got shape {B.shape[1:]}")
     if not np.all(np.isfinite(B)):
@@ -201,7 +201,7 @@ def quintic_coefficients_closed_form(q0, v0, a0, q1, v1, a1, T) -> np.ndarray:
     """
     T = _duration(T)
     B, scalar = _boundary_stack(q0, v0, a0, q1, v1, a1)
-    C = _closed_form(*B, T)
+    C = _closed_form(B[0], B[1], B[2], B[3], B[4], B[5], T)
     return C[:, 0] if scalar else C
 
 
@@ -299,7 +299,8 @@ def _normalised_peaks(b: np.ndarray, T) -> tuple[np.ndarray, np.ndarray, np.ndar
     return _max_abs_unit(d1) / T, _max_abs_unit(d2) / T**2, _max_abs_unit(d3) / T**3
 
 
-def quintic_peaks(coefficients, T) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def quintic_peaks(coefficients, T) -> (tuple[np.ndarray, np.ndarray, np.ndarray]
+                                        | tuple[float, float, float]):
     """Exact peaks of |velocity|, |acceleration| and |jerk| of quintic segments over [0, T].
 
     Each peak is the largest absolute value at the ends and at the real roots in [0, T] of the
@@ -320,7 +321,10 @@ def quintic_peaks(coefficients, T) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     C = np.atleast_2d(C.T)  # (n, 6)
     b = C * T ** np.arange(6)
     peaks = _normalised_peaks(b, T)
-    return tuple(float(p[0]) for p in peaks) if scalar else peaks
+    if scalar:
+        pv, pa, pj = peaks
+        return float(pv[0]), float(pa[0]), float(pj[0])
+    return peaks
 
 
 # ---------------------------------------------------------------------------- durations
@@ -743,7 +747,7 @@ class JointTrajectory:
         coeffs = []
         for B, T in zip(Bs, Ts, strict=True):
             if T > 0.0:
-                coeffs.append(_closed_form(*B, T))
+                coeffs.append(_closed_form(B[0], B[1], B[2], B[3], B[4], B[5], T))
             else:  # nothing moves: a constant segment of zero length
                 c = np.zeros((6, B.shape[1]))
                 c[0] = B[0]
