@@ -1,4 +1,7 @@
-# wbc — every target bootstraps .venv from nothing.
+# wbc — every target bootstraps .venv from nothing, with only what it needs:
+#   make demo   the package alone (no test tools, no benchmark peers)
+#   make test   + the test extra (pytest, hypothesis, ruff, playwright, yourdfpy, rosbags)
+#   make setup  the full development environment (.[dev]: tests, docs, benchmarks and their peers)
 PY      ?= python3
 VENV    := .venv
 BIN     := $(VENV)/bin
@@ -8,13 +11,27 @@ SCENARIO ?= scenarios/warehouse_pick.yaml
 PLACO_VENV  := .venv-placo
 PLACO_STAMP := $(PLACO_VENV)/.installed
 
-.PHONY: setup demo test bench bench-wbc lint clean
+.PHONY: setup demo test bench bench-wbc lint docs clean
 
-$(STAMP): pyproject.toml
+$(BIN)/python:
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[dev,bench]'
-	touch $(STAMP)
+
+$(VENV)/.demo: pyproject.toml | $(BIN)/python
+	$(BIN)/pip install --quiet -e .
+	touch $@
+
+$(VENV)/.test: pyproject.toml | $(BIN)/python
+	$(BIN)/pip install --quiet -e '.[test]'
+	touch $@ $(VENV)/.demo
+
+$(VENV)/.docs: pyproject.toml | $(BIN)/python
+	$(BIN)/pip install --quiet -e '.[docs]'
+	touch $@ $(VENV)/.demo
+
+$(STAMP): pyproject.toml | $(BIN)/python
+	$(BIN)/pip install --quiet -e '.[dev]'
+	touch $@ $(VENV)/.test $(VENV)/.docs $(VENV)/.demo
 
 setup: $(STAMP)
 
@@ -24,10 +41,10 @@ $(PLACO_STAMP):
 	$(PLACO_VENV)/bin/pip install --quiet placo==0.10.2
 	touch $(PLACO_STAMP)
 
-demo: $(STAMP)
+demo: $(VENV)/.demo
 	$(BIN)/wbc run $(SCENARIO) --out runs/demo --force
 
-test: $(STAMP)
+test: $(VENV)/.test
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)
@@ -42,8 +59,17 @@ bench-wbc: $(STAMP) $(PLACO_STAMP)
 	mkdir -p runs/bench
 	$(BIN)/wbc bench wbc --json runs/bench/wbc.json
 
-lint: $(STAMP)
+lint: $(VENV)/.test
 	$(BIN)/ruff check wbc viz tests
 
+# Every public module (wbc's and wbc.viz's __all__ name objects, so the modules are listed here).
+DOC_MODULES = $(BIN)/python -c "import pkgutil, wbc, wbc.viz; print(' '.join(['wbc', \
+	'wbc.scenarios'] + [m.name for p in (wbc, wbc.viz) for m in pkgutil.iter_modules(p.__path__, \
+	p.__name__ + '.') if not m.name.split('.')[-1].startswith('_')]))"
+
+docs: $(VENV)/.docs
+	$(BIN)/pdoc --docformat google --output-directory docs/api $$($(DOC_MODULES))
+	@echo "API reference: docs/api/index.html"
+
 clean:
-	rm -rf $(VENV) $(PLACO_VENV) runs .pytest_cache
+	rm -rf $(VENV) $(PLACO_VENV) runs .pytest_cache docs/api
