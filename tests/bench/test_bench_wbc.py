@@ -63,6 +63,8 @@ def test_path_legs_speed_and_rest(robot, path):
     assert np.ptp(p[t <= 16.0, 1]) < 1e-12 and np.ptp(p[t >= 16.0, 0]) < 1e-12
     assert np.allclose(path.pose(7.0).rotation, T0.rotation)
     assert np.allclose(path.twist(7.0), [0.2, 0, 0, 0, 0, 0])
+    T, twist = path.sample(18.0)
+    assert np.allclose(T.translation, path.position(18.0)) and np.allclose(twist[:2], [0, 0.2])
 
 
 def test_path_continuous_and_consistent(path):

@@ -191,6 +191,11 @@ class GripperPath:
         """Reference twist (linear [m/s], angular [rad/s]) at the gripper, world axes (6,)."""
         return np.concatenate([self.velocity(float(t)), np.zeros(3)])
 
+    def sample(self, t: float) -> tuple[pin.SE3, np.ndarray]:
+        """``(T_world_gripper, twist)`` at time t: the task-space reference interface of
+        wbc's WholeBodyController (``set_ee_reference``)."""
+        return self.pose(t), self.twist(t)
+
     def to_dict(self, samples: bool = False) -> dict:
         """JSON-ready description; with ``samples``, the path at every tick of :meth:`times`
         (``t`` [s], ``p`` (N, 3) [m], ``v`` (N, 3) [m/s], ``a`` (N, 3) [m/s^2])."""

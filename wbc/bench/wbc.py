@@ -71,7 +71,8 @@ def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str) -> Trac
     try:
         from wbc.wholebody import WholeBodyController  # noqa: F401
     except ImportError as exc:
-        raise PeerUnavailable(f"wbc.wholebody has no WholeBodyController yet ({exc})") from None
+        raise PeerUnavailable("wbc.wholebody.WholeBodyController is not on this branch "
+                              f"yet ({type(exc).__name__})") from None
     raise PeerUnavailable("wbc.wholebody.WholeBodyController landed but its adapter is not "
                           "written yet")
 
@@ -132,18 +133,22 @@ def run(solvers: tuple[str, ...] = SOLVERS, *, robot: Robot | None = None,
 
 
 def _table(result: dict) -> str:
-    head = (f"{'solver':<14} {'tick median ms':>14} {'tick p95 ms':>11} {'EE RMS mm':>9}"
-            f" {'EE RMS rad':>10} {'max lateral m/s':>15}")
+    head = (f"{'solver':<14} {'tick median ms':>14} {'tick p95 ms':>11} {'QP median ms':>12}"
+            f" {'EE RMS mm':>9} {'EE RMS rad':>10} {'max lateral m/s':>15}")
     lines = [head, "-" * len(head)]
     for name, s in result["solvers"].items():
+        qp = s["notes"].get("qp_solve_median_ms")
+        qp = f"{qp:>12.4f}" if qp is not None else f"{'-':>12}"
         lines.append(
-            f"{name:<14} {s['tick_median_ms']:>14.4f} {s['tick_p95_ms']:>11.4f}"
+            f"{name:<14} {s['tick_median_ms']:>14.4f} {s['tick_p95_ms']:>11.4f} {qp}"
             f" {s['ee_rms_pos_err_m'] * 1e3:>9.4f} {s['ee_rms_rot_err_rad']:>10.2e}"
             f" {s['max_lateral_velocity_mps']:>15.2e}")
     for name, why in result["skipped"].items():
         lines.append(f"{name:<14} (not run: {why})")
     for name, why in result["failed"].items():
         lines.append(f"{name:<14} (FAILED: {why})")
+    lines.append("tick: the solver's whole control step (kinematics, QP set-up and solve); "
+                 "QP: the QP solver's call alone, where it is separate")
     lines.append(ISSUE_FIGURES)
     return "\n".join(lines)
 
