@@ -40,3 +40,18 @@ class UnknownNameError(InvalidInputError, KeyError):
 
 class SimulationDiverged(WbcError, RuntimeError):
     """The simulated state became NaN/inf or exploded; the log up to that step is kept."""
+
+
+class InfeasibleQPError(WbcError, RuntimeError):
+    """A whole-body QP has no solution: its constraints contradict each other.
+
+    Attributes:
+        rows: Names of the constraints that could not all hold (the rows an elastic relaxation
+            had to violate), e.g. ``("q_max[elbow_flex_joint]", "accel_min[base_v]")``.
+        problem: The QP that failed (see :meth:`wbc.wholebody.qp.VelocityQP.build`), to inspect.
+    """
+
+    def __init__(self, message: str, rows: tuple[str, ...] = (), problem=None):
+        super().__init__(message)
+        self.rows = tuple(rows)
+        self.problem = problem

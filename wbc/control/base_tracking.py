@@ -8,8 +8,8 @@ Cascade, as on the robot (cmd_vel at 200 Hz, wheel velocity loops at 1 kHz):
 2. The twist becomes wheel rates ``w = robot.base.wheel_speeds(v, omega)``; if a wheel would
    exceed ``wheel_speed_max`` both (v, omega) are scaled by the same factor, which keeps the
    curvature omega / v (the path's shape) and slows down along it.
-3. Inner loop every call: a wheel velocity PI, ``tau_w = Kp (w_ref - w) + Ki int(w_ref - w) dt``
-   (conditional integration anti-windup), saturated at the wheels' effort limit.
+3. Inner loop every call: the wheel velocity PI
+   (:class:`~wbc.control.wheel_velocity.WheelVelocityPI`), saturated at the effort limit.
 
 Tracking laws (errors in the ROBOT frame)::
 
@@ -42,6 +42,7 @@ import numpy as np
 
 from wbc.angles import wrap_angle
 from wbc.control.rate_limited import RateLimited
+from wbc.control.wheel_velocity import WheelVelocityPI
 from wbc.errors import InvalidInputError, UnknownNameError
 from wbc.robot import BASE_JOINT, Robot
 from wbc.state import State
@@ -129,7 +130,6 @@ class BaseTracker:
 
     gains: KanayamaGains | HeadingPIDGains
     _tick: int | None  # the outer loop's last tick
-    _t_prev: float | None  # time of the last command [s]
     _pid_t: float | None  # time of the last "pid" law update [s]
 
     def __init__(self, robot: Robot, trajectory, law: str = "kanayama", gains=None,
@@ -156,15 +156,11 @@ class BaseTracker:
                             else WheelPIGains(**dict(wheel_gains)))
         self.rate_hz = float(rate_hz)
         self._finite_rate = math.isfinite(self.rate_hz)
-        self._kp, self._ki = float(self.wheel_gains.kp), float(self.wheel_gains.ki)
         self._sampler = (RateLimited(trajectory, rate_hz, "hold") if math.isfinite(rate_hz)
                          else trajectory)
         self._iq = robot.joint_q(BASE_JOINT).start
-        self.idx_wheels = np.array([robot.joint_v(self.base.right_wheel).start,
-                                    robot.joint_v(self.base.left_wheel).start], dtype=np.int64)
-        self.idx_v = self.idx_wheels
-        self._tau_max = [float(x) for x in np.array(robot.effort_limit)[self.idx_wheels]]
-        self._i_right, self._i_left = (int(i) for i in self.idx_wheels)  # scalar indexing
+        self._wheels = WheelVelocityPI(robot, self.wheel_gains.kp, self.wheel_gains.ki)
+        self.idx_v = self._wheels.idx_v
         self._w_max = self.base.limits.wheel_speed_max
         self.reset()
 
@@ -182,10 +178,9 @@ class BaseTracker:
     def reset(self) -> None:
         """Zero the integrators and forget the held twist."""
         self._tick = None
-        self._t_prev = None
         if isinstance(self._sampler, RateLimited):
             self._sampler.reset()
-        self._wheel_integral = [0.0, 0.0]
+        self._wheels.reset()
         self._pid_state = np.zeros(4)  # integral of e_d, e_h; previous e_d, e_h
         self._pid_t = None
         self.twist_command = (0.0, 0.0)
@@ -252,25 +247,5 @@ class BaseTracker:
             self.reference = ref
             self.twist_command = self.saturate(*self.twist(t, self.pose(q), ref))
             self.wheel_speed_ref = tuple(self.base.wheel_speeds(*self.twist_command))
-        dt = 0.0 if self._t_prev is None else t - self._t_prev
-        self._t_prev = t
-        kp, ki = self._kp, self._ki
-        integral = self._wheel_integral
-        i_r, i_l = self._i_right, self._i_left
-        w_ref_r, w_ref_l = self.wheel_speed_ref
-        lim_r, lim_l = self._tau_max
-        tau = np.zeros(v.shape[0])
-        tau[i_r] = _pi_step(w_ref_r - v[i_r], integral, 0, dt, kp, ki, lim_r)
-        tau[i_l] = _pi_step(w_ref_l - v[i_l], integral, 1, dt, kp, ki, lim_l)
-        return tau
+        return self._wheels.command(t, v, self.wheel_speed_ref)
 
-
-def _pi_step(err: float, integral: list, k: int, dt: float, kp: float, ki: float,
-             lim: float) -> float:
-    """One PI update with conditional-integration anti-windup; returns the saturated output."""
-    if dt > 0.0:
-        trial = kp * err + ki * (integral[k] + dt * err)
-        if not ((trial > lim and err > 0.0) or (trial < -lim and err < 0.0)):
-            integral[k] += dt * err
-    u = kp * err + ki * integral[k]
-    return lim if u > lim else (-lim if u < -lim else u)

@@ -42,3 +42,24 @@ def bounded_joints(robot: Robot, joints: Sequence[str] | None
     kept = tuple(n for n, k in zip(names, keep, strict=True) if k)
     return (kept, cols[keep], lo[iq][keep].copy(),
             hi[iq][keep].copy())
+
+
+class JointReader:
+    """Positions of named joints from q by index arithmetic (fast, for every control tick).
+
+    A revolute or prismatic joint is ``q[i]``; a continuous one (nq = 2, (cos, sin)) is
+    ``atan2(q[i + 1], q[i])`` in (-pi, pi].
+    """
+
+    def __init__(self, robot: Robot, joints: Sequence[str]):
+        self.joints = tuple(joints)
+        self._iq = np.array([robot.joint_q(j).start for j in self.joints], dtype=np.int64)
+        self._cont = np.array([robot.is_continuous(j) for j in self.joints], dtype=bool)
+        self._ic = self._iq[self._cont]
+
+    def positions(self, q: np.ndarray) -> np.ndarray:
+        """The joints' positions (n,) [rad | m]."""
+        out = q[self._iq].astype(float)
+        if self._ic.size:
+            out[self._cont] = np.arctan2(q[self._ic + 1], q[self._ic])
+        return out

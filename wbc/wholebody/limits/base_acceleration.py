@@ -54,4 +54,4 @@ class BaseAccelerationLimit(Limit):
         """``+-(v, omega) <= +-(v0, omega0) + acc_max dt``."""
         nu0 = conf.nu[:2]
         step = self.acc_max * dt
-        return self._G, np.r_[nu0 + step, step - nu0]
+        return self._G, np.concatenate((nu0 + step, step - nu0))

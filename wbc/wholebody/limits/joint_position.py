@@ -21,7 +21,7 @@ from wbc.configuration import Configuration
 from wbc.errors import InvalidInputError
 from wbc.kinematics import ReducedCoordinates
 from wbc.robot import Robot
-from wbc.wholebody._joints import bounded_joints
+from wbc.wholebody._joints import JointReader, bounded_joints
 from wbc.wholebody.limits.limit import Limit
 
 __all__ = ["JointPositionLimit"]
@@ -46,6 +46,7 @@ class JointPositionLimit(Limit):
             if not (np.isfinite(value) and ok):
                 raise InvalidInputError(f"JointPositionLimit.{name}: got {value!r}")
         self.joints, cols, self._lo, self._hi = bounded_joints(robot, joints)
+        self._reader = JointReader(robot, self.joints)
         self.gain, self.margin = float(gain), float(margin)
         self.recovery_speed = float(recovery_speed)
         n = len(self.joints)
@@ -64,6 +65,6 @@ class JointPositionLimit(Limit):
 
     def inequalities(self, conf: Configuration, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """``G nu <= h`` with ``h = max(gain (distance - margin), -recovery_speed)``."""
-        q = conf.joint_positions(self.joints)
-        h = self.gain * np.r_[self._hi - q, q - self._lo] - self.gain * self.margin
+        q = self._reader.positions(conf.q)
+        h = self.gain * (np.concatenate((self._hi - q, q - self._lo)) - self.margin)
         return self._G, np.maximum(h, -self.recovery_speed)

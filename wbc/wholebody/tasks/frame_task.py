@@ -77,6 +77,20 @@ class FrameTask(Task):
         if not np.any(self.twist_target):
             return None
         E = self._E(conf)
+        return pin.Jlog6(E) @ self._ad_target(E)
+
+    def _ad_target(self, E: pin.SE3) -> np.ndarray:
         R = self.T_world_target.rotation
-        V_b = np.r_[R.T @ self.twist_target[:3], R.T @ self.twist_target[3:]]
-        return pin.Jlog6(E) @ (E.inverse().action @ V_b)
+        V_b = np.concatenate((R.T @ self.twist_target[:3], R.T @ self.twist_target[3:]))
+        return E.inverse().action @ V_b
+
+    def residual(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray]:
+        """As :meth:`Task.residual`, with E and Jlog6(E) computed once."""
+        E = self._E(conf)
+        Jlog = pin.Jlog6(E)
+        J = Jlog @ conf.frame_jacobian_nu(self.frame, _LOCAL)
+        b = -self.gain * np.array(pin.log6(E).vector)
+        if np.any(self.twist_target):
+            b = b + Jlog @ self._ad_target(E)
+        w = self.weight
+        return w[:, None] * J, w * b

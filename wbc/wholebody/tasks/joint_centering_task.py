@@ -16,7 +16,7 @@ import numpy as np
 from wbc.configuration import Configuration
 from wbc.kinematics import ReducedCoordinates
 from wbc.robot import Robot
-from wbc.wholebody._joints import bounded_joints
+from wbc.wholebody._joints import JointReader, bounded_joints
 from wbc.wholebody.tasks.task import Task
 
 __all__ = ["JointCenteringTask"]
@@ -42,13 +42,14 @@ class JointCenteringTask(Task):
         self.joints, cols, lo, hi = bounded_joints(robot, joints)
         self._mid = 0.5 * (lo + hi)
         self._half = 0.5 * (hi - lo)
+        self._reader = JointReader(robot, self.joints)
         self._J = np.zeros((len(self.joints), ReducedCoordinates.of(robot).n))
         self._J[np.arange(len(self.joints)), cols] = 1.0 / self._half
         self._J.setflags(write=False)
 
     def error(self, conf: Configuration) -> np.ndarray:
         """``(q - mid) / half_range`` (n,), dimensionless."""
-        return (conf.joint_positions(self.joints) - self._mid) / self._half
+        return (self._reader.positions(conf.q) - self._mid) / self._half
 
     def jacobian(self, conf: Configuration) -> np.ndarray:
         """``diag(1 / half_range)`` on the joints' columns (n, n_nu), constant."""

@@ -16,7 +16,7 @@ from wbc.configuration import Configuration
 from wbc.errors import InvalidInputError
 from wbc.kinematics import ReducedCoordinates
 from wbc.robot import Robot
-from wbc.wholebody._joints import joint_columns
+from wbc.wholebody._joints import JointReader, joint_columns
 from wbc.wholebody.tasks.task import Task
 
 __all__ = ["PostureTask"]
@@ -48,6 +48,7 @@ class PostureTask(Task):
                                     f"got {len(weight)}")
         super().__init__(gain, weight)
         self._continuous = np.array([robot.is_continuous(j) for j in self.joints])
+        self._reader = JointReader(robot, self.joints)
         self._J = np.zeros((len(self.joints), ReducedCoordinates.of(robot).n))
         self._J[np.arange(len(self.joints)), self.columns] = 1.0
         self._J.setflags(write=False)
@@ -71,13 +72,13 @@ class PostureTask(Task):
 
     def set_target_from_configuration(self, conf: Configuration) -> None:
         """Aim at the joints' current positions, at rest."""
-        self.set_target(conf.joint_positions(self.joints))
+        self.set_target(self._reader.positions(conf.q))
 
     def error(self, conf: Configuration) -> np.ndarray:
         """``q - q_target`` (n,), wrapped for continuous joints."""
         if self.target is None:
             raise InvalidInputError("PostureTask: no target; call set_target")
-        e = conf.joint_positions(self.joints) - self.target
+        e = self._reader.positions(conf.q) - self.target
         e[self._continuous] = wrap_angle(e[self._continuous])
         return e
 

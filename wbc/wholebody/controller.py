@@ -1,0 +1,223 @@
+"""The whole-body controller: one QP per control tick moves the base and the arm together.
+
+Velocity level (``level: velocity``). Every tick (``rate_hz``, one QP per control tick) the
+:class:`~wbc.wholebody.qp.VelocityQP` of
+
+* a gripper pose task (:class:`~wbc.wholebody.tasks.FrameTask`) toward the task-space reference
+  ``ee_reference.sample(t) -> (T_world_gripper, twist)`` when there is one;
+* a base pose task (:class:`~wbc.wholebody.tasks.BaseTask`) toward the base reference
+  ``sample(t) -> (x, y, yaw, v, omega)``;
+* a posture task (:class:`~wbc.wholebody.tasks.PostureTask`) toward the joint reference
+  ``sample(t) -> (q, v, a)``; with no gripper reference the base and posture tasks get the
+  ``tracking_weight`` and the controller follows the joint and base plans, with one they are
+  regularisers;
+* joint-range centring (optional), and the limits: joint positions (velocity dampers), joint,
+  base and wheel speeds, base accelerations
+
+gives nu = (v, omega, joint rates) over the base and the reference's joints (the gripper's
+fingers stay with the gripper controller). The base enters through its admissible directions S
+only: nothing can ask it to slide sideways. nu then drives the low-level loops: the wheel
+joint rates ``S_wheels nu`` go to the wheel velocity PI (every call), and the joint rates are
+integrated into references ``q_ref(t_k+1) = q_ref(t_k) + nu dt`` (with ``v_ref = nu``,
+``a_ref`` the change of nu over the period) that computed torque tracks (every call).
+
+The QP sees the base where it is (measured) and the joints where they are commanded (the
+integrated references), so the base's drift is corrected by the tasks while the joints' fast
+tracking stays with computed torque.
+
+Torque level (``level: torque``): :mod:`wbc.wholebody.dynamics_qp`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from wbc.configuration import Configuration
+from wbc.control.computed_torque import ComputedTorque
+from wbc.control.wheel_velocity import WheelVelocityPI
+from wbc.errors import InvalidInputError
+from wbc.robot import Robot
+from wbc.state import State
+from wbc.wholebody._joints import joint_columns
+from wbc.wholebody.limits import (
+    BaseAccelerationLimit,
+    JointPositionLimit,
+    VelocityLimit,
+    WheelSpeedLimit,
+)
+from wbc.wholebody.options import WholeBodyOptions
+from wbc.wholebody.qp import QPProblem, VelocityQP
+from wbc.wholebody.tasks import BaseTask, FrameTask, JointCenteringTask, PostureTask
+
+__all__ = ["WholeBodyController"]
+
+
+class _IntegratedReference:
+    """The joint references integrated from nu: ``sample(t) -> (q_k + v (t - t_k), v, a)``."""
+
+    def __init__(self, joint_names: tuple[str, ...], q: np.ndarray):
+        self.joint_names = joint_names
+        self.t_k = 0.0
+        self.q = np.array(q, dtype=float)
+        self.v = np.zeros_like(self.q)
+        self.a = np.zeros_like(self.q)
+
+    def sample(self, t):
+        s = float(t) - self.t_k
+        return self.q + self.v * s, self.v, self.a
+
+
+class WholeBodyController:
+    """Base and arm from one QP per tick (module docstring); ``command(t, state) -> tau``.
+
+    Args:
+        robot: A robot with a differential-drive base.
+        arm_ref: Joint reference of the controlled joints, ``sample(t) -> (q, v, a)``, with
+            ``joint_names`` (e.g. a :class:`~wbc.references.JointReference`).
+        base_ref: Base reference, ``sample(t) -> (x, y, yaw, v, omega)``.
+        options: :class:`WholeBodyOptions` (or a mapping of its fields).
+        ee_frame: The gripper frame of the pose task (default ``robot.end_effector``).
+        gains: Overrides of the robot.yaml gains of the low-level loops
+            (``computed_torque: {kp, kd, ki}``, ``wheel_velocity: {kp, ki}``).
+
+    Attributes:
+        qp: The :class:`~wbc.wholebody.qp.VelocityQP` (its tasks, limits and events).
+        nu: The last commanded nu.
+        last_problem: The last tick's :class:`~wbc.wholebody.qp.QPProblem`.
+        idx_v: The v indices this controller drives (wheels and the reference's joints).
+    """
+
+    def __init__(self, robot: Robot, arm_ref, base_ref, options=None, *,
+                 ee_frame: str | None = None, gains=None):
+        if robot.base is None:
+            raise InvalidInputError(f"WholeBodyController: robot {robot.name!r} has no mobile "
+                                    "base")
+        if not isinstance(options, WholeBodyOptions):
+            options = WholeBodyOptions.from_mapping(options)
+        if options.level != "velocity":
+            raise InvalidInputError("WholeBodyController: level 'torque' is "
+                                    "TorqueWholeBodyController's")
+        self.robot = robot
+        self.options = o = options
+        self.arm_ref, self.base_ref = arm_ref, base_ref
+        self.ee_reference = None
+        gains = dict(gains or {})
+        self.joints, cols = joint_columns(robot, tuple(arm_ref.joint_names))
+        self.conf = Configuration(robot, robot.neutral())
+        n_nu = self.conf.reduced.n
+        self._cols_joints = cols
+        self.ee_task = FrameTask(ee_frame or robot.end_effector, o.ee_position_weight,
+                                 o.ee_orientation_weight, o.ee_gain)
+        self.base_task = BaseTask(robot, o.tracking_weight, o.tracking_weight, o.base_gain)
+        self.posture_task = PostureTask(robot, self.joints, o.tracking_weight, o.posture_gain)
+        tasks = [self.base_task, self.posture_task]
+        if o.centering_weight > 0:
+            tasks.append(JointCenteringTask(robot, self.joints, o.centering_weight))
+        limits = [JointPositionLimit(robot, self.joints, o.joint_limit_gain, o.joint_limit_margin),
+                  VelocityLimit(robot, self.joints, o.velocity_scale),
+                  WheelSpeedLimit(robot, o.velocity_scale), BaseAccelerationLimit(robot)]
+        self.qp = VelocityQP(tasks, limits, n_nu, columns=np.r_[[0, 1], cols],
+                             on_infeasible=o.on_infeasible)
+        self._tasks_tracking = tasks
+        self._tasks_ee = [self.ee_task, *tasks]
+        self._ref = _IntegratedReference(self.joints, np.zeros(len(self.joints)))
+        ct = dict(gains.get("computed_torque", {}))
+        self.joint_loop = ComputedTorque(robot, self.joints, self._ref, kp=ct.get("kp"),
+                                         kd=ct.get("kd"), ki=ct.get("ki"), rate_hz=math.inf)
+        wg = {**(robot.gains.get("wheel_velocity") or {}), **gains.get("wheel_velocity", {})}
+        self.wheel_loop = WheelVelocityPI(robot, wg.get("kp", 8.0), wg.get("ki", 20.0))
+        self.idx_v = np.array(sorted({*self.joint_loop.idx_v.tolist(),
+                                      *self.wheel_loop.idx_v.tolist()}), dtype=np.int64)
+        S = self.conf.S
+        self._S_wheels = S[self.wheel_loop.idx_v]
+        self._dt = 1.0 / o.rate_hz
+        self.reset()
+
+    # ----------------------------------------------------------------- references
+    def set_ee_reference(self, reference) -> None:
+        """Track ``reference.sample(t) -> (T_world_gripper, twist (6,))`` with the gripper
+        (twist in world axes at the gripper, linear first); None returns to joint tracking."""
+        if reference is not None and not hasattr(reference, "sample"):
+            raise InvalidInputError(f"WholeBodyController: reference {reference!r} has no "
+                                    "sample(t)")
+        self.ee_reference = reference
+        o = self.options
+        if reference is None:
+            self.qp.tasks = self._tasks_tracking
+            self.base_task.weight = np.full(3, o.tracking_weight)
+            self.posture_task.weight = o.tracking_weight
+        else:
+            self.qp.tasks = self._tasks_ee
+            self.base_task.weight = np.array([o.base_position_weight] * 2
+                                             + [o.base_heading_weight])
+            self.posture_task.weight = o.posture_weight
+
+    def reset(self) -> None:
+        """Forget the integrated references and the loops' state (the next tick starts over)."""
+        self._tick: int | None = None
+        self._t_k: float | None = None
+        self.nu = np.zeros(self.conf.reduced.n)
+        self._w_ref = (0.0, 0.0)
+        self._started = False
+        self.last_problem: QPProblem | None = None
+        self.joint_loop.reset()
+        self.wheel_loop.reset()
+
+    # ----------------------------------------------------------------- payload
+    def set_payload(self, frame: str, inertia: pin.Inertia, T_frame_payload: pin.SE3) -> None:
+        """Tell the joint loop's model of a held object."""
+        self.joint_loop.set_payload(frame, inertia, T_frame_payload)
+
+    def clear_payload(self) -> None:
+        """The joint loop's model holds nothing."""
+        self.joint_loop.clear_payload()
+
+    # ----------------------------------------------------------------- control
+    def command(self, t: float, state: State) -> np.ndarray:
+        """Efforts (nv,) [N m | N] on the wheels and the controlled joints."""
+        tick = math.floor(t * self.options.rate_hz + 1e-9)
+        if tick != self._tick:
+            self._tick = tick
+            self.update(t, state)
+        tau = self.joint_loop.command(t, state)
+        tau += self.wheel_loop.command(t, state.v, self._w_ref)
+        return tau
+
+    def update(self, t: float, state: State) -> np.ndarray:
+        """One control tick: build and solve the QP, integrate the references; returns nu."""
+        ref = self._ref
+        if not self._started:
+            ref.q = np.array([self.robot.get_joint(state.q, j) for j in self.joints])
+            self._started = True
+            dt = self._dt
+        else:
+            dt = t - self._t_k
+            ref.q = ref.q + ref.v * dt
+        self._t_k = t
+        q = np.array(state.q, dtype=float)
+        for j, value in zip(self.joints, ref.q, strict=True):
+            self.robot.set_joint(q, j, value)  # the base where it is, the joints as commanded
+        self.conf.update(q, self.conf.S @ self.nu)
+        self._set_targets(t)
+        problem = self.qp.build(self.conf, self._dt)
+        nu = self.qp.solve(problem, t)
+        self.last_problem = problem
+        v_new = nu[self._cols_joints]
+        ref.a = (v_new - ref.v) / dt if dt > 0 else np.zeros_like(v_new)
+        ref.v = v_new
+        ref.t_k = t
+        self.nu = nu
+        self._w_ref = tuple(self._S_wheels @ nu)
+        return nu
+
+    def _set_targets(self, t: float) -> None:
+        x, y, yaw, v, omega = self.base_ref.sample(t)[:5]
+        self.base_task.set_target_from_twist((x, y, yaw), v, omega)
+        q_r, v_r, _ = self.arm_ref.sample(t)
+        self.posture_task.set_target(q_r, v_r)
+        if self.ee_reference is not None:
+            T, twist = self.ee_reference.sample(t)
+            self.ee_task.set_target(T, twist)
