@@ -54,7 +54,14 @@ planner:
   corner_cutting: false
 
 control:
-  arm: computed_torque          # pid | computed_torque
+  arm: computed_torque          # pid | computed_torque | whole_body (one QP moves base and arm)
+  # whole_body:                 # options of arm: whole_body (a whole_body section alone selects it)
+  #   level: velocity           # velocity (QP in nu -> wheel PI + computed torque) | torque
+  #   ee_gain: 20.0             # [1/s] gripper pose task; ee_position_weight, ee_orientation_weight
+  #   posture_weight: 0.01      # joint reference as a regulariser while the gripper has a target
+  #   tracking_weight: 1.0      # joint and base plans followed when the gripper has none
+  #   velocity_scale: 1.0       # fraction of the joint, base and wheel speed limits used
+  #   on_infeasible: raise      # raise (error naming the constraints) | slack (report event)
   base: kanayama                # pid | kanayama
   rate_hz: 200                  # trajectory streaming rate [Hz] (joint loops run every sim step)
   grasp_effort: 60.0            # [N] max effort per finger

@@ -73,7 +73,13 @@ MISTAKES = [
     ("planner.heuristic", "straight", "planner.heuristic: expected one of octile"),
     ("sim.dt", 0.0, "sim.dt: expected a number in [1e-05, 0.01], got 0.0"),
     ("sim.seed", -3, "sim.seed: expected a non-negative integer, got -3"),
-    ("control.arm", "magic", "control.arm: expected one of pid, computed_torque"),
+    ("control.arm", "magic", "control.arm: expected one of pid, computed_torque, whole_body"),
+    ("control.whole_body", {"level": "jerk"},
+     "control.whole_body.level: expected one of velocity, torque, got 'jerk'"),
+    ("control.whole_body", {"ee_gain": -1.0},
+     "control.whole_body.ee_gain: expected a finite number >= 0"),
+    ("control.whole_body", {"ee_gian": 1.0},
+     "control.whole_body.ee_gian: unknown key (did you mean 'ee_gain'?)"),
     ("world.shelves.0.boards", [0.35, 2.0], "world.shelves[0].boards[1]: expected a number in"),
     ("world.zones.0.size", [0.4], "world.zones[0].size: expected 2 positive numbers, got [0.4]"),
     ("world.map.size", _DELETE, "world.map.size: missing"),
@@ -93,6 +99,17 @@ def test_each_mistake_names_file_field_and_expectation(tmp_path, field, value, m
     text = str(err.value)
     assert text.startswith(f"{path}: "), text
     assert message in text, text
+
+
+def test_a_whole_body_section_selects_the_whole_body_controller(tmp_path):
+    doc = base_doc()
+    doc["control"].pop("arm", None)
+    doc["control"]["whole_body"] = {"level": "velocity", "ee_gain": 15.0}
+    sc = scenario.load(write(tmp_path, doc))
+    assert sc.control.arm == "whole_body" and sc.control.whole_body.ee_gain == 15.0
+    doc["control"]["arm"] = "pid"
+    with pytest.raises(ScenarioError, match=r"control\.whole_body: applies to arm: whole_body"):
+        scenario.load(write(tmp_path, doc))
 
 
 def test_typos_in_keys_are_rejected_with_a_suggestion(tmp_path):

@@ -84,7 +84,8 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
         gripper.set_command(gripper.gap(q0), gripper.limit)
     controller = build_controller(robot, arm_ref, base_ref, gripper, arm=scenario.control.arm,
                                   base=scenario.control.base, gains=scenario.control.gains,
-                                  rate_hz=scenario.control.rate_hz)
+                                  rate_hz=scenario.control.rate_hz,
+                                  whole_body=scenario.control.whole_body)
     conf = Configuration(robot, q0)  # the robot's FK at the latest state, shared below
     env = SimulatedWorld(world, sim, conf, payload_listeners=[controller.arm])
     ctx = TaskContext(robot=robot, scenario=scenario, env=env, grid=grid,

@@ -14,6 +14,7 @@ times in seconds.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -25,6 +26,7 @@ import pinocchio as pin
 import yaml
 
 from wbc.errors import InvalidInputError
+from wbc.wholebody.options import WholeBodyOptions
 from wbc.world import DropZone, Obstacle, Shelf, World, WorldObject
 
 SURFACE_TOLERANCE = 0.005  # [m] an object "rests on" a surface when its bottom is this close
@@ -83,11 +85,12 @@ class ControlSpec:
     """The ``control`` section: the arm's and base's controllers, their streaming rate [Hz], gain
     overrides and the grasp effort."""
 
-    arm: str = "computed_torque"  # pid | computed_torque
+    arm: str = "computed_torque"  # pid | computed_torque | whole_body
     base: str = "kanayama"  # pid | kanayama
     rate_hz: float = 200.0  # trajectory streaming rate
     gains: Mapping[str, Any] = field(default_factory=dict)  # overrides of robot.yaml gains
     grasp_effort: float = 60.0  # [N] max effort per finger when grasping
+    whole_body: WholeBodyOptions = field(default_factory=WholeBodyOptions)  # arm: whole_body
 
 
 @dataclass(frozen=True)
@@ -465,12 +468,32 @@ def _control(r: _Reader, raw: Any) -> ControlSpec:
     def gains(v: Any, w: str) -> Mapping[str, Any]:
         return dict(r.mapping(v, w, {"pid", "computed_torque", "base", "wheel_velocity"}))
 
-    return _section(r, raw, "control", {
-        "arm": lambda v, w: r.string(v, w, ("pid", "computed_torque")),
+    def whole_body(v: Any, w: str) -> WholeBodyOptions:
+        d = r.mapping(v if v is not None else {}, w,
+                      {f.name for f in dataclasses.fields(WholeBodyOptions)})
+        try:
+            return WholeBodyOptions(**d)
+        except InvalidInputError as exc:  # "whole_body.<field>: <what was expected>"
+            field_name, _, message = str(exc).partition(": ")
+            raise r.fail(f"control.{field_name}", message) from None
+
+    spec = _section(r, raw, "control", {
+        "arm": lambda v, w: r.string(v, w, ("pid", "computed_torque", "whole_body")),
         "base": lambda v, w: r.string(v, w, ("pid", "kanayama")),
         "rate_hz": lambda v, w: r.number(v, w, 1.0, 1000.0),
         "gains": gains,
-        "grasp_effort": lambda v, w: r.number(v, w, 0.0, 60.0, lo_open=True)}, ControlSpec)
+        "grasp_effort": lambda v, w: r.number(v, w, 0.0, 60.0, lo_open=True),
+        "whole_body": whole_body}, ControlSpec)
+    # A whole_body section alone selects the whole-body controller; with another arm law it
+    # would be silently unused.
+    given = raw if isinstance(raw, Mapping) else {}
+    if "whole_body" in given:
+        if "arm" not in given:
+            spec = dataclasses.replace(spec, arm="whole_body")
+        elif spec.arm != "whole_body":
+            raise r.fail("control.whole_body", f"applies to arm: whole_body only, but arm is "
+                                               f"{spec.arm!r}; remove one of them")
+    return spec
 
 
 def _sim(r: _Reader, raw: Any) -> SimSpec:

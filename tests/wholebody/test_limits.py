@@ -51,7 +51,8 @@ def test_joint_position_damper_lets_a_joint_approach_but_not_cross(robot):
     assert hi[i] - 1e-3 < q[i] <= hi[i]
     q[i] = hi[i] + 0.05  # outside: must come back, at no more than the recovery speed
     G, h = lim.inequalities(Configuration(robot, q), dt)
-    assert h[0] == pytest.approx(-lim.recovery_speed)
+    v_half = 0.5 * robot.velocity_limit[robot.joint_v("elbow_flex_joint").start]
+    assert h[0] == pytest.approx(-min(lim.recovery_speed, v_half))
 
 
 def test_velocity_limit_rows_are_the_base_twist_and_joint_rates(robot):

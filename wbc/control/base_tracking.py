@@ -47,7 +47,8 @@ from wbc.errors import InvalidInputError, UnknownNameError
 from wbc.robot import BASE_JOINT, Robot
 from wbc.state import State
 
-__all__ = ["BaseTracker", "HeadingPIDGains", "KanayamaGains", "WheelPIGains", "tracking_errors"]
+__all__ = ["BaseTracker", "HeadingPIDGains", "KanayamaGains", "WheelPIGains", "kanayama_twist",
+           "tracking_errors"]
 
 LAWS = ("kanayama", "pid")
 
@@ -112,6 +113,21 @@ def tracking_errors(pose, reference) -> tuple[float, float, float]:
     dx, dy = reference[0] - x, reference[1] - y
     c, s = math.cos(yaw), math.sin(yaw)
     return c * dx + s * dy, -s * dx + c * dy, wrap_angle(reference[2] - yaw)
+
+
+def kanayama_twist(pose, reference, gains: KanayamaGains) -> tuple[float, float]:
+    """The Kanayama law (module docstring): ``(v [m/s], omega [rad/s])`` toward the reference.
+
+    Args:
+        pose: Robot (x, y, yaw) [m, m, rad].
+        reference: ``(x_r, y_r, yaw_r, v_r, omega_r)``.
+        gains: The law's gains.
+    """
+    e_x, e_y, e_th = tracking_errors(pose, reference)
+    v_r, w_r = reference[3], reference[4]
+    v = v_r * math.cos(e_th) + gains.kx * e_x
+    omega = w_r + v_r * (gains.ky * e_y + gains.ktheta * math.sin(e_th))
+    return v, omega
 
 
 class BaseTracker:
@@ -195,13 +211,11 @@ class BaseTracker:
     # ----------------------------------------------------------------- outer loop
     def twist(self, t: float, pose, reference) -> tuple[float, float]:
         """The tracking law: (v [m/s], omega [rad/s]) before wheel-speed saturation."""
-        e_x, e_y, e_th = tracking_errors(pose, reference)
-        v_r, w_r = reference[3], reference[4]
         g = self.gains  # its type is the law's: KanayamaGains for "kanayama"
         if isinstance(g, KanayamaGains):
-            v = v_r * math.cos(e_th) + g.kx * e_x
-            omega = w_r + v_r * (g.ky * e_y + g.ktheta * math.sin(e_th))
-            return v, omega
+            return kanayama_twist(pose, reference, g)
+        e_x, e_y, e_th = tracking_errors(pose, reference)
+        v_r, w_r = reference[3], reference[4]
         d = math.hypot(e_x, e_y)
         e_d = math.copysign(d, e_x)
         bearing = math.atan2(e_y, e_x)

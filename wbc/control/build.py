@@ -3,12 +3,14 @@
 The arm controller (computed torque or PID) tracks the reference of the robot's
 ``tracked_joints`` (torso, arm, head); the base tracker (Kanayama or PID) turns the base
 reference into wheel torques; the gripper runs its position + max-effort loop. They act on
-disjoint joints, so their efforts add (:class:`wbc.control.compose.Composite`). A whole-body QP
-controller replaces this through the same ``command(t, state) -> tau`` method.
+disjoint joints, so their efforts add (:class:`wbc.control.compose.Composite`). The whole-body
+QP controller (``arm="whole_body"``, :mod:`wbc.wholebody.controller`) replaces the arm and base
+parts through the same ``command(t, state) -> tau`` method.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -24,10 +26,12 @@ from wbc.control.pid import JointPID
 from wbc.errors import InvalidInputError
 from wbc.robot import Robot
 from wbc.state import State
+from wbc.wholebody.controller import WholeBodyController
+from wbc.wholebody.options import WholeBodyOptions
 
 __all__ = ["ARM_LAWS", "RobotController", "build_controller"]
 
-ARM_LAWS = ("computed_torque", "pid")
+ARM_LAWS = ("computed_torque", "pid", "whole_body")
 
 
 @dataclass
@@ -35,13 +39,14 @@ class RobotController:
     """The arm, base and gripper controllers of one robot, summed.
 
     Attributes:
-        arm: The joint controller of the tracked joints (it carries the payload model).
-        base: The base tracker.
+        arm: The joint controller of the tracked joints (it carries the payload model), or
+            the whole-body controller (tracked joints and wheels).
+        base: The base tracker (None under the whole-body controller, which drives the wheels).
         gripper: The gripper controller, or None.
     """
 
-    arm: ComputedTorque | JointPID
-    base: BaseTracker
+    arm: ComputedTorque | JointPID | WholeBodyController
+    base: BaseTracker | None
     gripper: GripperController | None
     _sum: Composite = field(init=False, repr=False)
 
@@ -73,7 +78,8 @@ class RobotController:
 def build_controller(robot: Robot, arm_ref, base_ref, gripper: GripperController | None, *,
                      arm: str = "computed_torque", base: str = "kanayama",
                      gains: Mapping[str, Any] | None = None,
-                     rate_hz: float = 200.0) -> RobotController:
+                     rate_hz: float = 200.0,
+                     whole_body: WholeBodyOptions | None = None) -> RobotController:
     """The robot's controllers over its references.
 
     Args:
@@ -85,7 +91,9 @@ def build_controller(robot: Robot, arm_ref, base_ref, gripper: GripperController
         base: The base law (see :class:`~wbc.control.base_tracking.BaseTracker`).
         gains: Overrides of the robot.yaml gains: ``computed_torque: {kp, kd}``,
             ``pid: {joint: {kp, ki, kd}}``, ``base: {...}``, ``wheel_velocity: {kp, ki}``.
-        rate_hz: The rate at which references stream to the controllers [Hz].
+        rate_hz: The rate at which references stream to the controllers [Hz] (the
+            whole-body QP's rate too).
+        whole_body: Options of ``arm="whole_body"`` (:class:`WholeBodyOptions`).
 
     Raises:
         InvalidInputError: An unknown law.
@@ -97,6 +105,10 @@ def build_controller(robot: Robot, arm_ref, base_ref, gripper: GripperController
         ct = dict(gains.get("computed_torque", {}))
         arm_ctrl = ComputedTorque(robot, joints, arm_ref, kp=ct.get("kp"), kd=ct.get("kd"),
                                   rate_hz=rate_hz)
+    elif arm == "whole_body":
+        options = dataclasses.replace(whole_body or WholeBodyOptions(), rate_hz=rate_hz)
+        wb = WholeBodyController(robot, arm_ref, base_ref, options, gains=gains)
+        return RobotController(wb, None, gripper)
     elif arm == "pid":
         pid = {**robot.gains.get("pid", {}), **gains.get("pid", {})}
         arm_ctrl = JointPID(robot, joints, arm_ref, gains=pid, rate_hz=rate_hz)

@@ -5,8 +5,10 @@ Velocity level (``level: velocity``). Every tick (``rate_hz``, one QP per contro
 
 * a gripper pose task (:class:`~wbc.wholebody.tasks.FrameTask`) toward the task-space reference
   ``ee_reference.sample(t) -> (T_world_gripper, twist)`` when there is one;
-* a base pose task (:class:`~wbc.wholebody.tasks.BaseTask`) toward the base reference
-  ``sample(t) -> (x, y, yaw, v, omega)``;
+* the base reference ``sample(t) -> (x, y, yaw, v, omega)``: with no gripper reference its
+  path is followed by the Kanayama twist (:class:`~wbc.wholebody.tasks.BaseTwistTask`), with one
+  a base pose task (:class:`~wbc.wholebody.tasks.BaseTask`, weights 0 by default) lets the base
+  go where the gripper needs it;
 * a posture task (:class:`~wbc.wholebody.tasks.PostureTask`) toward the joint reference
   ``sample(t) -> (q, v, a)``; with no gripper reference the base and posture tasks get the
   ``tracking_weight`` and the controller follows the joint and base plans, with one they are
@@ -50,7 +52,7 @@ from wbc.wholebody.limits import (
 )
 from wbc.wholebody.options import WholeBodyOptions
 from wbc.wholebody.qp import QPProblem, VelocityQP
-from wbc.wholebody.tasks import BaseTask, FrameTask, JointCenteringTask, PostureTask
+from wbc.wholebody.tasks import BaseTask, BaseTwistTask, FrameTask, JointCenteringTask, PostureTask
 
 __all__ = ["WholeBodyController"]
 
@@ -111,18 +113,20 @@ class WholeBodyController:
         self._cols_joints = cols
         self.ee_task = FrameTask(ee_frame or robot.end_effector, o.ee_position_weight,
                                  o.ee_orientation_weight, o.ee_gain)
-        self.base_task = BaseTask(robot, o.tracking_weight, o.tracking_weight, o.base_gain)
+        self.base_task = BaseTask(robot, o.base_position_weight, o.base_heading_weight,
+                                  o.base_gain)
+        self.base_path_task = BaseTwistTask(robot, gains.get("base"), o.tracking_weight)
         self.posture_task = PostureTask(robot, self.joints, o.tracking_weight, o.posture_gain)
-        tasks = [self.base_task, self.posture_task]
+        common = [self.posture_task]
         if o.centering_weight > 0:
-            tasks.append(JointCenteringTask(robot, self.joints, o.centering_weight))
+            common.append(JointCenteringTask(robot, self.joints, o.centering_weight))
         limits = [JointPositionLimit(robot, self.joints, o.joint_limit_gain, o.joint_limit_margin),
                   VelocityLimit(robot, self.joints, o.velocity_scale),
                   WheelSpeedLimit(robot, o.velocity_scale), BaseAccelerationLimit(robot)]
-        self.qp = VelocityQP(tasks, limits, n_nu, columns=np.r_[[0, 1], cols],
+        self._tasks_tracking = [self.base_path_task, *common]
+        self._tasks_ee = [self.ee_task, self.base_task, *common]
+        self.qp = VelocityQP(self._tasks_tracking, limits, n_nu, columns=np.r_[[0, 1], cols],
                              on_infeasible=o.on_infeasible)
-        self._tasks_tracking = tasks
-        self._tasks_ee = [self.ee_task, *tasks]
         self._ref = _IntegratedReference(self.joints, np.zeros(len(self.joints)))
         ct = dict(gains.get("computed_torque", {}))
         self.joint_loop = ComputedTorque(robot, self.joints, self._ref, kp=ct.get("kp"),
@@ -147,12 +151,9 @@ class WholeBodyController:
         o = self.options
         if reference is None:
             self.qp.tasks = self._tasks_tracking
-            self.base_task.weight = np.full(3, o.tracking_weight)
             self.posture_task.weight = o.tracking_weight
         else:
             self.qp.tasks = self._tasks_ee
-            self.base_task.weight = np.array([o.base_position_weight] * 2
-                                             + [o.base_heading_weight])
             self.posture_task.weight = o.posture_weight
 
     def reset(self) -> None:
@@ -214,8 +215,10 @@ class WholeBodyController:
         return nu
 
     def _set_targets(self, t: float) -> None:
-        x, y, yaw, v, omega = self.base_ref.sample(t)[:5]
+        base = self.base_ref.sample(t)
+        x, y, yaw, v, omega = base[:5]
         self.base_task.set_target_from_twist((x, y, yaw), v, omega)
+        self.base_path_task.set_reference(base)
         q_r, v_r, _ = self.arm_ref.sample(t)
         self.posture_task.set_target(q_r, v_r)
         if self.ee_reference is not None:

@@ -9,11 +9,11 @@ from typing import Any
 import numpy as np
 
 from wbc.errors import InvalidInputError
-from wbc.wholebody.qp import INFEASIBLE_MODES
 
-__all__ = ["LEVELS", "WholeBodyOptions"]
+__all__ = ["INFEASIBLE_MODES", "LEVELS", "WholeBodyOptions"]
 
 LEVELS = ("velocity", "torque")
+INFEASIBLE_MODES = ("raise", "slack")  # what an infeasible QP does (wbc.wholebody.qp)
 
 
 @dataclass(frozen=True)
@@ -63,7 +63,7 @@ class WholeBodyOptions:
     centering_weight: float = 0.0
     joint_limit_gain: float = 5.0
     joint_limit_margin: float = 0.02
-    velocity_scale: float = 0.95
+    velocity_scale: float = 1.0
     on_infeasible: str = "raise"
     kp: float = 400.0
     zmp: bool = False

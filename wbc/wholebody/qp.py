@@ -16,12 +16,14 @@ warm-started from the previous tick's primal-dual solution; ``qpsolvers.solve_qp
 a new solver (and convert the matrices) at every call, which costs more than the solve itself
 at these sizes (about 20 variables, 50 constraints).
 
-Infeasibility: when ProxQP reports the constraints primal infeasible (a joint beyond its limit
-while the base must also brake, say), an elastic problem finds the smallest violations
-``s >= 0`` of ``C nu <= u + s`` (weight ``1e6`` on ``||s||^2``); the rows it violates are the
-ones in conflict. ``on_infeasible="raise"`` raises :class:`wbc.errors.InfeasibleQPError` naming
-them; ``"slack"`` returns the elastic solution and records the event in
-:attr:`VelocityQP.events`.
+Infeasibility: when ProxQP reports the constraints primal infeasible (a base driven beyond its
+speed limit that cannot brake in one period, say), an elastic problem finds the smallest
+violations ``s >= 0`` of ``C nu <= u + s`` with the exact (L1) penalty ``w sum(s)``, ``w = 1e4``
+(larger than any multiplier here, so a feasible problem keeps s = 0 and an infeasible one
+violates only the rows in conflict). The rows in conflict are those whose multipliers reach w:
+the violated rows and the rows they are violated for. ``on_infeasible="raise"`` raises
+:class:`wbc.errors.InfeasibleQPError` naming them; ``"slack"`` returns the elastic solution
+(the smallest total violation) and records the event in :attr:`VelocityQP.events`.
 """
 
 from __future__ import annotations
@@ -35,12 +37,12 @@ from proxsuite import proxqp
 from wbc.configuration import Configuration
 from wbc.errors import InfeasibleQPError, InvalidInputError
 from wbc.wholebody.limits.limit import Limit
+from wbc.wholebody.options import INFEASIBLE_MODES
 from wbc.wholebody.tasks.task import Task
 
-__all__ = ["INFEASIBLE_MODES", "QPProblem", "VelocityQP"]
+__all__ = ["QPEvent", "QPProblem", "VelocityQP"]
 
-INFEASIBLE_MODES = ("raise", "slack")
-_SLACK_WEIGHT = 1e6
+_SLACK_WEIGHT = 1e4
 _BIG = 1e20  # ProxQP's "no bound"
 
 
@@ -178,6 +180,10 @@ class VelocityQP:
         qp.settings.eps_abs = self.eps_abs
         qp.settings.eps_rel = 0.0
         qp.settings.verbose = False
+        # ProxQP's default infeasibility threshold (1e-4) misfires on the nearly parallel
+        # bounds of a velocity and an acceleration limit on the same entry: be strict.
+        qp.settings.eps_primal_inf = 1e-9
+        qp.settings.eps_dual_inf = 1e-9
         qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
         return qp
 
@@ -202,12 +208,12 @@ class VelocityQP:
         return np.array(qp.results.x)
 
     def _elastic(self, p: QPProblem, t: float) -> np.ndarray:
-        """min objective + w ||s||^2  s.t.  C x - s <= u, s >= 0."""
+        """min objective + w sum(s)  s.t.  C x - s <= u, s >= 0."""
         n, m = p.H.shape[0], p.C.shape[0]
         H = np.zeros((n + m, n + m))
         H[:n, :n] = p.H
-        H[n:, n:] = _SLACK_WEIGHT * np.eye(m)
-        g = np.r_[p.g, np.zeros(m)]
+        H[n:, n:] = 1e-9 * np.eye(m)  # conditioning only
+        g = np.r_[p.g, np.full(m, _SLACK_WEIGHT)]
         C = np.block([[p.C, -np.eye(m)], [np.zeros((m, n)), -np.eye(m)]])
         u = np.r_[p.u, np.zeros(m)]
         qp = self._new_qp(n + m, 2 * m)
@@ -215,12 +221,13 @@ class VelocityQP:
         qp.init(H, g, None, None, C, np.full(2 * m, -_BIG), u)
         qp.solve()
         x = np.array(qp.results.x[:n])
-        viol = p.C @ x - p.u
-        tol = max(1e-6, 1e-3 * float(np.max(viol, initial=0.0)))
-        rows = tuple(p.rows[i] for i in np.flatnonzero(viol > tol))
-        worst = float(np.max(viol, initial=0.0))
-        if not rows:  # the elastic problem met every constraint: ProxQP had only stalled
+        worst = float(np.max(p.C @ x - p.u, initial=0.0))
+        if worst <= 1e-6:  # the elastic problem met every constraint: ProxQP had only stalled
             return x
+        # The rows in conflict: the violated ones and those holding against them, whose
+        # multipliers reach the penalty w (relaxing any of them would reduce the violation).
+        z = np.array(qp.results.z[:m])
+        rows = tuple(p.rows[i] for i in np.flatnonzero(z >= 0.5 * _SLACK_WEIGHT))
         if self.on_infeasible == "raise":
             raise InfeasibleQPError(
                 f"whole-body QP infeasible at t = {t:.3f} s: these constraints cannot all hold: "

@@ -8,7 +8,8 @@ the remaining distance allows (Faverjon & Tournassoud 1987; Kanoun et al. 2011):
 so the distance to a limit decays at most exponentially (rate ``gain`` [1/s]) and the limit is
 approached but never crossed. G holds +-1 in the joint's column of nu (``dq_i/dt = nu_i``). A
 joint already inside the margin must leave it: h is then negative, bounded below by
-``-recovery_speed`` so the limit stays compatible with a joint velocity limit.
+``-min(recovery_speed, velocity_limit / 2)`` so the limit stays compatible with the joint's
+velocity limit (with room to spare: a bound equal to it would leave a single feasible point).
 """
 
 from __future__ import annotations
@@ -36,7 +37,8 @@ class JointPositionLimit(Limit):
             limits are left out.
         gain: Damper rate [1/s], > 0.
         margin: Safety distance d_s from each limit [rad | m], >= 0.
-        recovery_speed: Largest speed asked of a joint inside its margin [rad/s | m/s], > 0.
+        recovery_speed: Largest speed asked of a joint inside its margin [rad/s | m/s], > 0
+            (at most half the joint's velocity limit).
     """
 
     def __init__(self, robot: Robot, joints: Sequence[str] | None = None, gain: float = 5.0,
@@ -47,6 +49,9 @@ class JointPositionLimit(Limit):
                 raise InvalidInputError(f"JointPositionLimit.{name}: got {value!r}")
         self.joints, cols, self._lo, self._hi = bounded_joints(robot, joints)
         self._reader = JointReader(robot, self.joints)
+        vmax = np.array([robot.velocity_limit[robot.joint_v(j).start] for j in self.joints])
+        recovery = np.minimum(float(recovery_speed), 0.5 * vmax)
+        self._floor = -np.concatenate((recovery, recovery))
         self.gain, self.margin = float(gain), float(margin)
         self.recovery_speed = float(recovery_speed)
         n = len(self.joints)
@@ -64,7 +69,7 @@ class JointPositionLimit(Limit):
         return self._rows
 
     def inequalities(self, conf: Configuration, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """``G nu <= h`` with ``h = max(gain (distance - margin), -recovery_speed)``."""
+        """``G nu <= h`` with ``h = max(gain (distance - margin), -recovery)``."""
         q = self._reader.positions(conf.q)
         h = self.gain * (np.concatenate((self._hi - q, q - self._lo)) - self.margin)
-        return self._G, np.maximum(h, -self.recovery_speed)
+        return self._G, np.maximum(h, self._floor)
