@@ -162,7 +162,7 @@ class VelocityQP:
 
     # ----------------------------------------------------------------- solve
     def solve(self, problem: QPProblem, t: float = 0.0) -> np.ndarray:
-        """nu (n_nu,) minimising the problem, zero on the inactive entries.
+        """The nu (n_nu,) minimising the problem, zero on the inactive entries.
 
         Raises:
             InfeasibleQPError: The constraints contradict each other and ``on_infeasible`` is
@@ -208,7 +208,7 @@ class VelocityQP:
         return np.array(qp.results.x)
 
     def _elastic(self, p: QPProblem, t: float) -> np.ndarray:
-        """min objective + w sum(s)  s.t.  C x - s <= u, s >= 0."""
+        """Solve the elastic problem: min objective + w sum(s), C x - s <= u, s >= 0."""
         n, m = p.H.shape[0], p.C.shape[0]
         H = np.zeros((n + m, n + m))
         H[:n, :n] = p.H
