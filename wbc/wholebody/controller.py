@@ -51,7 +51,8 @@ from wbc.wholebody.limits import (
     WheelSpeedLimit,
 )
 from wbc.wholebody.options import WholeBodyOptions
-from wbc.wholebody.qp import QPProblem, VelocityQP
+from wbc.wholebody.qp import VelocityQP
+from wbc.wholebody.solver import QPProblem
 from wbc.wholebody.tasks import BaseTask, BaseTwistTask, FrameTask, JointCenteringTask, PostureTask
 
 __all__ = ["WholeBodyController"]
