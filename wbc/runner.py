@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from wbc.collision import CollisionChecker
 from wbc.configuration import Configuration
 from wbc.control.build import build_controller
 from wbc.control.gripper import GripperController
@@ -91,7 +92,7 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
     ctx = TaskContext(robot=robot, scenario=scenario, env=env, grid=grid,
                       arm_joints=arm_joints, arm_ref=arm_ref, base_ref=base_ref,
                       gripper=gripper, rng=np.random.default_rng(scenario.sim.seed),
-                      conf=conf, state=sim.state)
+                      conf=conf, state=sim.state, collision=CollisionChecker(robot, world))
     fsm = build_task(ctx)
     ctx.fsm = fsm
     log = RunLog(decimation=max(1, int(round(1.0 / (scenario.sim.log_rate_hz * sim_dt)))),

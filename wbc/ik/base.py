@@ -3,9 +3,10 @@
 A solve call becomes a :class:`Problem`: the target, the tolerances, ``eps``, the seed, the mode
 and one clock. Solvers run *attempts* on it (an attempt is one solver's iteration state: a
 current configuration and what it has learnt). An attempt offers each converged iterate to the
-problem, which checks it independently (full-model forward kinematics, joint limits) before
-calling it a solution. Several attempts can share one problem, which is how
-:class:`~wbc.ik.racing.RacingIK` races its solvers.
+problem, which checks it independently (full-model forward kinematics, joint limits and, when
+the caller gives one, a validity test such as a collision check) before calling it a solution;
+a refused iterate is not a solution, the attempt keeps searching (restarts). Several attempts
+can share one problem, which is how :class:`~wbc.ik.racing.RacingIK` races its solvers.
 
 Success criterion (TRAC-IK's, from KDL's ``Equal(twist, Twist::Zero(), eps)``): every component
 of the error twist (see :mod:`wbc.ik.chain`), after the per-axis tolerances, is within ``eps``
@@ -28,6 +29,7 @@ from __future__ import annotations
 import math
 import time
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -61,7 +63,7 @@ class Problem:
     """
 
     def __init__(self, chain: Chain, R_t, p_t, q_seed, eps, bounds, mode, seed, deadline,
-                 max_iterations, check_data):
+                 max_iterations, check_data, valid=None):
         self.chain = chain
         self.R_t = R_t
         self.p_t = p_t
@@ -84,6 +86,8 @@ class Problem:
         self.best_q: np.ndarray | None = None
         self.best_solver = ""
         self._check_data = check_data
+        self.valid = valid
+        self.refused = 0  # answers the validity test refused
         self._q_full = np.array(chain.q_full_neutral)
         self._solution_error: np.ndarray | None = None
         self._rngs: dict[int, np.random.Generator] = {}
@@ -109,6 +113,9 @@ class Problem:
             return False
         e = np.empty(6)
         if self._check(qw, e) > self.eps:
+            return False
+        if self.valid is not None and not self.valid(qw):
+            self.refused += 1
             return False
         if self.speed:
             self.solution, self.solution_solver, self.done = qw, solver, True
@@ -201,7 +208,8 @@ class IKSolver(ABC):
 
     def solve(self, T_base_target: Any, q_seed: Any = None, *, timeout: float = 0.005,
               eps: float = 1e-5, mode: str = "speed", tolerances: Any = None, seed: int = 0,
-              max_iterations: int | None = None) -> IKResult:
+              max_iterations: int | None = None,
+              valid: Callable[[np.ndarray], bool] | None = None) -> IKResult:
         """Find chain joint positions q that put the tip at ``T_base_target``.
 
         Args:
@@ -218,6 +226,9 @@ class IKSolver(ABC):
                 (TRAC-IK's bounds); ``inf`` frees an axis. Default: none.
             seed: Seed of the random restarts.
             max_iterations: Optional cap on the iterations (all solvers together).
+            valid: Optional test of a converged chain q (e.g. "collision-free": a
+                :class:`wbc.collision.CollisionChecker` behind it); an answer it refuses is not
+                a solution.
 
         Returns:
             IKResult. An unreachable target is not an error: ``success`` is False and ``q`` is
@@ -231,7 +242,7 @@ class IKSolver(ABC):
         t0 = _perf_counter()
         problem = self.prepare(T_base_target, q_seed, timeout=timeout, eps=eps, mode=mode,
                                tolerances=tolerances, seed=seed, max_iterations=max_iterations,
-                               t0=t0)
+                               t0=t0, valid=valid)
         attempt = self.attempt(problem, 0)
         while not (problem.done or problem.out_of_budget()):
             attempt.run(1 << 30)
@@ -239,7 +250,7 @@ class IKSolver(ABC):
 
     def prepare(self, T_base_target: Any, q_seed: Any, *, timeout: float, eps: float,
                 mode: str, tolerances: Any, seed: int, max_iterations: int | None,
-                t0: float) -> Problem:
+                t0: float, valid: Callable[[np.ndarray], bool] | None = None) -> Problem:
         """Validate the inputs of :meth:`solve` and build the problem."""
         chain = self.chain
         R_t, p_t = as_pose(T_base_target)
@@ -259,8 +270,10 @@ class IKSolver(ABC):
         elif not (isinstance(max_iterations, int) and max_iterations > 0):
             raise InvalidInputError(f"max_iterations must be a positive int, got {max_iterations}")
         bounds = _ZEROS6 if tolerances is None else as_tolerances(tolerances)
+        if valid is not None and not callable(valid):
+            raise InvalidInputError(f"valid must be a callable of the chain q, got {valid!r}")
         return Problem(chain, R_t, p_t, q0, float(eps), bounds, mode, int(seed), t0 + timeout,
-                       max_iterations, self._check_data)
+                       max_iterations, self._check_data, valid)
 
     @abstractmethod
     def attempt(self, problem: Problem, stream: int) -> Attempt:

@@ -78,12 +78,14 @@ class RacingIK(IKSolver):
 
     def solve(self, T_base_target: Any, q_seed: Any = None, *, timeout: float = 0.005,
               eps: float = 1e-5, mode: str = "speed", tolerances: Any = None, seed: int = 0,
-              max_iterations: int | None = None) -> IKResult:
-        """Race both solvers on one target; arguments and result as :meth:`IKSolver.solve`."""
+              max_iterations: int | None = None, valid=None) -> IKResult:
+        """Race both solvers on one target; arguments and result as :meth:`IKSolver.solve`
+        (``valid`` refuses answers of either solver: the race checks every answer at one
+        place, :meth:`Problem.offer`)."""
         t0 = _perf_counter()
         problem = self.prepare(T_base_target, q_seed, timeout=timeout, eps=eps, mode=mode,
                                tolerances=tolerances, seed=seed, max_iterations=max_iterations,
-                               t0=t0)
+                               t0=t0, valid=valid)
         pi = self.pseudoinverse.attempt(problem, 0)
         if self.pi_lead:
             pi.run(self.pi_lead)
@@ -107,7 +109,8 @@ _SOLVERS_LOCK = threading.Lock()
 
 def solve(model_or_robot: Any, base: str, tip: str, T_base_target: Any, q_seed: Any = None, *,
           timeout: float = 0.005, eps: float = 1e-5, mode: str = "speed",
-          tolerances: Any = None, seed: int = 0, max_iterations: int | None = None) -> IKResult:
+          tolerances: Any = None, seed: int = 0, max_iterations: int | None = None,
+          valid=None) -> IKResult:
     """Inverse kinematics of the chain base -> tip with the default solver (:class:`RacingIK`).
 
     Args:
@@ -125,6 +128,8 @@ def solve(model_or_robot: Any, base: str, tip: str, T_base_target: Any, q_seed: 
         max_iterations: Optional iteration budget (both solvers' iterations together). With a
             generous ``timeout`` it makes the answer independent of the machine's speed: the
             same inputs and seed give the same result, as a simulated run needs.
+        valid: Optional test of a converged chain q (a collision check); refused answers are
+            not solutions.
 
     Returns:
         IKResult (``success=False`` with the best iterate when the target is not reached).
@@ -141,4 +146,5 @@ def solve(model_or_robot: Any, base: str, tip: str, T_base_target: Any, q_seed: 
             if len(_SOLVERS) > 64:
                 _SOLVERS.pop(next(iter(_SOLVERS)))
     return solver.solve(T_base_target, q_seed, timeout=timeout, eps=eps, mode=mode,
-                        tolerances=tolerances, seed=seed, max_iterations=max_iterations)
+                        tolerances=tolerances, seed=seed, max_iterations=max_iterations,
+                        valid=valid)

@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from wbc.angles import unwrap_near, wrap_angle
+from wbc.collision import CollisionChecker
 from wbc.configuration import Configuration
 from wbc.control.gripper import GripperController
 from wbc.errors import InvalidInputError
@@ -27,6 +28,7 @@ from wbc.references import BaseReference, JointReference
 from wbc.robot import ManipulationSpec, Robot
 from wbc.scenario import Scenario
 from wbc.state import State
+from wbc.task import motion_check
 from wbc.task.fsm import StateMachine
 from wbc.world import World
 
@@ -113,6 +115,8 @@ class TaskContext:
         conf: The robot's configuration, kept at the observed state by :meth:`observe` (the
             runner shares it with the simulated world: forward kinematics once per state).
         state: The latest observed state.
+        collision: The collision checker every IK answer and every arm motion is checked with
+            (None: no checks, e.g. a robot without collision shapes).
 
     Attributes:
         fsm: The machine (for ``fail``), set once built.
@@ -132,6 +136,7 @@ class TaskContext:
     rng: np.random.Generator
     conf: Configuration
     state: State
+    collision: CollisionChecker | None = None
     fsm: StateMachine | None = None
     base_plans: list = field(default_factory=list)
     astar_results: list = field(default_factory=list)
@@ -225,38 +230,120 @@ class TaskContext:
                       for j in self.arm_joints])
         return scale * v, scale * 2.0 * v  # reach full speed in about half a second
 
-    def move_joints(self, t: float, goal: dict[str, float], scale: float = JOINT_SCALE) -> None:
-        """Quintic from the reference's end to the goal (joints by name; others stay)."""
+    def move_joints(self, t: float, goal: dict[str, float], scale: float = JOINT_SCALE,
+                    label: str = "goal") -> str | None:
+        """Quintic from the reference's end to the goal (joints by name; others stay), checked
+        for collisions; a colliding direct motion is planned around (RRT-Connect). Returns
+        None, or why no collision-free motion was found (naming the blocking pair)."""
         q0 = self.arm_ref.q_final
         q1 = q0.copy()
         for k, j in enumerate(self.arm_joints):
             if j in goal:
                 q1[k] = unwrap_near(goal[j], q0[k]) if self.robot.is_continuous(j) else goal[j]
         v_max, a_max = self.arm_limits(scale)
-        self.arm_ref.set(JointTrajectory.quintic(self.arm_joints, q0, q1, v_max, a_max, t0=t))
+        traj = JointTrajectory.quintic(self.arm_joints, q0, q1, v_max, a_max, t0=t)
+        if self.collision is not None:
+            self.sync_collision()
+            hit = motion_check.first_collision(self.collision, self.q_plan, self.robot, traj)
+            if hit is not None:
+                lo, hi = self.arm_bounds(q0, q1)
+                planned, why = motion_check.plan_around(
+                    self.collision, self.q_plan, self.robot, self.arm_joints, q0, q1, lo, hi,
+                    v_max, a_max, t, seed=int(self.rng.integers(2**31)))
+                if planned is None:
+                    return (f"no collision-free path to the {label}: {hit[1].pair[1]} blocks "
+                            f"the {hit[1].pair[0]} ({hit[1].distance * 1000:.0f} mm at "
+                            f"t = {hit[0]:.2f} s on the direct motion; {why})")
+                self.note(t, f"direct motion to the {label} collides ({hit[1].describe()}): "
+                             f"{why}")
+                traj = planned
+        self.arm_ref.set(traj)
+        return None
 
-    def move_through(self, t: float, waypoints: list[np.ndarray], scale: float) -> None:
-        """Piecewise quintic through arm-joint waypoints (first = the reference's end)."""
+    def move_through(self, t: float, waypoints: list[np.ndarray], scale: float,
+                     label: str = "goal") -> str | None:
+        """Piecewise quintic through arm-joint waypoints (first = the reference's end), checked
+        for collisions (a straight gripper motion is not re-planned: it fails, naming the
+        blocking pair). Returns None or the reason."""
         v_max, a_max = self.arm_limits(scale)
         pts = [self.arm_ref.q_final] + [np.asarray(w) for w in waypoints]
-        self.arm_ref.set(JointTrajectory.through(self.arm_joints, np.array(pts), v_max, a_max,
-                                                 t0=t))
+        traj = JointTrajectory.through(self.arm_joints, np.array(pts), v_max, a_max, t0=t)
+        if self.collision is not None:
+            self.sync_collision()
+            hit = motion_check.first_collision(self.collision, self.q_plan, self.robot, traj)
+            if hit is not None:
+                return (f"no collision-free straight motion to the {label}: {hit[1].pair[1]} "
+                        f"blocks the {hit[1].pair[0]} ({-hit[1].distance * 1000:.0f} mm deep "
+                        f"at t = {hit[0]:.2f} s)")
+        self.arm_ref.set(traj)
+        return None
+
+    # -------------------------------------------------------------- collision
+    def sync_collision(self) -> None:
+        """Bring the checker up to date: the grasp (attach at the object's current pose in the
+        gripper, or detach) and the objects' poses."""
+        checker = self.collision
+        held = self.env.held
+        if checker.held != held:
+            if held is None:
+                checker.detach()
+            else:
+                checker.attach_at(held, self.conf)
+        checker.sync()
+
+    def q_plan(self, q_tracked: np.ndarray) -> np.ndarray:
+        """Full q with the tracked joints at ``q_tracked``, the base at its reference's final
+        pose and every other joint (wheels, fingers) where it is now."""
+        q = self.robot.with_base_pose(self.state.q, *self.base_ref.pose_final)
+        for j, value in zip(self.arm_joints, q_tracked, strict=True):
+            self.robot.set_joint(q, j, float(value))
+        return q
+
+    def arm_bounds(self, q0: np.ndarray, q1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Search box of the tracked joints: their limits; a continuous joint gets a turn
+        either side of its start and goal."""
+        lo_q, hi_q = self.robot.position_limits
+        lo, hi = np.empty(len(self.arm_joints)), np.empty(len(self.arm_joints))
+        for k, j in enumerate(self.arm_joints):
+            if self.robot.is_continuous(j):
+                lo[k], hi[k] = min(q0[k], q1[k]) - np.pi, max(q0[k], q1[k]) + np.pi
+            else:
+                i = self.robot.joint_q(j).start
+                lo[k], hi[k] = lo_q[i], hi_q[i]
+        return lo, hi
+
+    def ik_valid(self, q_plan: np.ndarray, margin: float):
+        """The IK's validity test of an arm-chain answer at ``q_plan`` (base and torso where the
+        references will hold them): the checker, with ``margin`` [m]."""
+        if self.collision is None:
+            return None
+        self.sync_collision()
+        arm = self.robot.groups["arm"].joints
+        conf = Configuration(self.robot, q_plan)
+        checker = self.collision
+
+        def valid(q_chain: np.ndarray) -> bool:
+            q = np.array(q_plan)
+            for j, value in zip(arm, q_chain, strict=True):
+                self.robot.set_joint(q, j, float(value))
+            conf.update(q)
+            return checker.is_clear(conf, margin)
+
+        return valid
 
     def chain_goal(self, q_chain: np.ndarray) -> dict[str, float]:
         """An IK answer of the arm chain keyed by joint name."""
         return dict(zip(self.robot.groups["arm"].joints, q_chain, strict=True))
 
     def solve_ik(self, T_world_target: pin.SE3, q_seed_chain: np.ndarray | None = None,
-                 random_seed: bool = False):
+                 random_seed: bool = False, margin: float | None = motion_check.PLAN_MARGIN):
         """IK of the arm chain (arm_base -> end effector) for a world target, with the base and
-        torso where the references will hold them. Bounded by iterations, not wall time, so a
-        run stays a pure function of (scenario, seed)."""
+        torso where the references will hold them; with a collision checker and a ``margin``
+        [m], only answers that keep that margin from everything count (None: unchecked).
+        Bounded by iterations, not wall time, so a run stays a pure function of (scenario,
+        seed)."""
         robot = self.robot
-        q_plan = np.array(self.state.q)
-        if self.torso_joint is not None:
-            robot.set_joint(q_plan, self.torso_joint, self._final_of(self.torso_joint))
-        x, y, yaw = self.base_ref.pose_final
-        q_plan = robot.with_base_pose(q_plan, x, y, yaw)
+        q_plan = self._q_plan_base()
         T_world_base = Configuration(robot, q_plan).frame_placement(robot.arm_base)
         T_base_target = T_world_base.inverse() * T_world_target
         if q_seed_chain is None:
@@ -267,21 +354,50 @@ class TaskContext:
             lo_c = np.where(np.isfinite(lo[idx]), lo[idx], -np.pi)
             hi_c = np.where(np.isfinite(hi[idx]), hi[idx], np.pi)
             q_seed_chain = self.rng.uniform(lo_c, hi_c)
+        valid = None if margin is None else self.ik_valid(q_plan, margin)
         return ik_solve(robot, robot.arm_base, robot.end_effector, T_base_target,
                         q_seed=q_seed_chain, timeout=IK_TIMEOUT, mode="speed",
-                        seed=int(self.rng.integers(2**31)), max_iterations=IK_ITERATIONS)
+                        seed=int(self.rng.integers(2**31)), max_iterations=IK_ITERATIONS,
+                        valid=valid)
+
+    def _q_plan_base(self) -> np.ndarray:
+        """The observed q with the base and the torso where their references end."""
+        q_plan = np.array(self.state.q)
+        if self.torso_joint is not None:
+            self.robot.set_joint(q_plan, self.torso_joint, self._final_of(self.torso_joint))
+        return self.robot.with_base_pose(q_plan, *self.base_ref.pose_final)
+
+    def ik_blocker(self, T_world_target: pin.SE3, q_seed_chain: np.ndarray | None = None):
+        """Why a collision-checked IK found nothing: the closest pair (a
+        :class:`wbc.collision.Clearance`) at the unchecked IK's answer when there is one, else
+        None (the target is out of reach, not blocked)."""
+        if self.collision is None:
+            return None
+        result = self.solve_ik(T_world_target, q_seed_chain, margin=None)
+        if not result.success:
+            return None
+        q = self._q_plan_base()
+        for j, value in zip(self.robot.groups["arm"].joints, result.q, strict=True):
+            self.robot.set_joint(q, j, float(value))
+        return self.collision.clearance(q)
 
     def _final_of(self, joint: str) -> float:
         return float(self.arm_ref.q_final[self.arm_joints.index(joint)])
 
     def cartesian_path(self, T_a: pin.SE3, T_b: pin.SE3) -> list[np.ndarray] | str:
-        """Arm waypoints (arm-joint vectors) along the straight line T_a -> T_b, or a reason."""
+        """Arm waypoints (arm-joint vectors) along the straight line T_a -> T_b, or a reason
+        (naming the blocking pair when only collisions stand in the way)."""
         waypoints: list[np.ndarray] = []
         seed: np.ndarray | None = None
         for s in np.linspace(0.0, 1.0, CARTESIAN_WAYPOINTS + 1)[1:]:
             T = pin.SE3(T_a.rotation, (1 - s) * T_a.translation + s * T_b.translation)
-            result = self.solve_ik(T, q_seed_chain=seed)
+            result = self.solve_ik(T, q_seed_chain=seed,
+                                   margin=-motion_check.PENETRATION_TOLERANCE)
             if not result.success:
+                blocker = self.ik_blocker(T, seed)
+                if blocker is not None:
+                    return (f"no collision-free straight motion at s = {s:.2f}: "
+                            f"{blocker.pair[1]} blocks the {blocker.pair[0]}")
                 return (f"no IK solution along the straight line at s = {s:.2f} "
                         f"(position error {result.error_pos_m:.3f} m)")
             if seed is not None and np.max(np.abs(result.q - seed)) > 0.5:

@@ -206,12 +206,15 @@ class MoveToPose(ArmMotion):
         ctx.targets[self.label] = T
         result = ctx.solve_ik(T, random_seed=self.tries > 0)
         if not result.success:
+            blocker = ctx.ik_blocker(T) if getattr(ctx, "collision", None) else None
+            if blocker is not None:
+                return (f"no collision-free {self.label} pose: {blocker.pair[1]} blocks the "
+                        f"{blocker.pair[0]} ({blocker.describe()})")
             return (f"no IK solution for the {self.label} pose (best position error "
                     f"{result.error_pos_m:.3f} m, rotation {result.error_rot_rad:.3f} rad)")
         if self.gripper_open and ctx.gripper is not None:
             ctx.gripper.open()
-        ctx.move_joints(t, ctx.chain_goal(result.q))
-        return None
+        return ctx.move_joints(t, ctx.chain_goal(result.q), label=f"{self.label} pose")
 
 
 class MoveStraight(ArmMotion):
@@ -230,8 +233,7 @@ class MoveStraight(ArmMotion):
         waypoints = ctx.cartesian_path(T_a, T_b)
         if isinstance(waypoints, str):
             return waypoints
-        ctx.move_through(t, waypoints, CARTESIAN_SCALE)
-        return None
+        return ctx.move_through(t, waypoints, CARTESIAN_SCALE, label=f"{self.label} pose")
 
 
 class MoveJoints(ArmMotion):
@@ -242,9 +244,9 @@ class MoveJoints(ArmMotion):
         self.goal_fn = goal_fn
 
     def plan(self, ctx: TaskContext, t: float) -> str | None:
-        """A quintic joint motion to ``goal_fn(ctx)`` ({joint name: position [rad | m]})."""
-        ctx.move_joints(t, self.goal_fn(ctx))
-        return None
+        """A quintic joint motion to ``goal_fn(ctx)`` ({joint name: position [rad | m]}),
+        checked for collisions and planned around them."""
+        return ctx.move_joints(t, self.goal_fn(ctx), label=self.name.split("/")[-1] + " pose")
 
 
 class Grasp(TaskState):

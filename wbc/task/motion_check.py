@@ -1,0 +1,129 @@
+"""Every arm motion checked for collisions before it runs; free motions planned around them.
+
+A motion is a :class:`~wbc.planning.quintic.JointTrajectory` of the tracked joints with the base
+held at its final pose. :func:`first_collision` samples it so that between two checked samples
+no joint moves more than ``STEP_RAD`` (1 deg) and no point of the robot moves more than
+``STEP_M`` (1 cm): a point at most ``LEVER`` from every joint axis moves at most
+``LEVER * sum |dq_revolute| + sum |dq_prismatic|``. Each sample is checked by the collision
+checker (robot and held object vs the world, robot vs itself) with a margin.
+
+:func:`plan_around` is the avoidance of a free motion whose direct path collides: RRT-Connect in
+the joints that move (:func:`wbc.planning.joint_space.plan_joint_path`), then a trajectory
+through the waypoints within the limits, checked again.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from wbc.collision import Clearance, CollisionChecker
+from wbc.configuration import Configuration
+from wbc.planning.joint_space import plan_joint_path
+from wbc.planning.quintic import JointTrajectory
+from wbc.robot import Robot
+
+__all__ = ["LEVER", "PENETRATION_TOLERANCE", "STEP_M", "STEP_RAD", "first_collision",
+           "plan_around"]
+
+STEP_RAD = np.deg2rad(1.0)  # largest joint step between two checked samples
+STEP_M = 0.01  # [m] largest displacement of any point of the robot between two samples
+LEVER = 1.3  # [m] bound on any robot point's (or the held object's) distance from an arm axis
+PENETRATION_TOLERANCE = 0.001  # [m] contact deeper than this is a collision
+PLAN_MARGIN = 0.01  # [m] clearance the planner keeps when start and goal allow it
+DENSE = 400  # samples per trajectory second before the 1 deg / 1 cm resampling
+VIA_STEP = 0.05  # [rad | m] planned waypoints are subdivided to this so the spline hugs them
+
+
+def _step_metric(robot: Robot, joints: tuple[str, ...], dq: np.ndarray) -> np.ndarray:
+    """Per step: how many 1 deg / 1 cm steps it spans (>= the finer of the two bounds)."""
+    prismatic = np.array([robot.model.joints[robot.joint_id(j)].shortname()
+                          .removeprefix("JointModel").startswith("P") for j in joints])
+    a = np.abs(dq)
+    rot = np.where(prismatic, 0.0, a)
+    lin = np.where(prismatic, a, 0.0)
+    per_joint = np.max(np.where(prismatic, a / STEP_M, a / STEP_RAD), axis=1)
+    sweep = (LEVER * rot.sum(axis=1) + lin.sum(axis=1)) / STEP_M
+    return np.maximum(per_joint, sweep)
+
+
+def sample_times(robot: Robot, traj: JointTrajectory) -> np.ndarray:
+    """Times along ``traj`` at which to check it: consecutive samples <= 1 deg / 1 cm apart."""
+    t0, t1 = traj.t_end - traj.duration, traj.t_end
+    if traj.duration <= 0.0:
+        return np.array([t1])
+    n = max(2, int(np.ceil(traj.duration * DENSE)) + 1)
+    t = np.linspace(t0, t1, n)
+    q = np.asarray(traj.sample(t)[0])
+    steps = _step_metric(robot, tuple(traj.joint_names), np.diff(q, axis=0))
+    s = np.concatenate([[0.0], np.cumsum(steps)])
+    k = int(np.ceil(s[-1])) + 1
+    return np.interp(np.linspace(0.0, s[-1], max(k, 2)), s, t)
+
+
+def first_collision(checker: CollisionChecker, q_of: Callable[[np.ndarray], np.ndarray],
+                    robot: Robot, traj: JointTrajectory,
+                    margin: float = -PENETRATION_TOLERANCE) -> tuple[float, Clearance] | None:
+    """The first (time, closest pair) along ``traj`` closer than ``margin``, or None.
+
+    Args:
+        checker: The collision checker (synced with the world and the grasp).
+        q_of: Full q of the tracked-joint positions (the base and the other joints fixed).
+        robot: The robot.
+        traj: The motion.
+        margin: Required clearance [m] (default: penetration up to 1 mm accepted).
+    """
+    times = sample_times(robot, traj)
+    q_tracked = np.asarray(traj.sample(times)[0])
+    conf = Configuration(robot, q_of(q_tracked[0]))
+    for t, qt in zip(times, q_tracked, strict=True):
+        conf.update(q_of(qt))
+        hit = checker.colliding(conf, margin)
+        if hit is not None:
+            return float(t), hit
+    return None
+
+
+def plan_around(checker: CollisionChecker, q_of: Callable[[np.ndarray], np.ndarray],
+                robot: Robot, joints: tuple[str, ...], q0: np.ndarray, q1: np.ndarray,
+                lower: np.ndarray, upper: np.ndarray, v_max: np.ndarray, a_max: np.ndarray,
+                t0: float, seed: int) -> tuple[JointTrajectory | None, str]:
+    """A collision-free trajectory of ``joints`` from q0 to q1, or (None, why not).
+
+    RRT-Connect searches the joints that move (the others stay); the validity test keeps
+    ``PLAN_MARGIN`` when start and goal have it (less when they do not).
+    """
+    moving = np.flatnonzero(np.abs(q1 - q0) > 1e-9)
+    if moving.size == 0:
+        return None, "nothing to plan"
+    c0 = checker.clearance(q_of(q0)).distance
+    c1 = checker.clearance(q_of(q1)).distance
+    margin = float(np.clip(min(c0, c1) - 1e-3, -PENETRATION_TOLERANCE, PLAN_MARGIN))
+    conf = Configuration(robot, q_of(q0))
+
+    def full(x: np.ndarray) -> np.ndarray:
+        q = q0.copy()
+        q[moving] = x
+        return q
+
+    def valid(x: np.ndarray) -> bool:
+        conf.update(q_of(full(x)))
+        return checker.is_clear(conf, margin)
+
+    path = plan_joint_path(valid, q0[moving], q1[moving], lower[moving], upper[moving],
+                           seed=seed, timeout=3.0)
+    if path is None:
+        return None, "RRT-Connect found no path within 3 s"
+    pts = [path.waypoints[0]]
+    for a, b in zip(path.waypoints[:-1], path.waypoints[1:], strict=True):
+        k = max(1, int(np.ceil(np.max(np.abs(b - a)) / VIA_STEP)))
+        pts += [a + (b - a) * (i / k) for i in range(1, k + 1)]
+    waypoints = np.array([full(p) for p in pts])
+    traj = JointTrajectory.through(joints, waypoints, v_max, a_max, t0=t0)
+    hit = first_collision(checker, q_of, robot, traj)
+    if hit is not None:
+        return None, (f"the planned path's trajectory collides at t = {hit[0]:.2f} s: "
+                      f"{hit[1].describe()}")
+    return traj, f"planned around ({len(path.waypoints)} waypoints, {path.states_checked} " \
+                 f"states checked, {path.planning_time_s:.2f} s)"
