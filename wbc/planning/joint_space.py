@@ -53,8 +53,10 @@ def plan_joint_path(valid: Callable[[np.ndarray], bool], q_start, q_goal, lower,
 
     Args:
         valid: The state validity test of a joint vector (n,) (True: collision-free).
-        q_start, q_goal: (n,) joint positions; both must be valid.
-        lower, upper: (n,) bounds of the search box (finite).
+        q_start: (n,) joint positions at the start (valid).
+        q_goal: (n,) joint positions at the goal (valid).
+        lower: (n,) lower bounds of the search box (finite).
+        upper: (n,) upper bounds of the search box (finite).
         seed: Seed of OMPL's sampler.
         timeout: Budget of the search [s] (the shortcutting gets a quarter of it on top).
         resolution: Largest joint step [rad | m] between two checked states along an edge.
