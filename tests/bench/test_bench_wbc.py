@@ -120,6 +120,7 @@ def test_summarize_measures_what_it_says(robot):
     R_yaw = np.array([pin.rpy.rpyToMatrix(0, 0, y) for y in yaw])
     s = summarize(_run_from(path, p_ref, R, np.zeros((n, 3)), R_yaw), path, axle_point(robot))
     assert s["max_lateral_velocity_mps"] == pytest.approx(0.5 * axle_point(robot)[0], rel=1e-6)
+    assert s["max_lateral_velocity_base_link_mps"] < 1e-12
 
 
 def test_tracked_run_checks_shapes(robot):
@@ -215,11 +216,28 @@ def test_rtb_holistic_tracks_a_short_path(robot):
     assert run.notes["qp_solve_median_ms"] > 0
 
 
+# ------------------------------------------------------------------------------ wbc's own rows
+def test_wbc_rows_track_a_short_path(robot):
+    from wbc.bench.wbc_rows import controller_class, run_wbc
+
+    if controller_class("velocity") is None:
+        pytest.skip("wbc.wholebody's WholeBodyController is not on this branch yet")
+    path = _short_path(robot)
+    for closed_loop in (False, True):
+        run = run_wbc(robot, path, start_configuration(robot), "velocity", closed_loop)
+        s = summarize(run, path, axle_point(robot))
+        assert s["ee_rms_pos_err_m"] < 2e-3 and s["ee_rms_rot_err_rad"] < 1e-2
+        # nu cannot slide base_link sideways (the kinematic run integrates nu exactly).
+        assert s["max_lateral_velocity_base_link_mps"] < (1e-6 if closed_loop else 1e-9)
+        assert run.notes["qp_solve_median_ms"] > 0
+
+
 # --------------------------------------------------------------------------------- CLI / JSON
 def test_bench_json_shape(robot, tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(bench_wbc, "drive_and_reach_path", lambda r: _short_path(r))
     out = tmp_path / "wbc.json"
-    solvers = "wbc_velocity,wbc_torque,placo" + (",rtb_holistic" if HAS_RTB else "")
+    solvers = "wbc_velocity,wbc_velocity_sim,wbc_torque,placo" + (",rtb_holistic" if HAS_RTB
+                                                                    else "")
     code = bench_wbc.main(["--solvers", solvers, "--json", str(out)])
     assert code == 0
     data = json.loads(out.read_text())

@@ -11,7 +11,9 @@ turns it into the benchmark's figures, the same code for every solver:
   wheel joints, :func:`wbc.bench.drive_and_reach.axle_point`) over the ticks [m/s]. The base's
   body twist over tick k is xi_k = log6(T_world_base(t_k)^-1 T_world_base(t_{k+1})) / dt (exact
   for a base integrated with a constant twist per tick), the axle's velocity
-  v + omega x p_base_axle, and its y component in base_link is the sideways speed.
+  v + omega x p_base_axle, and its y component in base_link is the sideways speed;
+* ``max_lateral_velocity_base_link_mps``: the same at base_link's origin (Fetch's is 1.3 mm
+  behind the axle: a base that keeps base_link from sliding lets the axle slide by omega 1.3 mm).
 """
 
 from __future__ import annotations
@@ -102,6 +104,7 @@ def summarize(run: TrackedRun, path: GripperPath, p_base_axle: np.ndarray) -> di
     R_ref = path.R_world_gripper
     r_err = np.array([np.linalg.norm(pin.log3(R_ref.T @ R)) for R in run.R_world_gripper[1:]])
     lat = lateral_velocities(run, 1.0 / path.rate_hz, p_base_axle)
+    lat_base = lateral_velocities(run, 1.0 / path.rate_hz, np.zeros(3))
     ms = run.tick_s * 1e3
     return {
         "tick_median_ms": float(np.median(ms)),
@@ -110,5 +113,6 @@ def summarize(run: TrackedRun, path: GripperPath, p_base_axle: np.ndarray) -> di
         "ee_rms_rot_err_rad": float(np.sqrt(np.mean(r_err ** 2))),
         "ee_max_pos_err_m": float(p_err.max()),
         "max_lateral_velocity_mps": float(np.abs(lat).max()),
+        "max_lateral_velocity_base_link_mps": float(np.abs(lat_base).max()),
         "ticks": run.n_ticks,
     }

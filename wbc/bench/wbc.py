@@ -9,15 +9,17 @@ against the path, and the largest sideways speed of the axle.
 
 Rows:
 
-* ``wbc_velocity``, ``wbc_torque``: wbc's own WholeBodyController (:mod:`wbc.wholebody`),
-  velocity level kinematically, torque level closed loop in the simulator, through the adapter
+* ``wbc_velocity``, ``wbc_velocity_sim``, ``wbc_torque``: wbc's own WholeBodyController
+  (:mod:`wbc.wholebody`): velocity level kinematically and closed loop in the simulator at
+  1 kHz, torque level closed loop, through the adapter (:mod:`wbc.bench.wbc_rows`)
 
-      run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str) -> TrackedRun
+      run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str,
+              closed_loop: bool = False) -> TrackedRun
 
   (``level`` "velocity" | "torque"; a :class:`~wbc.bench.tracking.TrackedRun` holds the tick
   times and the gripper's and base_link's poses at t_0 .. t_N; the tick is the controller's
-  per-tick work: build + solve of its QP). The rows are left out, with a note, while
-  ``wbc.wholebody`` has no controller to drive.
+  ``update``: its QP built and solved). A row is left out, with a note, while ``wbc.wholebody``
+  has no controller of its level.
 * ``placo``: PlaCo 0.10.2 in its own environment (:mod:`wbc.bench.placo_peer`), one hard wheel
   and one hard omniwheel.
 * ``rtb_holistic``: the Robotics Toolbox for Python's holistic mobile-manipulation QP
@@ -51,7 +53,7 @@ from wbc.robot import Robot, load_robot
 
 __all__ = ["SOLVERS", "PeerUnavailable", "main", "run", "run_wbc"]
 
-SOLVERS = ("wbc_velocity", "wbc_torque", "placo", "rtb_holistic")
+SOLVERS = ("wbc_velocity", "wbc_velocity_sim", "wbc_torque", "placo", "rtb_holistic")
 _PACKAGES = ("numpy", "pinocchio", "proxsuite", "qpsolvers", "roboticstoolbox")
 #: Figures the issue measured on this path elsewhere, printed beside ours for comparison.
 ISSUE_FIGURES = ("issue 11's figures: placo 0.010-0.020 ms per tick, EE RMS 0.31 mm / 3e-4 rad; "
@@ -62,19 +64,20 @@ class PeerUnavailable(WbcError):
     """A solver cannot run here (not installed, or not built yet): its row is left out."""
 
 
-def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str) -> TrackedRun:
-    """Track the path with wbc's WholeBodyController at ``level`` ("velocity" | "torque").
+def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str,
+            closed_loop: bool = False) -> TrackedRun:
+    """Track the path with wbc's WholeBodyController (:mod:`wbc.bench.wbc_rows`).
 
     Raises:
-        PeerUnavailable: ``wbc.wholebody`` has no ``WholeBodyController`` on this branch yet.
+        PeerUnavailable: The controller of ``level`` is not on this branch yet.
     """
-    try:
-        from wbc.wholebody import WholeBodyController  # noqa: F401
-    except ImportError as exc:
-        raise PeerUnavailable("wbc.wholebody.WholeBodyController is not on this branch "
-                              f"yet ({type(exc).__name__})") from None
-    raise PeerUnavailable("wbc.wholebody.WholeBodyController landed but its adapter is not "
-                          "written yet")
+    from wbc.bench.wbc_rows import controller_class
+    from wbc.bench.wbc_rows import run_wbc as run
+
+    if controller_class(level) is None:
+        raise PeerUnavailable(f"wbc.wholebody has no {level}-level controller on this branch "
+                              "yet")
+    return run(robot, path, q0, level, closed_loop)
 
 
 def _run_placo(robot: Robot, path: GripperPath, q0: np.ndarray, wheel_mode: str) -> TrackedRun:
@@ -109,7 +112,8 @@ def run(solvers: tuple[str, ...] = SOLVERS, *, robot: Robot | None = None,
     p_axle = axle_point(robot)
     runners: dict[str, Callable[[], TrackedRun]] = {
         "wbc_velocity": lambda: run_wbc(robot, path, q0, "velocity"),
-        "wbc_torque": lambda: run_wbc(robot, path, q0, "torque"),
+        "wbc_velocity_sim": lambda: run_wbc(robot, path, q0, "velocity", closed_loop=True),
+        "wbc_torque": lambda: run_wbc(robot, path, q0, "torque", closed_loop=True),
         "placo": lambda: _run_placo(robot, path, q0, wheel_mode),
         "rtb_holistic": lambda: _run_rtb(robot, path, q0),
     }
@@ -133,20 +137,20 @@ def run(solvers: tuple[str, ...] = SOLVERS, *, robot: Robot | None = None,
 
 
 def _table(result: dict) -> str:
-    head = (f"{'solver':<14} {'tick median ms':>14} {'tick p95 ms':>11} {'QP median ms':>12}"
+    head = (f"{'solver':<17} {'tick median ms':>14} {'tick p95 ms':>11} {'QP median ms':>12}"
             f" {'EE RMS mm':>9} {'EE RMS rad':>10} {'max lateral m/s':>15}")
     lines = [head, "-" * len(head)]
     for name, s in result["solvers"].items():
         qp = s["notes"].get("qp_solve_median_ms")
         qp = f"{qp:>12.4f}" if qp is not None else f"{'-':>12}"
         lines.append(
-            f"{name:<14} {s['tick_median_ms']:>14.4f} {s['tick_p95_ms']:>11.4f} {qp}"
+            f"{name:<17} {s['tick_median_ms']:>14.4f} {s['tick_p95_ms']:>11.4f} {qp}"
             f" {s['ee_rms_pos_err_m'] * 1e3:>9.4f} {s['ee_rms_rot_err_rad']:>10.2e}"
             f" {s['max_lateral_velocity_mps']:>15.2e}")
     for name, why in result["skipped"].items():
-        lines.append(f"{name:<14} (not run: {why})")
+        lines.append(f"{name:<17} (not run: {why})")
     for name, why in result["failed"].items():
-        lines.append(f"{name:<14} (FAILED: {why})")
+        lines.append(f"{name:<17} (FAILED: {why})")
     lines.append("tick: the solver's whole control step (kinematics, QP set-up and solve); "
                  "QP: the QP solver's call alone, where it is separate")
     lines.append(ISSUE_FIGURES)

@@ -1,0 +1,142 @@
+"""wbc's own rows of ``wbc bench wbc``: the WholeBodyController on the drive-and-reach path.
+
+The adapter is :func:`run_wbc` ``(robot, path, q0, level, closed_loop) -> TrackedRun``, built on
+the controller's API (:mod:`wbc.wholebody.controller`): ``WholeBodyController(robot, arm_ref,
+base_ref, options)``, ``set_ee_reference(path)`` (the path's ``sample(t) -> (T_world_gripper,
+twist)``), ``update(t, state) -> nu`` (one control tick: the QP built and solved) and
+``command(t, state) -> tau`` (the low-level loops on top).
+
+* Kinematic (``closed_loop=False``, velocity level only): every tick t_k,
+  ``nu = controller.update(t_k, State(t_k, q, v))`` (timed), then q <- q (+) S nu dt
+  (Pinocchio's integrate on the planar base: an exact unicycle arc) and v = S nu.
+* Closed loop (``closed_loop=True``): the simulator (:class:`wbc.sim.simulator.Simulator`) at
+  1 kHz, ``tau = controller.command(t, state)`` every step, the control tick at the path's rate;
+  the time of each ``update`` call (the QP tick) is recorded, the poses at the control ticks.
+
+Both also time the controller's ``qp.solve`` call alone (``qp_solve_median_ms`` in the notes).
+
+The arm reference holds the start posture (a regulariser under the gripper task); the base
+reference holds the start pose (weights 0 under a gripper reference by default).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pinocchio as pin
+
+from wbc.bench.drive_and_reach import GRIPPER_FRAME, GripperPath
+from wbc.bench.tracking import TrackedRun
+from wbc.configuration import Configuration
+from wbc.references import BaseReference, JointReference
+from wbc.robot import Robot
+from wbc.state import State
+
+__all__ = ["SIM_DT", "controller_class", "run_wbc"]
+
+SIM_DT = 1e-3  # [s] simulator step of the closed-loop rows
+
+
+def controller_class(level: str):
+    """The controller class of ``level`` ("velocity" | "torque"), or None while it is not
+    on this branch."""
+    try:
+        if level == "velocity":
+            from wbc.wholebody.controller import WholeBodyController as cls
+        else:
+            from wbc.wholebody.dynamics_qp import TorqueWholeBodyController as cls
+    except ImportError:
+        return None
+    return cls
+
+
+def _controller(robot: Robot, path: GripperPath, q0: np.ndarray, level: str):
+    cls = controller_class(level)
+    conf = Configuration(robot, q0)
+    joints = robot.tracked_joints
+    arm_ref = JointReference(joints, conf.joint_positions(joints))
+    base_ref = BaseReference(conf.base_pose())
+    ctrl = cls(robot, arm_ref, base_ref, {"level": level, "rate_hz": path.rate_hz},
+               ee_frame=GRIPPER_FRAME)
+    ctrl.set_ee_reference(path)
+    return ctrl
+
+
+class _Recorder:
+    def __init__(self, n: int):
+        self.conf_p = np.empty((n, 3)), np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 3, 3))
+
+    def record(self, i: int, conf: Configuration) -> None:
+        pg, Rg, pb, Rb = self.conf_p
+        T = conf.frame_placement(GRIPPER_FRAME)
+        pg[i], Rg[i] = T.translation, T.rotation
+        T = conf.frame_placement("base_link")
+        pb[i], Rb[i] = T.translation, T.rotation
+
+
+def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str = "velocity",
+            closed_loop: bool = False) -> TrackedRun:
+    """Track ``path`` from ``q0`` with wbc's controller (module docstring).
+
+    Raises:
+        ImportError: The controller of ``level`` is not on this branch.
+        ValueError: A kinematic run at the torque level (it needs the dynamics).
+    """
+    if controller_class(level) is None:
+        raise ImportError(f"no {level}-level whole-body controller in wbc.wholebody")
+    if level == "torque" and not closed_loop:
+        raise ValueError("the torque level runs closed loop only")
+    ctrl = _controller(robot, path, q0, level)
+    t = path.times()
+    n, dt = t.size - 1, 1.0 / path.rate_hz
+    rec = _Recorder(n + 1)
+    conf = Configuration(robot, q0)
+    rec.record(0, conf)
+    tick, solve = [], []
+    qp_solve = ctrl.qp.solve
+
+    def timed_solve(*args, **kwargs):
+        t0 = time.perf_counter()
+        out = qp_solve(*args, **kwargs)
+        solve.append(time.perf_counter() - t0)
+        return out
+
+    ctrl.qp.solve = timed_solve  # the QP solver's call alone, for the table's QP column
+    if not closed_loop:
+        q, v = np.array(q0, dtype=float), np.zeros(robot.nv)
+        for k in range(n):
+            state = State(t[k], q, v)
+            t0 = time.perf_counter()
+            nu = ctrl.update(t[k], state)
+            tick.append(time.perf_counter() - t0)
+            v = conf.S @ nu
+            q = pin.integrate(robot.model, q, v * dt)
+            conf.update(q, v)
+            rec.record(k + 1, conf)
+    else:
+        from wbc.sim.simulator import SimOptions, Simulator
+
+        update = ctrl.update
+
+        def timed_update(tk, state):
+            t0 = time.perf_counter()
+            out = update(tk, state)
+            tick.append(time.perf_counter() - t0)
+            return out
+
+        ctrl.update = timed_update
+        sim = Simulator(robot, q0, options=SimOptions(dt=SIM_DT))
+        steps = int(round(dt / SIM_DT))
+        state = sim.state
+        for k in range(n):
+            for _ in range(steps):
+                state = sim.step(ctrl.command(state.t, state))
+            conf.update(state.q)
+            rec.record(k + 1, conf)
+    notes = {"level": level, "closed_loop": closed_loop,
+             "qp_solve_median_ms": float(np.median(solve) * 1e3),
+             "qp_solve_p95_ms": float(np.percentile(solve, 95) * 1e3)}
+    if closed_loop:
+        notes["sim_dt_s"] = SIM_DT
+    return TrackedRun.from_arrays(np.array(tick[:n]), *rec.conf_p, notes)
