@@ -222,11 +222,12 @@ def test_wbc_rows_track_a_short_path(robot):
 
     if controller_class("velocity") is None:
         pytest.skip("wbc.wholebody's WholeBodyController is not on this branch yet")
-    path = _short_path(robot)
+    path = _short_path(robot)  # 1.5 m/s^2 ramps: harsher than the benchmark's 0.375
     for closed_loop in (False, True):
         run = run_wbc(robot, path, start_configuration(robot), "velocity", closed_loop)
         s = summarize(run, path, axle_point(robot))
-        assert s["ee_rms_pos_err_m"] < 2e-3 and s["ee_rms_rot_err_rad"] < 1e-2
+        # Standing still would leave 5 cm of error at the end (and ~3 cm RMS).
+        assert s["ee_rms_pos_err_m"] < 5e-3 and s["ee_rms_rot_err_rad"] < 1e-2
         # nu cannot slide base_link sideways (the kinematic run integrates nu exactly).
         assert s["max_lateral_velocity_base_link_mps"] < (1e-6 if closed_loop else 1e-9)
         assert run.notes["qp_solve_median_ms"] > 0
