@@ -4,9 +4,16 @@
 #
 # Frames and units: the world frame is REP-103 (x east, y north, z up), the floor is z = 0;
 # lengths in metres, angles in radians, masses in kg, times in seconds.
-version: 1
-name: warehouse_pick
+#
+# The file: UTF-8 YAML, at most 1 MiB, no duplicate keys, at most 64 aliases (*name) and 200,000
+# values once aliases are expanded, nesting at most 32 deep, integers |n| < 2**63. Unknown keys
+# are refused (with "did you mean"). Relative paths (robot.name as a robot.yaml, world.map.file)
+# resolve against this file's folder. Limits (wbc/scenario.py MAX_*): every coordinate and extent
+# |x| <= 10,000 m, yaws |yaw| <= 2 pi, heights <= 20 m.
+version: 1                      # the schema version: the integer 1
+name: warehouse_pick            # names the run folder runs/<name>: letters, digits, _ . - (<= 64)
 description: Fetch picks a box off a shelf and places it in a bin across the warehouse.
+                                # text, <= 2,000 characters
 
 robot:
   name: fetch                   # a robot under robots/ (fetch, tiago) or a robot.yaml path
@@ -15,12 +22,15 @@ robot:
 
 world:
   map: {size: [12.0, 9.0], resolution: 0.05, origin: [0.0, 0.0]}   # floor extent [m], [m/cell]
-  obstacles:                    # static footprints that go into the occupancy grid
+  # resolution in [0.005, 1] m; at most 4,000,000 cells (e.g. 100 m x 100 m at 0.05 m).
+  # Or `map: {file: map.yaml}`: a ROS map_server map (extent, resolution, origin from it).
+  obstacles:                    # <= 1,000; static footprints that go into the occupancy grid
     - rectangle: {center: [6.0, 4.5], size: [6.0, 0.8], yaw: 0.0, height: 2.2}  # pallet rack
     - rectangle: {center: [10.5, 2.0], size: [1.2, 1.2], height: 1.0}  # stacked pallets
     - circle: {center: [4.0, 7.8], radius: 0.25, height: 4.0}          # a column
     # (height [m] is drawn only; planning uses the footprints)
-  shelves:                      # open on their local +x side (yaw = that side's heading)
+  shelves:                      # <= 200, <= 20 boards each; open on their local +x side
+                                # (yaw = that side's heading); names unique, <= 64 characters
     - name: shelf_a
       center: [9.0, 7.6]
       yaw: -1.5707963267948966  # open side faces -y, the aisle
@@ -30,27 +40,32 @@ world:
        boards: [0.35, 0.75, 1.15]}
     - {name: shelf_c, center: [10.4, 7.6], yaw: -1.5707963267948966, size: [0.5, 1.2, 1.6],
        boards: [0.35, 0.75, 1.15]}
-  objects:
+  objects:                      # <= 10,000; each rests on a board, a zone or the floor and lies
+                                # inside no solid (obstacle, shelf board or panel, other object)
     - name: box_1
       shape: box                # box: size [x, y, z]; cylinder: size [radius, length]
-      size: [0.06, 0.06, 0.16]
-      mass: 0.5
-      friction: 0.6             # finger-object Coulomb coefficient
+      size: [0.06, 0.06, 0.16]  # each <= 5 m
+      mass: 0.5                 # (0, 1000] kg
+      friction: 0.6             # finger-object Coulomb coefficient, (0, 2]
       pose: [9.0, 7.45, 0.83, 0.0]   # x, y, z of its centre, yaw; rests on the 0.75 m board
-  zones:                        # drop zones: a bin's inside, centre at its floor
+  zones:                        # <= 1,000 drop zones: a bin's inside, centre at its floor (z >= 0);
+                                # inside the map and clear of obstacles and shelves
     - name: bin_1
       center: [2.0, 7.0, 0.45]
       size: [0.4, 0.4]
       wall_height: 0.15
 
-task:                           # executed in order by the pick-and-place state machine
-  - pick: {object: box_1}       # optional: effort [N] per finger (default control.grasp_effort)
+task:                           # <= 100 steps, executed in order by the pick-and-place machine
+  - pick: {object: box_1}       # optional: effort (0, 60] N per finger (control.grasp_effort)
+  # also: go_to: {pose: {x, y, yaw}} (inside the map, the robot's footprint clear of obstacles,
+  # shelves and zones) and reach: {pose: [x, y, z, roll, pitch, yaw]} (not inside a solid) or
+  # reach: {named: tuck}, with an optional torso: [0, 1] m
   - place: {zone: bin_1}
 
 planner:
   connectivity: 8               # 4 or 8
   heuristic: octile             # octile | euclidean | manhattan | chebyshev | zero (Dijkstra)
-  inflation: 0.05               # [m] margin on top of the base's footprint radius
+  inflation: 0.05               # [m] margin on top of the base's footprint radius, [0, 2]
   corner_cutting: false
 
 control:
@@ -63,14 +78,23 @@ control:
   #   velocity_scale: 1.0       # fraction of the joint, base and wheel speed limits used
   #   on_infeasible: raise      # raise (error naming the constraints) | slack (report event)
   base: kanayama                # pid | kanayama
-  rate_hz: 200                  # trajectory streaming rate [Hz] (joint loops run every sim step)
-  grasp_effort: 60.0            # [N] max effort per finger
+  rate_hz: 200                  # trajectory streaming rate [1, 1000] Hz (joint loops run every
+                                # sim step)
+  grasp_effort: 60.0            # [N] max effort per finger, (0, 60]
+  # gains: overrides of robots/<robot>/robot.yaml's gains, each a number in [0, 1e6]:
+  #   pid: {JOINT: {kp, ki, kd}}             joints of the robot (control.arm: pid)
+  #   computed_torque: {kp, kd, ki}          [1/s^2], [1/s], [1/s^3]; ki < kd kp
+  #   base: {kx, ky, ktheta}                 Kanayama law (control.base: kanayama), or for
+  #         {kp_dist, ki_dist, kd_dist, kp_heading, ki_heading, kd_heading, near > 0} (pid)
+  #   wheel_velocity: {kp, ki}               wheel speed loop
 
 sim:
-  dt: 0.001                     # [s] 1 kHz
-  time_limit: 180.0             # [s] of simulated time before the run is called failed
-  seed: 0                       # every random draw (IK restarts) derives from it
-  log_rate_hz: 100.0
+  dt: 0.001                     # [s] 1 kHz; [1e-5, 0.01] (1e-3 is accepted too)
+  time_limit: 180.0             # [s] of simulated time before the run is called failed,
+                                # (0, 3600], and time_limit / dt <= 20,000,000 steps
+  seed: 0                       # every random draw (IK restarts) derives from it; [0, 2**32 - 1]
+  log_rate_hz: 100.0            # [1, 1000] Hz; the log (time_limit x log_rate_hz x (100 + 7 per
+                                # object) numbers) must stay <= 64,000,000 numbers
 
 output:
   plots: true

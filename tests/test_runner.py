@@ -116,7 +116,7 @@ def test_invalid_scenario_exits_2_with_the_message(tmp_path, capsys):
     path = variant(tmp_path, typo)
     assert wbc_main(["run", str(path), "--quiet"]) == 2
     err = capsys.readouterr().err
-    assert "world.objects[0].size: expected 3 positive numbers, got [0.1, -0.2]" in err
+    assert "world.objects[0].size: expected 3 positive numbers <= 5, got [0.1, -0.2]" in err
     assert wbc_main(["validate", str(path)]) == 2
 
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import importlib.metadata
 import importlib.resources
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -29,9 +30,9 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
-import yaml
 
 from wbc.errors import InvalidInputError, UnknownNameError
+from wbc.yaml_io import FieldReader, load_mapping, show
 
 BASE_JOINT = "base"  # name of the planar root joint in the full model
 
@@ -466,6 +467,33 @@ def available_robots() -> list[str]:
     return sorted(p.parent.name for p in robots_dir().glob("*/robot.yaml"))
 
 
+_ROBOT_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]*")  # a folder of robots_dir(), no path
+
+
+def robot_description_path(name_or_path: str | Path) -> Path:
+    """The file :func:`load_robot` would read: a robot.yaml or URDF path, or the robot.yaml of a
+    shipped robot's name (a plain name: it cannot lead out of :func:`robots_dir`).
+
+    Raises:
+        UnknownNameError: Not a path and not a shipped robot (lists the valid names).
+        RobotDescriptionError: A path that is not a file.
+    """
+    if not isinstance(name_or_path, (str, Path)):
+        raise InvalidInputError(f"load_robot: name_or_path: expected a robot name or a path, "
+                                f"got {type(name_or_path).__name__}")
+    text = str(name_or_path)
+    path = Path(text)
+    if path.suffix.lower() in {".urdf", ".yaml", ".yml"}:
+        if not path.is_file():
+            kind = "URDF file" if path.suffix.lower() == ".urdf" else "robot description"
+            raise RobotDescriptionError(f"{path}: {kind} not found")
+        return path
+    candidate = robots_dir() / text / "robot.yaml"
+    if _ROBOT_NAME.fullmatch(text) and candidate.is_file():
+        return candidate
+    raise UnknownNameError("robot", text, available_robots())
+
+
 def load_robot(name_or_path: str | Path) -> Robot:
     """Load a robot by name (``"fetch"``, ``"tiago"``), robot.yaml path, or bare URDF path.
 
@@ -475,153 +503,152 @@ def load_robot(name_or_path: str | Path) -> Robot:
 
     Raises:
         UnknownNameError: Unknown robot name (lists the valid names).
-        RobotDescriptionError: The description is malformed.
+        RobotDescriptionError: The description is missing or malformed.
     """
-    text = str(name_or_path)
-    path = Path(text)
+    path = robot_description_path(name_or_path)
     if path.suffix.lower() == ".urdf":
-        if not path.is_file():
-            raise RobotDescriptionError(f"{path}: URDF file not found")
         return _robot_from_urdf(path)
-    if path.suffix.lower() in {".yaml", ".yml"}:
-        if not path.is_file():
-            raise RobotDescriptionError(f"{path}: robot description not found")
-        return _robot_from_yaml(path)
-    candidate = robots_dir() / text / "robot.yaml"
-    if candidate.is_file():
-        return _robot_from_yaml(candidate)
-    raise UnknownNameError("robot", text, available_robots())
+    return _robot_from_yaml(path)
 
 
 def _robot_from_urdf(urdf: Path) -> Robot:
-    model = pin.buildModelFromUrdf(str(urdf))
+    try:
+        model = pin.buildModelFromUrdf(str(urdf))
+    except Exception as exc:  # pinocchio raises RuntimeError / ValueError for bad URDFs
+        raise RobotDescriptionError(f"{urdf}: could not be parsed: {exc}") from exc
     return Robot(name=model.name, model=model, urdf_path=urdf.resolve(), description_path=None,
                  groups={}, base=None, end_effector=model.frames[-1].name,
                  arm_base=model.frames[1].name if len(model.frames) > 1 else "universe",
                  poses={}, gains={}, gripper=None)
 
 
-def _resolve_urdf(spec: Any, yaml_path: Path) -> Path:
+def _resolve_urdf(r: FieldReader, spec: Any, yaml_path: Path) -> Path:
     """``urdf: file.urdf`` (relative to the yaml) or
     ``urdf: {distribution: NAME, path: PATH_IN_DISTRIBUTION}`` for a URDF an installed package
     ships (located through importlib.metadata, never a hard-coded site-packages path)."""
-    if isinstance(spec, str):
-        urdf = (yaml_path.parent / spec).resolve()
-    elif isinstance(spec, Mapping) and set(spec) == {"distribution", "path"}:
+    if isinstance(spec, Mapping):
+        d = r.mapping(spec, "urdf", {"distribution", "path"}, {"distribution", "path"})
+        dist_name = r.string(d["distribution"], "urdf.distribution")
         try:
-            dist = importlib.metadata.distribution(spec["distribution"])
+            dist = importlib.metadata.distribution(dist_name)
         except importlib.metadata.PackageNotFoundError as exc:
-            raise RobotDescriptionError(
-                f"{yaml_path}: urdf.distribution: package {spec['distribution']!r} is not "
-                f"installed") from exc
-        wanted = str(spec["path"]).strip("/")
+            raise r.fail("urdf.distribution", f"package {dist_name!r} is not installed") from exc
+        wanted = r.string(d["path"], "urdf.path", max_len=1024).strip("/")
         matches = [f for f in (dist.files or []) if str(f).replace("\\", "/").endswith(wanted)]
         if not matches:
-            raise RobotDescriptionError(
-                f"{yaml_path}: urdf.path: {wanted!r} is not among the files of "
-                f"{spec['distribution']}")
+            raise r.fail("urdf.path", f"{wanted!r} is not among the files of {dist_name}")
         urdf = Path(str(dist.locate_file(matches[0]))).resolve()
+    elif isinstance(spec, str):
+        urdf = (yaml_path.parent / r.string(spec, "urdf", max_len=1024)).resolve()
     else:
-        raise RobotDescriptionError(
-            f"{yaml_path}: urdf: expected a file name or {{distribution, path}}, got {spec!r}")
+        raise r.fail("urdf", f"expected a file name or {{distribution, path}}, got {show(spec)}")
     if not urdf.is_file():
-        raise RobotDescriptionError(f"{yaml_path}: urdf: file not found: {urdf}")
+        raise r.fail("urdf", f"file not found: {urdf}")
     return urdf
+
+
+_TOP_KEYS = {"name", "urdf", "root_link", "base", "groups", "arm_base", "end_effector",
+             "gripper", "manipulation", "poses", "gains", "collision"}
+_BASE_KEYS = {"type", "wheels", "wheel_radius", "wheel_separation", "footprint_radius", "limits"}
+_LIMIT_KEYS = {"v_max", "a_max", "omega_max", "alpha_max", "wheel_speed_max",
+               "lateral_accel_max"}
+_GAIN_KEYS = {"pid", "computed_torque", "base", "wheel_velocity"}
+_MAX_JOINT_VALUE = 1.0e3  # [rad | m] bound on a named pose's entries
 
 
 def _robot_from_yaml(yaml_path: Path) -> Robot:
     yaml_path = yaml_path.resolve()
-    try:
-        desc = yaml.safe_load(yaml_path.read_text())
-    except yaml.YAMLError as exc:
-        raise RobotDescriptionError(f"{yaml_path}: not valid YAML: {exc}") from exc
-    if not isinstance(desc, Mapping):
-        raise RobotDescriptionError(f"{yaml_path}: expected a mapping at the top level")
+    desc = load_mapping(yaml_path, lambda message: RobotDescriptionError(f"{yaml_path}: {message}"))
+    r = FieldReader(lambda where, message: RobotDescriptionError(
+        f"{yaml_path}: {where}: {message}" if where else f"{yaml_path}: {message}"))
+    r.mapping(desc, "", _TOP_KEYS, {"name", "urdf", "arm_base", "end_effector"})
 
-    def need(key: str, where: Mapping = desc, prefix: str = "") -> Any:
-        if key not in where:
-            raise RobotDescriptionError(f"{yaml_path}: {prefix}{key}: missing")
-        return where[key]
+    urdf = _resolve_urdf(r, desc["urdf"], yaml_path)
+    root_link = desc.get("root_link")
+    model = _build_model(urdf, yaml_path,
+                         None if root_link is None else r.string(root_link, "root_link"))
+    valid_joints = [model.names[j] for j in range(1, model.njoints)]
 
-    urdf = _resolve_urdf(need("urdf"), yaml_path)
-    model = _build_model(urdf, yaml_path, desc.get("root_link"))
-
-    def check_joint(name: str, field_path: str) -> str:
-        if not model.existJointName(name):
-            valid = [model.names[j] for j in range(1, model.njoints)]
-            raise RobotDescriptionError(
-                f"{yaml_path}: {field_path}: unknown joint {name!r}; valid joints: "
-                f"{', '.join(valid)}")
+    def check_joint(name: Any, field_path: str) -> str:
+        if not isinstance(name, str) or not model.existJointName(name) or name == "universe":
+            raise r.fail(field_path, f"unknown joint {show(name)}; valid joints: "
+                                     f"{', '.join(valid_joints)}")
         return name
 
     groups: dict[str, JointGroup] = {}
     base = None
-    base_desc = desc.get("base")
-    if base_desc is not None:
-        wheels = need("wheels", base_desc, "base.")
-        right = check_joint(need("right", wheels, "base.wheels."), "base.wheels.right")
-        left = check_joint(need("left", wheels, "base.wheels."), "base.wheels.left")
-        lim = need("limits", base_desc, "base.")
-        r = float(need("wheel_radius", base_desc, "base."))
-        b = float(need("wheel_separation", base_desc, "base."))
-        try:
-            limits = DiffDriveLimits(
-                v_max=float(lim["v_max"]), a_max=float(lim["a_max"]),
-                omega_max=float(lim["omega_max"]), alpha_max=float(lim["alpha_max"]),
-                wheel_radius=r, wheel_separation=b,
-                wheel_speed_max=float(lim["wheel_speed_max"]))
-        except KeyError as exc:
-            raise RobotDescriptionError(f"{yaml_path}: base.limits.{exc.args[0]}: missing") from exc
-        except InvalidInputError as exc:
-            raise RobotDescriptionError(f"{yaml_path}: base.limits: {exc}") from exc
+    if desc.get("base") is not None:
+        b = r.mapping(desc["base"], "base", _BASE_KEYS,
+                      {"wheels", "wheel_radius", "wheel_separation", "limits"})
+        if b.get("type", "diff_drive") != "diff_drive":
+            raise r.fail("base.type", f"expected diff_drive, got {show(b['type'])}")
+        wheels = r.mapping(b["wheels"], "base.wheels", {"right", "left"}, {"right", "left"})
+        right = check_joint(wheels["right"], "base.wheels.right")
+        left = check_joint(wheels["left"], "base.wheels.left")
+        lim = r.mapping(b["limits"], "base.limits", _LIMIT_KEYS, _LIMIT_KEYS - {
+            "lateral_accel_max"})
+        wheel_radius = r.positive(b["wheel_radius"], "base.wheel_radius", 10.0)
+        separation = r.positive(b["wheel_separation"], "base.wheel_separation", 10.0)
+        limits = DiffDriveLimits(
+            **{k: r.positive(v, f"base.limits.{k}", 1.0e3) for k, v in lim.items()},
+            wheel_radius=wheel_radius, wheel_separation=separation)
         base = DiffDriveBase(
             right_wheel=right, left_wheel=left,
-            footprint_radius=float(base_desc.get("footprint_radius", b)), limits=limits,
-            right_sign=_wheel_sign(model, right), left_sign=_wheel_sign(model, left))
+            footprint_radius=r.positive(b.get("footprint_radius", separation),
+                                        "base.footprint_radius", 10.0),
+            limits=limits, right_sign=_wheel_sign(model, right),
+            left_sign=_wheel_sign(model, left))
         groups["base"] = _make_group(model, "base", (right, left))
 
-    for gname, joints in (desc.get("groups") or {}).items():
+    group_desc = desc.get("groups") or {}
+    for gname, joints in r.mapping(group_desc, "groups", None).items():
+        where = f"groups.{gname}"
+        if gname == "base":
+            raise r.fail(where, "expected a group name other than 'base' (the wheels' group)")
         if not isinstance(joints, list) or not joints:
-            raise RobotDescriptionError(f"{yaml_path}: groups.{gname}: expected a list of joints")
-        for k, j in enumerate(joints):
-            check_joint(j, f"groups.{gname}[{k}]")
-        groups[gname] = _make_group(model, gname, tuple(joints))
+            raise r.fail(where, f"expected a list of joints, got {show(joints)}")
+        names = tuple(check_joint(j, f"{where}[{k}]") for k, j in enumerate(joints))
+        groups[gname] = _make_group(model, gname, names)
 
     def check_frame(key: str) -> str:
-        name = need(key)
+        name = r.string(desc[key], key)
         if not model.existFrame(name):
-            raise RobotDescriptionError(
-                f"{yaml_path}: {key}: unknown frame {name!r}; valid frames: "
-                f"{', '.join(f.name for f in model.frames)}")
+            raise r.fail(key, f"unknown frame {name!r}; valid frames: "
+                              f"{', '.join(f.name for f in model.frames)}")
         return name
 
     poses: dict[str, dict[str, float]] = {}
-    for pname, pose in (desc.get("poses") or {}).items():
+    pose_desc = desc.get("poses") or {}
+    for pname, pose in r.mapping(pose_desc, "poses", None).items():
         if not isinstance(pose, Mapping):
-            raise RobotDescriptionError(f"{yaml_path}: poses.{pname}: expected joint: value pairs")
-        for joint, value in pose.items():
-            check_joint(joint, f"poses.{pname}.{joint}")
-            if not isinstance(value, (int, float)):
-                raise RobotDescriptionError(
-                    f"{yaml_path}: poses.{pname}.{joint}: expected a number, got {value!r}")
-        poses[pname] = {j: float(v) for j, v in pose.items()}
+            raise r.fail(f"poses.{pname}", f"expected joint: value pairs, got {show(pose)}")
+        poses[str(pname)] = {
+            check_joint(joint, f"poses.{pname}.{joint}"): r.number(
+                value, f"poses.{pname}.{joint}", -_MAX_JOINT_VALUE, _MAX_JOINT_VALUE)
+            for joint, value in pose.items()}
 
     gripper = None
     if "gripper" in desc:
-        g = desc["gripper"]
+        g = r.mapping(desc["gripper"], "gripper", {"fingers", "max_effort", "finger_pad_offset"},
+                      {"fingers", "max_effort"})
         fingers = tuple(check_joint(f, f"gripper.fingers[{k}]")
-                        for k, f in enumerate(need("fingers", g, "gripper.")))
-        gripper = GripperSpec(fingers=fingers, max_effort=float(need("max_effort", g, "gripper.")),
-                              finger_pad_offset=float(g.get("finger_pad_offset", 0.0)))
+                        for k, f in enumerate(r.items(g["fingers"], "gripper.fingers", 8)))
+        if not fingers:
+            raise r.fail("gripper.fingers", "expected at least one finger joint")
+        gripper = GripperSpec(
+            fingers=fingers, max_effort=r.positive(g["max_effort"], "gripper.max_effort", 1.0e4),
+            finger_pad_offset=r.number(g.get("finger_pad_offset", 0.0),
+                                       "gripper.finger_pad_offset", 0.0, 1.0))
 
     manipulation = None
     if "manipulation" in desc:
-        manipulation = _manipulation(desc["manipulation"], yaml_path)
-
-    return Robot(name=str(need("name")), model=model, urdf_path=urdf,
+        manipulation = _manipulation(r, desc["manipulation"])
+    gains = desc.get("gains") or {}
+    r.mapping(gains, "gains", _GAIN_KEYS)
+    return Robot(name=r.string(desc["name"], "name"), model=model, urdf_path=urdf,
                  description_path=yaml_path, groups=groups, base=base,
                  end_effector=check_frame("end_effector"), arm_base=check_frame("arm_base"),
-                 poses=poses, gains=dict(desc.get("gains") or {}), gripper=gripper,
+                 poses=poses, gains=dict(gains), gripper=gripper,
                  manipulation=manipulation,
                  allowed_collisions=_allowed_collisions(desc.get("collision"), model, yaml_path))
 
@@ -650,38 +677,18 @@ def _allowed_collisions(spec: Any, model: pin.Model, yaml_path: Path
     return frozenset(pairs)
 
 
-def _manipulation(spec: Any, yaml_path: Path) -> ManipulationSpec:
+def _manipulation(r: FieldReader, spec: Any) -> ManipulationSpec:
     """``manipulation:`` of a robot.yaml: every field required, lengths in [m]."""
-    names = [f for f in ManipulationSpec.__dataclass_fields__]
-    if not isinstance(spec, Mapping):
-        raise RobotDescriptionError(f"{yaml_path}: manipulation: expected a mapping of "
-                                    f"{', '.join(names)}")
+    names = set(ManipulationSpec.__dataclass_fields__)
+    d = r.mapping(spec, "manipulation", names, names)
     values: dict[str, Any] = {}
-    for name in names:
-        if name not in spec:
-            raise RobotDescriptionError(f"{yaml_path}: manipulation.{name}: missing")
-        value = spec[name]
+    for name, value in d.items():
+        where = f"manipulation.{name}"
         if name == "p_base_stow":
-            ok = (isinstance(value, list) and len(value) == 3
-                  and all(_is_finite_number(x) for x in value))
-            if not ok:
-                raise RobotDescriptionError(f"{yaml_path}: manipulation.p_base_stow: expected "
-                                            f"3 numbers [m], got {value!r}")
-            values[name] = tuple(float(x) for x in value)
+            values[name] = r.vector(value, where, 3, bound=10.0)
         else:
-            if not (_is_finite_number(value) and value >= 0):
-                raise RobotDescriptionError(f"{yaml_path}: manipulation.{name}: expected a "
-                                            f"non-negative length [m], got {value!r}")
-            values[name] = float(value)
-    unknown = sorted(set(spec) - set(names))
-    if unknown:
-        raise RobotDescriptionError(f"{yaml_path}: manipulation.{unknown[0]}: unknown field; "
-                                    f"valid: {', '.join(names)}")
+            values[name] = r.number(value, where, 0.0, 10.0)
     return ManipulationSpec(**values)
-
-
-def _is_finite_number(x: Any) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool) and bool(np.isfinite(x))
 
 
 def _build_model(urdf: Path, yaml_path: Path, root_link: str | None) -> pin.Model:

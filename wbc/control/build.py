@@ -89,7 +89,7 @@ def build_controller(robot: Robot, arm_ref, base_ref, gripper: GripperController
         gripper: The gripper controller (None for a robot without a gripper).
         arm: The arm law, one of :data:`ARM_LAWS`.
         base: The base law (see :class:`~wbc.control.base_tracking.BaseTracker`).
-        gains: Overrides of the robot.yaml gains: ``computed_torque: {kp, kd}``,
+        gains: Overrides of the robot.yaml gains: ``computed_torque: {kp, kd, ki}``,
             ``pid: {joint: {kp, ki, kd}}``, ``base: {...}``, ``wheel_velocity: {kp, ki}``.
         rate_hz: The rate at which references stream to the controllers [Hz] (the
             whole-body QP's rate too).
@@ -104,7 +104,7 @@ def build_controller(robot: Robot, arm_ref, base_ref, gripper: GripperController
     if arm == "computed_torque":
         ct = dict(gains.get("computed_torque", {}))
         arm_ctrl = ComputedTorque(robot, joints, arm_ref, kp=ct.get("kp"), kd=ct.get("kd"),
-                                  rate_hz=rate_hz)
+                                  ki=ct.get("ki"), rate_hz=rate_hz)
     elif arm == "whole_body":
         options = dataclasses.replace(whole_body or WholeBodyOptions(), rate_hz=rate_hz)
         wb = WholeBodyController(robot, arm_ref, base_ref, options, gains=gains)

@@ -366,9 +366,16 @@ class OccupancyGrid:
 # ---------------------------------------------------------------------- ROS map_server
 
 
-def _read_pgm(path: Path) -> tuple[np.ndarray, int]:
+MAX_MAP_FILE_BYTES = 64 << 20  # [bytes] a map image (a 4000 x 4000 P5 PGM is 16 MB)
+MAX_MAP_CELLS = 16_000_000  # pixels of a map image, unless the caller gives a lower bound
+
+
+def _read_pgm(path: Path, max_cells: int) -> tuple[np.ndarray, int]:
     """Read a P2 (ASCII) or P5 (binary) PGM: pixel values (rows, cols), row 0 = top, and maxval."""
-    data = path.read_bytes()
+    with path.open("rb") as fh:
+        data = fh.read(MAX_MAP_FILE_BYTES + 1)
+    if len(data) > MAX_MAP_FILE_BYTES:
+        raise InvalidInputError(f"{path}: larger than {MAX_MAP_FILE_BYTES} bytes")
     tokens: list[bytes] = []
     pos = 0
     n = len(data)
@@ -385,47 +392,64 @@ def _read_pgm(path: Path) -> tuple[np.ndarray, int]:
         start = pos
         while pos < n and not data[pos : pos + 1].isspace() and data[pos : pos + 1] != b"#":
             pos += 1
-        tokens.append(data[start:pos])
+        tokens.append(data[start:pos][:32])
     magic = tokens[0]
     if magic not in (b"P2", b"P5"):
         raise InvalidInputError(f"{path}: not a P2/P5 PGM (magic {magic!r}); valid: P2, P5")
-    try:
-        width, height, maxval = (int(t) for t in tokens[1:4])
-    except ValueError as exc:
-        raise InvalidInputError(f"{path}: bad PGM header {tokens!r}") from exc
+    if not all(t.isdigit() for t in tokens[1:4]):
+        raise InvalidInputError(f"{path}: bad PGM header {tokens!r}: expected width, height "
+                                f"and maxval as integers")
+    width, height, maxval = (int(t) for t in tokens[1:4])
     if width < 1 or height < 1 or not 0 < maxval < 65536:
         raise InvalidInputError(f"{path}: bad PGM size/maxval {width}x{height}, {maxval}")
     count = width * height
+    if count > max_cells:
+        raise InvalidInputError(f"{path}: {width}x{height} pixels; at most {max_cells:,}")
     if magic == b"P5":
         pos += 1  # exactly one whitespace byte after maxval
         dtype = np.dtype(">u2") if maxval > 255 else np.dtype(np.uint8)
-        raw = np.frombuffer(data, dtype=dtype, count=-1, offset=pos)
+        usable = max(0, (n - pos) // dtype.itemsize) * dtype.itemsize
+        raw = np.frombuffer(data, dtype=dtype, count=usable // dtype.itemsize, offset=min(pos, n))
         if raw.size < count:
             raise InvalidInputError(f"{path}: PGM has {raw.size} pixels, expected {count}")
         values = raw[:count].astype(float)
     else:
-        body = b" ".join(ln.split(b"#")[0] for ln in data[pos:].splitlines())
-        values = np.array(body.split(), dtype=float)
+        body = b" ".join(ln.split(b"#")[0] for ln in data[pos:].splitlines()).split()
+        if not all(t.isdigit() for t in body[:count]):
+            raise InvalidInputError(f"{path}: P2 pixels must be non-negative integers")
+        values = np.array([int(t) for t in body[:count]], dtype=float)
         if values.size < count:
             raise InvalidInputError(f"{path}: PGM has {values.size} pixels, expected {count}")
-        values = values[:count]
+    if np.any(values > maxval):
+        raise InvalidInputError(f"{path}: pixel values above the PGM's maxval {maxval}")
     return values.reshape(height, width), maxval
 
 
-def _read_image(path: Path) -> tuple[np.ndarray, int]:
+def _read_image(path: Path, max_cells: int) -> tuple[np.ndarray, int]:
     """Grey values (rows, cols) of a map image, row 0 = top, and their maximum value."""
     if path.suffix.lower() == ".pgm":
-        return _read_pgm(path)
+        return _read_pgm(path, max_cells)
     try:
-        from PIL import Image
+        from PIL import Image, UnidentifiedImageError
     except ImportError as exc:  # pragma: no cover - pillow comes with matplotlib
         raise InvalidInputError(f"{path}: only PGM maps can be read without Pillow") from exc
-    with Image.open(path) as img:
-        arr = np.asarray(img.convert("L"), dtype=float)
+    if path.stat().st_size > MAX_MAP_FILE_BYTES:
+        raise InvalidInputError(f"{path}: larger than {MAX_MAP_FILE_BYTES} bytes")
+    try:
+        with Image.open(path) as img:
+            if img.width * img.height > max_cells:
+                raise InvalidInputError(f"{path}: {img.width}x{img.height} pixels; at most "
+                                        f"{max_cells:,}")
+            arr = np.asarray(img.convert("L"), dtype=float)
+    except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError) as exc:
+        if isinstance(exc, InvalidInputError):
+            raise
+        raise InvalidInputError(f"{path}: not a readable image: {exc}") from exc
     return arr, 255
 
 
-def load_ros_map(map_yaml_path: str | os.PathLike, *, unknown_is_occupied: bool = True):
+def load_ros_map(map_yaml_path: str | os.PathLike, *, unknown_is_occupied: bool = True,
+                 max_cells: int = MAX_MAP_CELLS):
     """Load a ROS ``map_server`` map (``map.yaml`` + image) as an :class:`OccupancyGrid`.
 
     The yaml keys used are ``image`` (path relative to the yaml file; PGM P2/P5 read natively,
@@ -443,49 +467,49 @@ def load_ros_map(map_yaml_path: str | os.PathLike, *, unknown_is_occupied: bool 
     with world y. A non-zero origin yaw cannot be represented by an axis-aligned grid; it is
     ignored with a :class:`MapFormatWarning` (as much of the ROS stack does).
 
+    Args:
+        map_yaml_path: The map.yaml (read by :func:`wbc.yaml_io.load_mapping`).
+        unknown_is_occupied: Whether unknown pixels block.
+        max_cells: Largest accepted image [pixels].
+
     Raises:
-        InvalidInputError: Missing file or key, or a value out of range.
+        InvalidInputError: Missing or malformed file, missing key, or a value out of range.
     """
-    import yaml
+    from wbc.yaml_io import FieldReader, load_mapping
 
     yaml_path = Path(map_yaml_path)
-    if not yaml_path.is_file():
-        raise InvalidInputError(f"map yaml not found: {yaml_path}")
-    try:
-        meta = yaml.safe_load(yaml_path.read_text())
-    except yaml.YAMLError as exc:
-        raise InvalidInputError(f"{yaml_path}: invalid YAML: {exc}") from exc
-    if not isinstance(meta, dict):
-        raise InvalidInputError(f"{yaml_path}: expected a mapping of map_server keys")
-    required = ("image", "resolution", "origin")
-    missing = [k for k in required if k not in meta]
-    if missing:
-        raise InvalidInputError(f"{yaml_path}: missing key(s) {missing}; required: {required}")
-    occ_th = float(meta.get("occupied_thresh", 0.65))
-    free_th = float(meta.get("free_thresh", 0.196))
-    negate = int(meta.get("negate", 0))
-    mode = str(meta.get("mode", "trinary")).lower()
+    meta = load_mapping(yaml_path, lambda message: InvalidInputError(f"{yaml_path}: {message}"),
+                        max_bytes=64 << 10)
+    r = FieldReader(lambda where, message: InvalidInputError(f"{yaml_path}: {where}: {message}"))
+    r.mapping(meta, "", {"image", "resolution", "origin", "occupied_thresh", "free_thresh",
+                         "negate", "mode"}, {"image", "resolution", "origin"})
+    occ_th = r.number(meta.get("occupied_thresh", 0.65), "occupied_thresh", 0.0, 1.0)
+    free_th = r.number(meta.get("free_thresh", 0.196), "free_thresh", 0.0, 1.0)
+    negate = meta.get("negate", 0)
+    if negate not in (0, 1) or isinstance(negate, float):
+        raise r.fail("negate", f"expected 0 or 1, got {negate!r}")
+    mode = r.string(meta.get("mode", "trinary"), "mode").lower()
     if mode not in ("trinary", "scale", "raw"):
-        raise InvalidInputError(f"{yaml_path}: unknown mode {mode!r}; valid: trinary, scale, raw")
-    if not 0.0 <= free_th <= occ_th <= 1.0:
-        raise InvalidInputError(
-            f"{yaml_path}: need 0 <= free_thresh ({free_th}) <= occupied_thresh ({occ_th}) <= 1"
-        )
-    origin = [float(v) for v in meta["origin"]]
-    if len(origin) not in (2, 3):
-        raise InvalidInputError(f"{yaml_path}: origin must be [x, y, yaw], got {meta['origin']}")
+        raise r.fail("mode", f"unknown mode {mode!r}; valid: trinary, scale, raw")
+    if not free_th <= occ_th:
+        raise r.fail("free_thresh", f"need free_thresh ({free_th}) <= occupied_thresh ({occ_th})")
+    resolution = r.positive(meta["resolution"], "resolution", 1.0e3)
+    raw_origin = meta["origin"]
+    if not isinstance(raw_origin, list) or len(raw_origin) not in (2, 3):
+        raise r.fail("origin", f"expected [x, y, yaw], got {raw_origin!r}")
+    origin = r.vector(raw_origin, "origin", len(raw_origin), bound=1.0e6)
     if len(origin) == 3 and abs(origin[2]) > 1e-9:
         warnings.warn(
             f"{yaml_path}: origin yaw {origin[2]} rad ignored (the grid is axis-aligned)",
             MapFormatWarning,
             stacklevel=2,
         )
-    image_path = Path(str(meta["image"]))
+    image_path = Path(r.string(meta["image"], "image", max_len=1024))
     if not image_path.is_absolute():
         image_path = yaml_path.parent / image_path
     if not image_path.is_file():
-        raise InvalidInputError(f"{yaml_path}: image not found: {image_path}")
-    values, maxval = _read_image(image_path)  # row 0 = top
+        raise r.fail("image", f"image not found: {image_path}")
+    values, maxval = _read_image(image_path, max_cells)  # row 0 = top
     if mode == "raw":
         p = values / 100.0
         unknown_raw = values > 100
@@ -497,7 +521,7 @@ def load_ros_map(map_yaml_path: str | os.PathLike, *, unknown_is_occupied: bool 
     free = (p < free_th) & ~unknown_raw
     unknown = ~(occupied | free)
     blocked = occupied | (unknown if unknown_is_occupied else np.zeros_like(unknown))
-    return OccupancyGrid(np.flipud(blocked), float(meta["resolution"]), np.asarray(origin[:2]))
+    return OccupancyGrid(np.flipud(blocked), resolution, np.asarray(origin[:2]))
 
 
 # ---------------------------------------------------------------------- MovingAI benchmark
