@@ -11,7 +11,7 @@ SCENARIO ?= scenarios/warehouse_pick.yaml
 PLACO_VENV  := .venv-placo
 PLACO_STAMP := $(PLACO_VENV)/.installed
 
-.PHONY: setup demo test bench bench-wbc lint docs clean
+.PHONY: setup demo test fuzz bench bench-wbc lint docs clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -46,6 +46,11 @@ demo: $(VENV)/.demo
 
 test: $(VENV)/.test
 	$(BIN)/python -m pytest
+
+# Long property run of the scenario loader: 3 x 7,000 generated inputs (random bytes, random
+# YAML, mutations of the demo), each <= 1 MiB, <= 10 s, peak memory <= 1 GiB.
+fuzz: $(STAMP)
+	$(BIN)/python tests/fuzz_scenarios.py --examples 7000
 
 bench: $(STAMP)
 	mkdir -p runs/bench
