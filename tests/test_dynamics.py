@@ -150,9 +150,9 @@ def test_results_are_not_views_into_the_cached_data(robot):
 
 
 def test_bad_shapes_and_names_raise(robot):
-    with pytest.raises(InvalidInputError, match="q: expected shape"):
+    with pytest.raises(InvalidInputError, match=r"q must have shape"):
         dyn.mass_matrix(robot, np.zeros(3))
-    with pytest.raises(InvalidInputError, match="v: expected shape"):
+    with pytest.raises(InvalidInputError, match=r"v must have shape"):
         dyn.coriolis_matrix(robot, robot.neutral(), np.zeros(2))
     with pytest.raises(InvalidInputError):
         dyn.gravity("fetch", np.zeros(3))

@@ -29,7 +29,7 @@ from functools import cached_property
 import numpy as np
 import pinocchio as pin
 
-from wbc.errors import InvalidInputError
+from wbc.checks import finite_vector
 from wbc.kinematics import ReducedCoordinates
 from wbc.robot import Robot
 
@@ -171,12 +171,4 @@ class Configuration:
 
 
 def _vector(x, n: int, name: str) -> np.ndarray:
-    try:
-        arr = np.array(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"Configuration: {name} must be {n} numbers: {exc}") from None
-    if arr.shape != (n,):
-        raise InvalidInputError(f"Configuration: {name} must have shape ({n},), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidInputError(f"Configuration: {name} has NaN or infinite entries")
-    return arr
+    return finite_vector(f"Configuration: {name}", x, n)

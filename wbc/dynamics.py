@@ -29,6 +29,7 @@ from collections.abc import Iterable
 import numpy as np
 import pinocchio as pin
 
+from wbc.checks import finite_vector
 from wbc.errors import InvalidInputError, UnknownNameError
 
 
@@ -48,10 +49,7 @@ def _model_data(robot_or_model, data: pin.Data | None) -> tuple[pin.Model, pin.D
 
 
 def _vec(x, n: int, name: str) -> np.ndarray:
-    arr = np.asarray(x, dtype=float)
-    if arr.shape != (n,):
-        raise InvalidInputError(f"{name}: expected shape ({n},), got {arr.shape}")
-    return arr
+    return finite_vector(name, x, n)
 
 
 def mass_matrix(robot_or_model, q, data: pin.Data | None = None) -> np.ndarray:

@@ -19,10 +19,12 @@ velocity v = S nu is a constant matrix (:class:`ReducedCoordinates`), and S_dot 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from wbc.checks import finite_scalar
 from wbc.robot import BASE_JOINT, Robot
 
 __all__ = ["ReducedCoordinates", "base_velocity_map", "lateral_velocity"]
@@ -30,7 +32,8 @@ __all__ = ["ReducedCoordinates", "base_velocity_map", "lateral_velocity"]
 
 def base_velocity_map(yaw: float) -> np.ndarray:
     """S(yaw): world-frame base rates (x_dot, y_dot, yaw_dot) = S @ (v, omega). Shape (3, 2)."""
-    c, s = np.cos(yaw), np.sin(yaw)
+    yaw = finite_scalar("base_velocity_map: yaw [rad]", yaw)
+    c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, 0.0], [s, 0.0], [0.0, 1.0]])
 
 

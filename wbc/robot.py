@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from wbc import checks
 from wbc.errors import InvalidInputError, UnknownNameError
 from wbc.yaml_io import FieldReader, load_mapping, show
 
@@ -281,6 +282,7 @@ class Robot:
 
     def joint_id(self, joint: str) -> int:
         """Pinocchio joint id; raises :class:`UnknownNameError` listing the valid joints."""
+        checks.name("joint", joint)
         if not self.model.existJointName(joint) or joint == "universe":
             raise UnknownNameError("joint", joint, self.joint_names)
         return self.model.getJointId(joint)
@@ -302,6 +304,7 @@ class Robot:
 
     def frame_id(self, frame: str) -> int:
         """Pinocchio frame id; raises :class:`UnknownNameError` listing the valid frames."""
+        checks.name("frame", frame)
         if not self.model.existFrame(frame):
             raise UnknownNameError("frame", frame, [f.name for f in self.model.frames])
         return self.model.getFrameId(frame)
@@ -334,6 +337,7 @@ class Robot:
             rng: The random generator (seeded by the caller: wbc draws nothing unseeded).
             group: Optional joint group name.
         """
+        checks.instance_of("rng", rng, np.random.Generator, " (np.random.default_rng(seed))")
         q = self.neutral()
         joints = self.group(group).joints if group else self.joint_names[1:]
         lo, hi = self.position_limits
@@ -349,6 +353,11 @@ class Robot:
         """Write one joint's position [rad or m] into q in place (angle for continuous)."""
         if joint == BASE_JOINT:
             raise InvalidInputError("the base is a planar joint: use with_base_pose(q, x, y, yaw)")
+        if not isinstance(q, np.ndarray) or q.shape != (self.model.nq,):
+            raise InvalidInputError(f"set_joint: q must be a numpy array of shape "
+                                    f"({self.model.nq},) (it is written in place), got "
+                                    f"{type(q).__name__} {np.shape(q)}")
+        value = checks.finite_scalar(f"set_joint: the value of {joint!r}", value)
         sl = self.joint_q(joint)
         if sl.stop - sl.start == 2:
             q[sl] = (np.cos(value), np.sin(value))
@@ -359,6 +368,7 @@ class Robot:
         """One joint's position (angle in (-pi, pi] for a continuous joint)."""
         if joint == BASE_JOINT:
             raise InvalidInputError("the base is a planar joint: use base_pose(q)")
+        q = self._q_of(q, "get_joint")
         sl = self.joint_q(joint)
         if sl.stop - sl.start == 2:
             return float(np.arctan2(q[sl.start + 1], q[sl.start]))
@@ -368,9 +378,13 @@ class Robot:
                       ) -> np.ndarray:
         """A full q with the named joints set (keyed by joint name); others from ``q`` or
         neutral."""
-        out = self.neutral() if q is None else np.array(q, dtype=float)
+        if not isinstance(positions, Mapping):
+            raise InvalidInputError(f"configuration: positions must be a mapping {{joint: "
+                                    f"position}}, got {type(positions).__name__}")
+        out = self.neutral() if q is None else checks.finite_vector("configuration: q", q,
+                                                                    self.model.nq)
         for joint, value in positions.items():
-            self.set_joint(out, joint, float(value))
+            self.set_joint(out, joint, value)
         return out
 
     def pose(self, name: str, q: np.ndarray | None = None) -> np.ndarray:
@@ -381,13 +395,17 @@ class Robot:
 
     def group_positions(self, q: np.ndarray, group: str) -> np.ndarray:
         """The group's joint positions as a vector in group order (angles for continuous)."""
+        q = self._q_of(q, "group_positions")
         return np.array([self.get_joint(q, j) for j in self.group(group).joints])
 
     def set_group_positions(self, q: np.ndarray, group: str, values) -> np.ndarray:
         """A copy of q with the group's joints set from ``values`` (group order)."""
-        out = np.array(q, dtype=float)
-        for joint, value in zip(self.group(group).joints, values, strict=True):
-            self.set_joint(out, joint, float(value))
+        joints = self.group(group).joints
+        values = checks.finite_vector(f"set_group_positions: values of {group!r}", values,
+                                      len(joints))
+        out = checks.finite_vector("set_group_positions: q", q, self.model.nq)
+        for joint, value in zip(joints, values, strict=True):
+            self.set_joint(out, joint, value)
         return out
 
     # ----------------------------------------------------------------- base pose
@@ -405,14 +423,25 @@ class Robot:
     def base_pose(self, q: np.ndarray) -> np.ndarray:
         """``(x [m], y [m], yaw [rad])`` of base_link in the world."""
         sl = self.joint_q(BASE_JOINT)
-        x, y, c, s = q[sl]
+        x, y, c, s = checks.finite_vector("base_pose: q's base entries",
+                                          self._q_of(q, "base_pose")[sl], 4)
         return np.array([x, y, np.arctan2(s, c)])
 
     def with_base_pose(self, q: np.ndarray, x: float, y: float, yaw: float) -> np.ndarray:
         """A copy of q with the base at (x, y, yaw) in the world."""
-        out = np.array(q, dtype=float)
+        out = np.array(self._q_of(q, "with_base_pose"), dtype=float)
+        x, y, yaw = (checks.finite_scalar(f"with_base_pose: {k}", v)
+                     for k, v in (("x", x), ("y", y), ("yaw", yaw)))
         out[self.joint_q(BASE_JOINT)] = (x, y, np.cos(yaw), np.sin(yaw))
         return out
+
+    def _q_of(self, q: Any, where: str) -> np.ndarray:
+        """The array q, checked to have the model's shape (values unchecked: a cheap guard)."""
+        arr = q if isinstance(q, np.ndarray) else np.asarray(q)
+        if arr.shape != (self.model.nq,) or arr.dtype.kind not in "fiu":
+            raise InvalidInputError(f"{where}: q must be {self.model.nq} numbers (shape "
+                                    f"({self.model.nq},)), got {arr.dtype} {arr.shape}")
+        return arr
 
     # ----------------------------------------------------------------- limits
     @cached_property

@@ -2,22 +2,9 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from wbc.errors import InvalidInputError
-
-
-def finite_scalar(name: str, value) -> float:
-    """``value`` as a finite float; :class:`InvalidInputError` naming ``name`` otherwise."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{name} must be a number, got {value!r}") from exc
-    if not math.isfinite(x):
-        raise InvalidInputError(f"{name} must be finite, got {x}")
-    return x
 
 
 def sample_times(t) -> tuple[np.ndarray, bool]:
@@ -26,7 +13,10 @@ def sample_times(t) -> tuple[np.ndarray, bool]:
     Raises:
         InvalidInputError: ``t`` is not a finite time or a 1-D array of finite times.
     """
-    t_arr = np.asarray(t, dtype=float)
+    try:
+        t_arr = np.asarray(t, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"t must be a time [s] or times, got {t!r:.60}") from None
     scalar = t_arr.ndim == 0
     t_arr = np.atleast_1d(t_arr)
     if t_arr.ndim != 1 or not np.all(np.isfinite(t_arr)):

@@ -457,12 +457,18 @@ _PLANNERS: weakref.WeakKeyDictionary[OccupancyGrid, AStarPlanner] = weakref.Weak
 
 def planner_for(grid: OccupancyGrid) -> AStarPlanner:
     """The cached :class:`AStarPlanner` of a grid (made on first use, dropped with the grid)."""
+    _check_grid(grid)
     planner = _PLANNERS.get(grid)
     if planner is None:
-        if not isinstance(grid, OccupancyGrid):
-            raise InvalidInputError(f"grid must be an OccupancyGrid, got {type(grid).__name__}")
         planner = _PLANNERS[grid] = AStarPlanner(grid)
     return planner
+
+
+def _check_grid(grid) -> None:
+    if not isinstance(grid, OccupancyGrid):
+        raise InvalidInputError(
+            f"grid must be an OccupancyGrid (e.g. OccupancyGrid(occupied, resolution) for a "
+            f"boolean array), got {type(grid).__name__}")
 
 
 def astar(
@@ -485,6 +491,8 @@ def astar(
         InadmissibleHeuristicWarning: ``heuristic="manhattan"`` with ``connectivity=8``.
     """
     hkind = _check_options(connectivity, heuristic)
+    if not isinstance(corner_cutting, (bool, np.bool_)):
+        raise InvalidInputError(f"corner_cutting must be True or False, got {corner_cutting!r}")
     return planner_for(grid)._plan(
         start, goal, connectivity, hkind, corner_cutting, record_explored
     )
@@ -499,6 +507,7 @@ def plan_world(grid: OccupancyGrid, p_world_start, p_world_goal, **kwargs) -> Pl
     Raises:
         InvalidEndpointError: A point is outside the grid or in an occupied cell.
     """
+    _check_grid(grid)
     cells = []
     for which, p in (("start", p_world_start), ("goal", p_world_goal)):
         try:
@@ -507,6 +516,8 @@ def plan_world(grid: OccupancyGrid, p_world_start, p_world_goal, **kwargs) -> Pl
             raise InvalidEndpointError(
                 which, exc.cell, "outside", f"outside the grid: {exc}"
             ) from exc
+        except InvalidInputError as exc:
+            raise InvalidInputError(f"plan_world: p_world_{which}: {exc}") from None
     return astar(grid, cells[0], cells[1], **kwargs)
 
 

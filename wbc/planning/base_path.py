@@ -59,8 +59,9 @@ import numpy as np
 from scipy.special import fresnel
 
 from wbc.angles import wrap_angle
+from wbc.checks import finite_scalar
 from wbc.errors import InvalidInputError, WbcError
-from wbc.planning._util import finite_scalar, sample_times
+from wbc.planning._util import sample_times
 from wbc.planning.grid import (
     _EPS_CELLS,
     _chords_free,

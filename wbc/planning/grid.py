@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
+from wbc.checks import finite_scalar, finite_vector
 from wbc.errors import InvalidInputError, WbcError
-from wbc.planning._util import finite_scalar
 
 __all__ = [
     "CellOutsideGridError",
@@ -92,14 +92,10 @@ class OccupancyGrid:
             occ = occ != 0
         occ = np.array(occ, dtype=bool, copy=True, order="C")
         occ.setflags(write=False)
-        res = float(self.resolution)
-        if not (math.isfinite(res) and res > 0.0):
+        res = finite_scalar("resolution [m]", self.resolution)
+        if not res > 0.0:
             raise InvalidInputError(f"resolution must be a finite number > 0 [m], got {res}")
-        origin = np.array(self.origin_xy, dtype=float).reshape(-1)
-        if origin.shape != (2,) or not np.all(np.isfinite(origin)):
-            raise InvalidInputError(
-                f"origin_xy must be two finite numbers (x, y) [m], got {self.origin_xy!r}"
-            )
+        origin = finite_vector("origin_xy (x, y) [m]", self.origin_xy, 2)
         origin.setflags(write=False)
         object.__setattr__(self, "occupied", occ)
         object.__setattr__(self, "resolution", res)
@@ -121,15 +117,19 @@ class OccupancyGrid:
             resolution: Cell side in [m].
             origin_xy: World (x, y) in [m] of the corner of cell (0, 0).
         """
-        sx, sy = (float(v) for v in np.asarray(size_xy_m, dtype=float).reshape(2))
-        res = float(resolution)
-        if not (res > 0.0 and math.isfinite(res)):
+        sx, sy = finite_vector("size_xy_m (x, y) [m]", size_xy_m, 2)
+        res = finite_scalar("resolution [m]", resolution)
+        if not res > 0.0:
             raise InvalidInputError(f"resolution must be a finite number > 0 [m], got {res}")
-        if not (sx > 0.0 and sy > 0.0 and math.isfinite(sx) and math.isfinite(sy)):
+        if not (sx > 0.0 and sy > 0.0):
             raise InvalidInputError(f"size_xy_m must be two finite sizes > 0 [m], got {size_xy_m}")
         nx = max(1, math.ceil(sx / res - _EPS_CELLS))
         ny = max(1, math.ceil(sy / res - _EPS_CELLS))
-        return cls(np.zeros((ny, nx), dtype=bool), res, np.asarray(origin_xy, dtype=float))
+        if nx * ny > MAX_MAP_CELLS:
+            raise InvalidInputError(f"size_xy_m {sx:g} x {sy:g} m at resolution {res:g} m is "
+                                    f"{nx * ny:,} cells; at most {MAX_MAP_CELLS:,}")
+        origin = finite_vector("origin_xy (x, y) [m]", origin_xy, 2)
+        return cls(np.zeros((ny, nx), dtype=bool), res, origin)
 
     def with_occupied(self, occupied: np.ndarray) -> OccupancyGrid:
         """A grid with the same geometry (resolution, origin) and another ``occupied`` array."""
@@ -163,6 +163,9 @@ class OccupancyGrid:
 
     def contains_cell(self, ix: int, iy: int) -> bool:
         """``True`` when ``0 <= ix < nx`` and ``0 <= iy < ny``."""
+        if not all(isinstance(i, (int, np.integer)) and not isinstance(i, bool)
+                   for i in (ix, iy)):
+            raise InvalidInputError(f"a cell (ix, iy) must be two integers, got ({ix!r}, {iy!r})")
         return 0 <= ix < self.nx and 0 <= iy < self.ny
 
     def contains_world(self, p_world_xy) -> bool:
@@ -171,7 +174,10 @@ class OccupancyGrid:
         return self.contains_cell(ix, iy)
 
     def _cell_of(self, p_world_xy) -> tuple[int, int]:
-        p = np.asarray(p_world_xy, dtype=float).reshape(-1)
+        try:
+            p = np.asarray(p_world_xy, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            p = np.zeros(0)
         if p.shape[0] < 2 or not np.all(np.isfinite(p[:2])):
             raise InvalidInputError(f"a world point must be finite (x, y) [m], got {p_world_xy!r}")
         c = np.floor((p[:2] - self.origin_xy) / self.resolution)
@@ -210,7 +216,8 @@ class OccupancyGrid:
         This is the affine map of the grid; it is defined (and not checked) for indices outside
         the grid too.
         """
-        return self.origin_xy + (np.array([ix, iy], dtype=float) + 0.5) * self.resolution
+        cell = finite_vector("cell (ix, iy)", (ix, iy), 2)
+        return self.origin_xy + (cell + 0.5) * self.resolution
 
     def cells_to_world(self, cells_xy: np.ndarray) -> np.ndarray:
         """Vectorised :meth:`cell_to_world`: ``(N, 2)`` int cells (ix, iy) -> ``(N, 2)`` [m]."""
@@ -246,10 +253,11 @@ class OccupancyGrid:
             size_xy: Side lengths (along the rectangle's own x and y axes) [m], >= 0.
             yaw: Rotation of the rectangle about world z [rad] (counter-clockwise).
         """
-        c = np.asarray(center_xy, dtype=float).reshape(2)
-        half = 0.5 * np.asarray(size_xy, dtype=float).reshape(2)
-        if np.any(half < 0) or not np.all(np.isfinite(half)) or not np.all(np.isfinite(c)):
-            raise InvalidInputError(f"rectangle size must be finite and >= 0, got {size_xy!r}")
+        c = finite_vector("with_rectangle: center_xy (x, y) [m]", center_xy, 2)
+        half = 0.5 * finite_vector("with_rectangle: size_xy [m]", size_xy, 2)
+        if np.any(half < 0):
+            raise InvalidInputError(f"with_rectangle: size_xy must be >= 0 [m], got {size_xy!r}")
+        yaw = finite_scalar("with_rectangle: yaw [rad]", yaw)
         ca, sa = math.cos(yaw), math.sin(yaw)
         # Circumscribed radius bounds the cells to test.
         reach = float(np.hypot(*half))
@@ -282,10 +290,10 @@ class OccupancyGrid:
             center_xy: World (x, y) [m] of the centre.
             radius: Radius in [m], >= 0.
         """
-        c = np.asarray(center_xy, dtype=float).reshape(2)
-        r = float(radius)
-        if not (r >= 0.0 and math.isfinite(r)) or not np.all(np.isfinite(c)):
-            raise InvalidInputError(f"circle radius must be finite and >= 0 [m], got {radius!r}")
+        c = finite_vector("with_circle: center_xy (x, y) [m]", center_xy, 2)
+        r = finite_scalar("with_circle: radius [m]", radius)
+        if r < 0.0:
+            raise InvalidInputError(f"with_circle: radius must be >= 0 [m], got {radius!r}")
         sub, ys, xs = self._window(c, r)
         if sub is None:
             return self
@@ -356,8 +364,8 @@ class OccupancyGrid:
         Args:
             radius_m: Inflation radius in [m], >= 0 (0 returns an equal grid).
         """
-        r = float(radius_m)
-        if not (r >= 0.0 and math.isfinite(r)):
+        r = finite_scalar("inflate: radius_m", radius_m)
+        if r < 0.0:
             raise InvalidInputError(f"inflation radius must be finite and >= 0 [m], got {radius_m}")
         grown = self.distance_field() <= r + _EPS_CELLS * self.resolution
         return OccupancyGrid(grown | self.occupied, self.resolution, self.origin_xy)

@@ -51,8 +51,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from wbc.checks import finite_scalar
 from wbc.errors import InvalidInputError
-from wbc.planning._util import finite_scalar, sample_times
+from wbc.planning._util import sample_times
 
 __all__ = [
     "JointTrajectory",
@@ -94,13 +95,30 @@ def _vector(name: str, value, n: int | None = None) -> np.ndarray:
         raise InvalidInputError(f"{name} has {arr.shape[0]} entries but there are {n} joints")
     if not np.all(np.isfinite(arr)):
         raise InvalidInputError(f"{name} must be finite (no NaN or inf), got {arr.tolist()}")
+    if np.any(np.abs(arr) > _VALUE_BOUND):
+        raise InvalidInputError(f"{name} must be at most {_VALUE_BOUND:g} in magnitude, got "
+                                f"{arr.tolist()}")
     return arr
+
+
+#: Bound on positions, boundary rates and limits: beyond it durations and coefficients overflow.
+_VALUE_BOUND = 1e9
+#: Shortest duration of a motion [s]: a tiny motion (|dq| ~ 1e-300) takes this long rather than
+#: a duration whose powers underflow (a rest-to-rest motion stays within its limits when slower).
+_T_MIN = 1e-6
+#: Limits (v_max, a_max, j_max) outside this range describe no real joint and give durations or
+#: coefficients that floating point cannot hold (v_max = 1e-200 would sample NaN).
+_LIMIT_RANGE = (1e-6, 1e9)
 
 
 def _limit(name: str, value, n: int) -> np.ndarray:
     arr = _vector(name, value, n)
     if np.any(arr <= 0.0):
         raise InvalidInputError(f"{name} must be positive for every joint, got {arr.tolist()}")
+    lo, hi = _LIMIT_RANGE
+    if np.any(arr < lo) or np.any(arr > hi):
+        raise InvalidInputError(f"{name} must be in [{lo:g}, {hi:g}] for every joint, got "
+                                f"{arr.tolist()}")
     return arr
 
 
@@ -480,7 +498,8 @@ def min_duration(
 
 def _min_duration_checked(B, v, a, j) -> float:
     if not np.any(B[[1, 2, 4, 5]]):
-        return rest_to_rest_min_duration(B[3] - B[0], v, a, j)
+        T = rest_to_rest_min_duration(B[3] - B[0], v, a, j)
+        return T if T == 0.0 else max(T, _T_MIN)
     return _general_min_duration(B, v, a, j)
 
 

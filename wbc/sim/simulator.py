@@ -84,6 +84,7 @@ import numba
 import numpy as np
 import pinocchio as pin
 
+from wbc import checks
 from wbc._linalg import cholesky, cholesky_solve
 from wbc.errors import InvalidInputError, SimulationDiverged
 from wbc.kinematics import ReducedCoordinates
@@ -253,6 +254,9 @@ class Simulator(PayloadMixin):
 
     def __init__(self, robot: Robot, q: np.ndarray | None = None, v: np.ndarray | None = None,
                  options: SimOptions | None = None, t: float = 0.0):
+        checks.instance_of("Simulator: robot", robot, Robot, " (wbc.load_robot(name))")
+        if options is not None:
+            checks.instance_of("Simulator: options", options, SimOptions)
         self.robot = robot
         self.options = options if options is not None else SimOptions()
         self.model = pin.Model(robot.model)
@@ -362,13 +366,11 @@ class Simulator(PayloadMixin):
                 more than 1e-6 (within that it is clamped).
         """
         model = self.model
-        q = self.robot.neutral() if q is None else np.array(q, dtype=float)
-        v = np.zeros(model.nv) if v is None else np.array(v, dtype=float)
-        if q.shape != (model.nq,) or v.shape != (model.nv,):
-            raise InvalidInputError(f"Simulator.reset: expected q ({model.nq},) and v "
-                                    f"({model.nv},), got {q.shape} and {v.shape}")
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
-            raise InvalidInputError("Simulator.reset: q and v must be finite")
+        q = (self.robot.neutral() if q is None
+             else checks.finite_vector("Simulator.reset: q", q, model.nq))
+        v = (np.zeros(model.nv) if v is None
+             else checks.finite_vector("Simulator.reset: v", v, model.nv))
+        t = checks.finite_scalar("Simulator.reset: t [s]", t)
         q = pin.normalize(model, q)
         for name, iq, lo, hi in zip(self._lim_names, self._lim_q, self._lim_lo, self._lim_hi,
                                     strict=True):
@@ -401,7 +403,11 @@ class Simulator(PayloadMixin):
         """
         model, data, q, v = self.model, self.data, self._q, self._v
         if type(tau) is not np.ndarray or tau.dtype != np.float64:
-            tau = np.asarray(tau, dtype=float)
+            try:
+                tau = np.asarray(tau, dtype=float)
+            except (TypeError, ValueError):
+                raise InvalidInputError(f"Simulator.step: tau must be {model.nv} numbers, got "
+                                        f"{type(tau).__name__}") from None
         if tau.shape != (model.nv,):
             raise InvalidInputError(f"Simulator.step: tau must have shape ({model.nv},), got "
                                     f"{tau.shape}")
@@ -448,8 +454,10 @@ class Simulator(PayloadMixin):
 
         Uses saturation and damping (explicitly, at v) as configured; no hard stops.
         """
-        q = self._q if q is None else np.asarray(q, dtype=float)
-        v = self._v if v is None else np.asarray(v, dtype=float)
+        nq, nv = self.model.nq, self.model.nv
+        q = self._q if q is None else checks.finite_vector("Simulator.acceleration: q", q, nq)
+        v = self._v if v is None else checks.finite_vector("Simulator.acceleration: v", v, nv)
+        tau = checks.finite_vector("Simulator.acceleration: tau", tau, nv)
         M = pin.crba(self.model, self.data, q)
         h = pin.nonLinearEffects(self.model, self.data, q, v)
         lim = self.effort_limit
@@ -461,14 +469,17 @@ class Simulator(PayloadMixin):
                ) -> tuple[float, float]:
         """(kinetic, potential) energy [J] of the robot (payload included); potential from
         the world's z = 0 with the simulator's gravity."""
-        q = self._q if q is None else np.asarray(q, dtype=float)
-        v = self._v if v is None else np.asarray(v, dtype=float)
+        q = self._q if q is None else checks.finite_vector("Simulator.energy: q", q,
+                                                            self.model.nq)
+        v = self._v if v is None else checks.finite_vector("Simulator.energy: v", v,
+                                                            self.model.nv)
         ke = pin.computeKineticEnergy(self.model, self.data, q, v)
         pe = pin.computePotentialEnergy(self.model, self.data, q)
         return float(ke), float(pe)
 
     # ----------------------------------------------------------------- hard stops
     def _stop_index(self, joint: str) -> int:
+        checks.name("joint", joint)
         if joint not in self._lim_names:
             raise InvalidInputError(f"joint {joint!r} has no position limits (hard stops); "
                                     f"joints with stops: {', '.join(self._lim_names)}")
@@ -492,8 +503,8 @@ class Simulator(PayloadMixin):
         """
         i = self._stop_index(joint)
         lo_urdf, hi_urdf = self._urdf_bounds[i]
-        lo = lo_urdf if lower is None else float(lower)
-        hi = hi_urdf if upper is None else float(upper)
+        lo = lo_urdf if lower is None else checks.finite_scalar("set_joint_bounds: lower", lower)
+        hi = hi_urdf if upper is None else checks.finite_scalar("set_joint_bounds: upper", upper)
         if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
             raise InvalidInputError(f"set_joint_bounds({joint!r}): need finite lower <= upper, "
                                     f"got [{lo}, {hi}]")
@@ -520,7 +531,11 @@ class Simulator(PayloadMixin):
         Returns:
             The final state.
         """
+        duration = checks.finite_scalar("Simulator.run: duration [s]", duration, 0.0)
         steps = int(round(duration / self.options.dt))
+        if not callable(getattr(controller, "command", None)):
+            raise InvalidInputError(f"Simulator.run: controller must have a command(t, state) "
+                                    f"method, got {type(controller).__name__}")
         state = self.state
         if log is not None and record_initial and len(log) == 0 and log.due():
             extra = channels(state) if channels is not None else {}
