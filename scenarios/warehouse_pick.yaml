@@ -5,7 +5,7 @@
 # Frames and units: the world frame is REP-103 (x east, y north, z up), the floor is z = 0;
 # lengths in metres, angles in radians, masses in kg, times in seconds.
 #
-# The file: UTF-8 YAML, at most 1 MiB, no duplicate keys, at most 64 aliases (*name) and 200,000
+# The file: UTF-8 YAML, at most 4 MiB, no duplicate keys, at most 64 aliases (*name) and 1,000,000
 # values once aliases are expanded, nesting at most 32 deep, integers |n| < 2**63. Unknown keys
 # are refused (with "did you mean"). Relative paths (robot.name as a robot.yaml, world.map.file)
 # resolve against this file's folder. Limits (wbc/scenario.py MAX_*): every coordinate and extent

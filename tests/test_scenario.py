@@ -282,7 +282,7 @@ def test_an_alias_bomb_in_the_description_is_refused_fast(tmp_path):
         "description: Fetch picks", "description: *a7  # 9**7 copies\nx_description: Fetch")
     path = write(tmp_path, text)
     assert path.stat().st_size < 8_000
-    with pytest.raises(ScenarioError, match="expands to more than"):
+    with pytest.raises(ScenarioError, match="holds more than 1,000,000 values once aliases"):
         scenario.load(path)
 
 
@@ -362,3 +362,13 @@ def test_a_png_that_is_no_image_and_a_go_to_into_a_mapped_wall(tmp_path):
     with pytest.raises(ScenarioError, match=r"task\[0\]\.go_to\.pose: .*covers occupied"):
         _ros_map(tmp_path, "image: m.pgm\nresolution: 0.05\norigin: [0, 0]\n",
                  b"P5\n40 20\n255\n" + bytes(pixels))
+
+
+def test_wbc_validate_exits_2_on_bad_bytes_and_0_on_the_demo(tmp_path, capsys):
+    from wbc.cli import main
+
+    path = tmp_path / "x.yaml"
+    path.write_bytes(b"version: 1\nname: \xff\xfe\n")
+    assert main(["validate", str(path)]) == 2
+    assert "not UTF-8 text (byte 0xff at line 2)" in capsys.readouterr().err
+    assert main(["validate", str(DEMO)]) == 0

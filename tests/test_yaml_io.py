@@ -35,7 +35,7 @@ BAD = [
     (b"a: " + b"[" * 500 + b"]" * 500 + b"\n", rf"nested deeper than {MAX_DEPTH} levels"),
     (b"task: 1\nname: x\ntask: 2\n", r"line 3, column 1: duplicate key 'task' \(first at line 1, "
                                      r"again at line 3\)"),
-    (BOMB, r"expands to more than \d+ values through aliases"),
+    (BOMB, r"holds more than [\d,]+ values once aliases"),
     (b"a: &x 1\nb: [" + b",".join([b"*x"] * (MAX_ALIASES + 1)) + b"]\n",
      rf"more than {MAX_ALIASES} aliases"),
     (b"a: !!python/object/apply:os.system [ls]\n", r"could not determine a constructor"),

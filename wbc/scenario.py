@@ -815,10 +815,22 @@ def _check_objects_free(r: FieldReader, s: Scenario, statics: list[_Solid]) -> N
         for k in _candidates(solid, centers, reaches):
             if _penetrates(solids[k], solid, SURFACE_TOLERANCE):
                 raise r.fail(f"world.objects[{k}].pose", f"the object is inside {solid.label}")
-    for i, a in enumerate(solids[:-1]):
-        for k in i + 1 + _candidates(a, centers[i + 1:], reaches[i + 1:]):
-            if _penetrates(a, solids[k], SURFACE_TOLERANCE):
-                raise r.fail(f"world.objects[{k}].pose", f"the object overlaps {a.label}")
+    # Object pairs: sweep along x (objects sorted by their AABB's lowest x), so each object is
+    # compared only with those whose x-interval starts before its own ends.
+    lo_x = centers[:, 0] - reaches[:, 0]
+    order = np.argsort(lo_x, kind="stable")
+    lo_sorted = lo_x[order]
+    hi_x = centers[:, 0] + reaches[:, 0]
+    for p, i in enumerate(order):
+        end = int(np.searchsorted(lo_sorted, hi_x[i], side="left"))
+        if end <= p + 1:
+            continue
+        window = order[p + 1:end]
+        for j in window[_candidates(solids[i], centers[window], reaches[window])]:
+            if _penetrates(solids[i], solids[j], SURFACE_TOLERANCE):
+                first, second = sorted((int(i), int(j)))
+                raise r.fail(f"world.objects[{second}].pose",
+                             f"the object overlaps {solids[first].label}")
 
 
 def _disc_blocked(grid: Any, center_xy: tuple[float, float], radius: float) -> bool:

@@ -44,9 +44,9 @@ from yaml.scanner import Scanner
 __all__ = ["MAX_ALIASES", "MAX_DEPTH", "MAX_FILE_BYTES", "MAX_NODES", "MAX_SCALAR_CHARS",
            "FieldReader", "closest_hint", "load_mapping", "show"]
 
-MAX_FILE_BYTES = 1 << 20  # [bytes] 1 MiB: a scenario is a few KB
+MAX_FILE_BYTES = 4 << 20  # [bytes] 4 MiB: the demo is 5 KB, 10,000 objects about 1 MB
 MAX_ALIASES = 64  # aliases (*name) per document
-MAX_NODES = 200_000  # nodes of the document with every alias expanded
+MAX_NODES = 1_000_000  # values (nodes) of the document with every alias expanded
 MAX_DEPTH = 32  # nesting of collections (a scenario needs about 6)
 MAX_SCALAR_CHARS = 65_536  # characters of one scalar
 _INT_BOUND = 2**63  # |int| < 2**63
@@ -82,6 +82,7 @@ class _Composer(Composer):
     def compose_document(self):
         self._aliases = 0
         self._depth = 0
+        self._nodes = 0
         return super().compose_document()
 
     def compose_node(self, parent, index):
@@ -92,6 +93,7 @@ class _Composer(Composer):
                                   f"out", self.peek_event().start_mark)
             return super().compose_node(parent, index)
         self._depth += 1
+        self._nodes += 1
         if self._depth > MAX_DEPTH:
             raise _LimitError(f"nested deeper than {MAX_DEPTH} levels",
                               self.peek_event().start_mark)
@@ -248,9 +250,11 @@ def load_mapping(path: str | Path, fail: Fail, *, max_bytes: int = MAX_FILE_BYTE
     try:
         loader = _Loader(text)
         node = loader.get_single_node()
-        if node is not None and _expanded_size(node) > MAX_NODES:
-            raise _LimitError(f"expands to more than {MAX_NODES} values through aliases "
-                              f"(*name); write the values out", node.start_mark)
+        # Without aliases the document has exactly the nodes composed; with them, expand.
+        if node is not None and (loader._nodes if loader._aliases == 0
+                                 else _expanded_size(node)) > MAX_NODES:
+            raise _LimitError(f"holds more than {MAX_NODES:,} values once aliases (*name) are "
+                              f"expanded", node.start_mark)
         doc = None if node is None else loader.construct_document(node)
     except yaml.YAMLError as exc:
         raise fail(f"not valid YAML: {_yaml_reason(exc, text)}") from None
