@@ -65,7 +65,7 @@ bench-wbc: $(STAMP) $(PLACO_STAMP)
 	$(BIN)/wbc bench wbc --json runs/bench/wbc.json
 
 lint: $(VENV)/.test
-	$(BIN)/ruff check wbc viz tests
+	$(BIN)/ruff check wbc viz tests examples
 
 # Every public module (wbc's and wbc.viz's __all__ name objects, so the modules are listed here).
 DOC_MODULES = $(BIN)/python -c "import pkgutil, wbc, wbc.viz; print(' '.join(['wbc', \

@@ -59,6 +59,7 @@ import pinocchio as pin
 import umsgpack
 
 from wbc.errors import InvalidInputError
+from wbc.log import state_changes
 from wbc.robot import Robot
 from wbc.viz import camera as cam
 from wbc.viz import scene as sc
@@ -711,33 +712,6 @@ def read_commands(page: str) -> list[dict]:
     """The meshcat commands embedded in a page written by :func:`render_html`, decoded (typed
     arrays stay ``umsgpack.Ext``; ``np.frombuffer(ext.data, "<f4")`` reads a Float32Array)."""
     return [umsgpack.unpackb(base64.b64decode(m)) for m in _COMMAND_LINE.findall(page)]
-
-
-def state_changes(log) -> list[list]:
-    """[[t_start, name], ...] of the task state machine from a log's ``state_index`` channel
-    (index into ``meta["states"]``; -1 after the last state: "done", or "failed" when
-    ``meta["success"]`` is False). Empty when the log has neither."""
-    meta = getattr(log, "meta", None) or {}
-    names = list(meta.get("states") or [])
-    values = (getattr(log, "channels", None) or {}).get("state_index")
-    t = np.asarray(log.t, dtype=float).reshape(-1)
-    if not names or values is None or np.shape(values)[:1] != t.shape or len(t) == 0:
-        return []
-    index = np.asarray(values, dtype=float).reshape(len(t), -1)[:, 0]
-    ok = np.isfinite(index) & np.isfinite(t)
-    t, index = t[ok], np.round(index[ok]).astype(int)
-    changes, last = [], None
-    for tk, i in zip(t, index, strict=True):
-        if 0 <= i < len(names):
-            name = str(names[i])
-        elif i == -1 and changes:
-            name = "failed" if meta.get("success") is False else "done"
-        else:
-            name = ""
-        if name != last:
-            changes.append([round(float(tk), 4), name])
-            last = name
-    return changes
 
 
 def _executed_path(frames: Frames, robot: Robot) -> np.ndarray:

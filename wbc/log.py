@@ -28,7 +28,7 @@ import numpy as np
 
 from wbc.errors import InvalidInputError
 
-__all__ = ["RunLog", "q_entry_names", "v_entry_names"]
+__all__ = ["RunLog", "q_entry_names", "state_changes", "v_entry_names"]
 
 
 def q_entry_names(robot) -> list[str]:
@@ -286,3 +286,30 @@ def _json_default(obj):
     if isinstance(obj, Path):
         return str(obj)
     raise TypeError(f"meta value {obj!r} of type {type(obj).__name__} is not JSON-able")
+
+
+def state_changes(log) -> list[list]:
+    """[[t_start, name], ...] of the task state machine from a log's ``state_index`` channel
+    (index into ``meta["states"]``; -1 after the last state: "done", or "failed" when
+    ``meta["success"]`` is False). Empty when the log has neither."""
+    meta = getattr(log, "meta", None) or {}
+    names = list(meta.get("states") or [])
+    values = (getattr(log, "channels", None) or {}).get("state_index")
+    t = np.asarray(log.t, dtype=float).reshape(-1)
+    if not names or values is None or np.shape(values)[:1] != t.shape or len(t) == 0:
+        return []
+    index = np.asarray(values, dtype=float).reshape(len(t), -1)[:, 0]
+    ok = np.isfinite(index) & np.isfinite(t)
+    t, index = t[ok], np.round(index[ok]).astype(int)
+    changes, last = [], None
+    for tk, i in zip(t, index, strict=True):
+        if 0 <= i < len(names):
+            name = str(names[i])
+        elif i == -1 and changes:
+            name = "failed" if meta.get("success") is False else "done"
+        else:
+            name = ""
+        if name != last:
+            changes.append([round(float(tk), 4), name])
+            last = name
+    return changes

@@ -6,6 +6,11 @@
 * :func:`plot_base_path` -- the planned and the driven base path on the map (an occupancy grid
   drawn with its extent in metres, when given).
 * :func:`plot_tracking_error` -- joint and base tracking errors over time.
+* :func:`plot_gripper` -- the gripper's pad gap [mm] and squeeze force [N] over time, the time
+  an object is held shaded.
+
+Time plots take the task's state changes (``wbc.log.state_changes``: [[t_start, name], ...])
+and shade each state's interval, alternately, naming the states on the top axis.
 
 Figures are drawn on their own ``Figure`` objects (no pyplot state), so this works headless and
 from threads.
@@ -26,7 +31,9 @@ from wbc.log import RunLog
 from wbc.metrics import joint_errors
 from wbc.robot import BASE_JOINT, Robot
 
-__all__ = ["plot_base_path", "plot_joints", "plot_tracking_error"]
+__all__ = ["plot_base_path", "plot_gripper", "plot_joints", "plot_tracking_error", "shade_states"]
+
+STATE_SHADES = ("#e8eef6", "#f6efe2")  # alternate fills of consecutive task states
 
 
 def _figure(n: int, width: float = 4.0, height: float = 2.6):
@@ -59,14 +66,30 @@ def _columns(robot: Robot, arr: np.ndarray, joints: Sequence[str], kind: str) ->
     return out
 
 
+def shade_states(ax, states: Sequence | None, t_end: float, label: bool = False) -> None:
+    """Shade each task state's interval [t_start, next t_start) on a time axis, alternately;
+    with ``label``, name the states (shortened to what follows the last "/") above the axis."""
+    if not states:
+        return
+    for k, (t0, name) in enumerate(states):
+        t1 = states[k + 1][0] if k + 1 < len(states) else t_end
+        if t1 <= t0:
+            continue
+        ax.axvspan(t0, t1, color=STATE_SHADES[k % 2], lw=0, zorder=0)
+        if label:
+            ax.text(0.5 * (t0 + t1), 1.0, str(name).split("/")[-1], rotation=90, ha="center",
+                    va="bottom", fontsize=6, color="#555", transform=ax.get_xaxis_transform(),
+                    clip_on=False)
+
+
 def _channel(log: RunLog, name: str | None):
     return None if name is None or name not in log.channel_names else log.channel(name)
 
 
 def plot_joints(robot: Robot, log: RunLog, joints: Sequence[str], out_dir: str | Path,
                 prefix: str = "arm", ref_channel: str | None = "q_ref",
-                v_ref_channel: str | None = "v_ref", a_ref_channel: str | None = "a_ref"
-                ) -> list[Path]:
+                v_ref_channel: str | None = "v_ref", a_ref_channel: str | None = "a_ref",
+                states: Sequence | None = None) -> list[Path]:
     """Four PNGs ``<prefix>_positions.png``, ``_velocities``, ``_accelerations``, ``_efforts``.
 
     Args:
@@ -81,6 +104,8 @@ def plot_joints(robot: Robot, log: RunLog, joints: Sequence[str], out_dir: str |
             joint), likewise.
         a_ref_channel: Channel of the acceleration reference (full v width or one column per
             joint), likewise.
+        states: The task's state changes [[t_start, name], ...], shaded (see the module
+            docstring); None for none.
 
     Returns:
         The paths written.
@@ -118,6 +143,7 @@ def plot_joints(robot: Robot, log: RunLog, joints: Sequence[str], out_dir: str |
     for name, data, ref, ylabel in panels:
         fig, axes = _figure(len(joints))
         for k, (ax, j) in enumerate(zip(axes, joints, strict=True)):
+            shade_states(ax, states, float(t[-1]))
             ax.plot(t, data[:, k], lw=1.2, label="actual")
             if ref is not None:
                 ax.plot(t, ref[:, k], "--", lw=1.2, label="reference")
@@ -180,8 +206,10 @@ def plot_base_path(robot: Robot, log: RunLog, path: str | Path, ref_channel: str
 
 def plot_tracking_error(robot: Robot, log: RunLog, path: str | Path,
                         joints: Sequence[str] | None = None, ref_channel: str = "q_ref",
-                        base_ref_channel: str | None = "base_ref") -> Path:
-    """Tracking errors over time: joints (rad | m) and/or the base (cross-/along-track [m])."""
+                        base_ref_channel: str | None = "base_ref",
+                        states: Sequence | None = None) -> Path:
+    """Tracking errors over time: joints (rad | m) and/or the base (cross-/along-track [m]),
+    the task's states shaded and named (``states``, see the module docstring)."""
     panels = []
     if joints:
         t, e = joint_errors(robot, log, list(joints), ref_channel)
@@ -199,12 +227,54 @@ def plot_tracking_error(robot: Robot, log: RunLog, path: str | Path,
     if not panels:
         raise InvalidInputError("plot_tracking_error: give joints or a base reference channel")
     fig, axes = _figure(len(panels), width=7.0, height=3.0)
-    for ax, (title, t, e, names, ylabel) in zip(axes, panels, strict=True):
+    for n, (ax, (title, t, e, names, ylabel)) in enumerate(zip(axes, panels, strict=True)):
+        shade_states(ax, states, float(log.t[-1]), label=n == 0)
         for k, name in enumerate(names):
             ax.plot(t, e[:, k], lw=1.0, label=name)
-        ax.set_title(title)
+        ax.set_title(title, pad=34 if states else 6)  # above the state names
         ax.set_xlabel("t [s]")
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, ncol=2)
+    return _save(fig, Path(path))
+
+
+def plot_gripper(robot: Robot, log: RunLog, path: str | Path, force_channel: str = "gripper_force",
+                 held_channel: str = "held", states: Sequence | None = None) -> Path:
+    """The gripper over time: the gap between the pads (the sum of the finger positions) [mm]
+    and the squeeze force (``force_channel``) [N], the rows where ``held_channel`` > 0.5
+    marked by a green band, the task's states shaded and named.
+
+    Raises:
+        InvalidInputError: The robot has no gripper or the log fewer than two rows.
+    """
+    if robot.gripper is None:
+        raise InvalidInputError(f"plot_gripper: robot {robot.name!r} has no gripper")
+    if len(log) < 2:
+        raise InvalidInputError("plot_gripper: the log needs at least two rows")
+    t = log.t
+    fingers = [robot.joint_q(f).start for f in robot.gripper.fingers]
+    gap_mm = 1e3 * log.q[:, fingers].sum(axis=1)
+    force = _channel(log, force_channel)
+    held = _channel(log, held_channel)
+    fig = Figure(figsize=(8.0, 5.8), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax_w = fig.add_subplot(2, 1, 1)
+    ax_f = fig.add_subplot(2, 1, 2, sharex=ax_w)
+    for n, (ax, y, ylabel, title) in enumerate((
+            (ax_w, gap_mm, "gap [mm]", "gripper: gap between the pads"),
+            (ax_f, None if force is None else force[:, 0], "force [N]",
+             f"squeeze force (limit {robot.gripper.max_effort:g} N per finger)"))):
+        shade_states(ax, states, float(t[-1]), label=n == 0)
+        if y is not None:
+            ax.plot(t, y, lw=1.3, color="tab:blue" if n == 0 else "tab:red")
+        if held is not None:  # a green band along the bottom while an object is held
+            ax.fill_between(t, 0, 0.05, where=held[:, 0] > 0.5, color="tab:green", lw=0,
+                            transform=ax.get_xaxis_transform(), label="object held")
+        ax.set_ylabel(ylabel)
+        ax.set_title(title, fontsize=9, pad=34 if n == 0 else 6)
+        ax.grid(alpha=0.3)
+    ax_f.set_xlabel("t [s]")
+    if held is not None and np.any(held[:, 0] > 0.5):
+        ax_f.legend(fontsize=7, loc="upper right")
     return _save(fig, Path(path))

@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from wbc.log import state_changes
+
 
 @dataclass
 class RunReport:
@@ -123,7 +125,11 @@ def _metric_tables(metrics: dict[str, Any]) -> list[str]:
         for joint, e in arm["per_joint"].items():
             out.append(f"| {joint} | {e['rms']:.3g} | {e['max']:.3g} | {e['final']:.3g} | "
                        f"{sat.get(joint, 0.0):.3g} |")
-        out += ["", "(errors in rad for revolute joints, m for the torso)", ""]
+        for joint, seconds in sat.items():  # the other actuators: fingers, wheels
+            if joint not in arm["per_joint"]:
+                out.append(f"| {joint} | - | - | - | {seconds:.3g} |")
+        out += ["", "(errors in rad for revolute joints, m for the torso; the fingers and "
+                "wheels track no joint reference)", ""]
     if saturation:
         out.append(f"- any actuator at its effort limit: {saturation['time_s']:.3g} s")
     return out + _metric_lines(m)
@@ -174,7 +180,8 @@ def task_metrics(ctx, log) -> dict[str, Any]:
 
 def write_plots(ctx, log, out_dir: Path) -> list[str]:
     """The run's figures (PNG): arm joints against their references, base path on the map,
-    tracking errors. Returns paths relative to the run directory."""
+    tracking errors, the gripper's gap and force; the task's states shaded on the time plots.
+    Returns paths relative to the run directory."""
     from wbc import plots
 
     if len(log) < 2:
@@ -182,13 +189,16 @@ def write_plots(ctx, log, out_dir: Path) -> list[str]:
     out_dir.mkdir(parents=True, exist_ok=True)
     robot = ctx.robot
     joints = list(ctx.arm_joints)
+    states = state_changes(log)
     paths = plots.plot_joints(robot, log, joints, out_dir, prefix="arm", ref_channel="q_ref",
-                              v_ref_channel="v_ref", a_ref_channel="a_ref")
+                              v_ref_channel="v_ref", a_ref_channel="a_ref", states=states)
     planned = (np.concatenate([tr.path_xy for tr in ctx.base_plans])
                if ctx.base_plans else None)
     paths.append(plots.plot_base_path(robot, log, out_dir / "base_path.png",
                                       planned_xy=planned, grid=ctx.grid))
     paths.append(plots.plot_tracking_error(robot, log, out_dir / "tracking_error.png",
-                                           joints=joints))
+                                           joints=joints, states=states))
+    if robot.gripper is not None:
+        paths.append(plots.plot_gripper(robot, log, out_dir / "gripper.png", states=states))
     run_dir = out_dir.parent
     return [str(Path(p).relative_to(run_dir)) for p in paths]

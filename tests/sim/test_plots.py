@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 import wbc
 from wbc import plots
@@ -43,3 +44,34 @@ def test_joint_base_and_error_figures(tmp_path):
     written.append(plots.plot_tracking_error(robot, log, tmp_path / "err.png", joints=joints))
     for path in written:
         assert path.read_bytes()[:4] == PNG and path.stat().st_size > 5000
+
+
+def _share_of_colour(path, hex_colour: str, tol: int = 3) -> float:
+    from PIL import Image
+
+    img = np.asarray(Image.open(path).convert("RGB")).astype(int)
+    rgb = np.array([int(hex_colour[k:k + 2], 16) for k in (1, 3, 5)])
+    return float(np.mean(np.all(np.abs(img - rgb) <= tol, axis=2)))
+
+
+def test_gripper_figure_and_state_shading(tmp_path):
+    robot = wbc.load_robot("fetch")
+    log = RunLog.for_robot(robot, dt=0.01)
+    fingers = [robot.joint_q(f).start for f in robot.gripper.fingers]
+    for k in range(300):  # open 5 cm, close on a 3 cm object at t = 1 s, squeeze, hold
+        t = 0.01 * k
+        q = robot.pose("ready")
+        q[fingers] = 0.025 if t < 1.0 else max(0.015, 0.025 - 0.02 * (t - 1.0))
+        log.record(t, q, np.zeros(robot.nv), np.zeros(robot.nv),
+                   gripper_force=[0.0 if t < 1.5 else 60.0], held=[float(t >= 1.5)])
+    states = [[0.0, "pick/approach"], [1.0, "pick/grasp"], [1.5, "pick/lift"]]
+    path = plots.plot_gripper(robot, log, tmp_path / "gripper.png", states=states)
+    assert path.read_bytes()[:4] == PNG
+    plain = plots.plot_gripper(robot, log, tmp_path / "plain.png")
+    assert _share_of_colour(path, plots.STATE_SHADES[0]) > 0.05  # shaded states
+    assert _share_of_colour(path, plots.STATE_SHADES[1]) > 0.01
+    assert _share_of_colour(plain, plots.STATE_SHADES[0]) < 0.001
+    tiago = wbc.load_robot("tiago")  # drives and reaches, has no gripper
+    assert tiago.gripper is None
+    with pytest.raises(wbc.InvalidInputError, match="no gripper"):
+        plots.plot_gripper(tiago, log, tmp_path / "x.png")
