@@ -187,7 +187,7 @@ def test_viz_waits_for_a_browser_then_serves_until_ctrl_c(tmp_path):
         time.sleep(1.0)
         assert proc.poll() is None, "the server stopped before Ctrl-C"
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=30) == 0
+        assert proc.wait(timeout=300) == 0  # it writes the run's reports first (slow when loaded)
     finally:
         if proc.poll() is None:
             proc.kill()

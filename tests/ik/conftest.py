@@ -63,3 +63,8 @@ def assert_solution(chain, result, T_base_target, eps=EPS, tolerances=None):
 @pytest.fixture(scope="session")
 def fetch_chain(fetch):
     return get_chain(fetch, *FETCH_ARM)
+
+
+# Tests bound the solvers by iterations, not wall time: an answer must not depend on how loaded
+# the machine is (the benchmark measures the 5 ms budget). The timeout is a safety net only.
+BUDGET = {"timeout": 30.0, "max_iterations": 10_000}

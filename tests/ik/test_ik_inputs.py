@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import FETCH_ARM
+from conftest import BUDGET, FETCH_ARM
 
 import wbc.ik
 from wbc.errors import InvalidInputError, UnknownNameError
@@ -89,6 +89,6 @@ def test_bad_options_and_arguments(ik, T_ok):
 def test_seed_outside_the_limits_is_clamped(fetch, T_ok):
     ik = SQPIK(fetch, *FETCH_ARM)
     q_seed = np.full(7, 10.0)
-    result = ik.solve(T_ok, q_seed, timeout=0.05)
+    result = ik.solve(T_ok, q_seed, **BUDGET)
     assert result.success
     assert ik.chain.within_limits(result.q)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from conftest import FETCH_ARM, assert_solution, random_targets
+from conftest import BUDGET, FETCH_ARM, assert_solution, random_targets
 
 import wbc.ik
 from wbc.ik import IKResult, PseudoinverseOptions, RacingIK
@@ -12,11 +12,11 @@ from wbc.ik import IKResult, PseudoinverseOptions, RacingIK
 def test_solve_function_returns_a_checked_result(fetch):
     chain = wbc.ik.get_chain(fetch, *FETCH_ARM)
     for _, T in random_targets(chain, 30, seed=31):
-        result = wbc.ik.solve(fetch, *FETCH_ARM, T, timeout=0.05)
+        result = wbc.ik.solve(fetch, *FETCH_ARM, T, **BUDGET)
         assert isinstance(result, IKResult)
         assert result.solver in ("pseudoinverse", "sqp")
         assert_solution(chain, result, T)
-        again = wbc.ik.solve(fetch.model, *FETCH_ARM, T, timeout=0.05)  # a Model works too
+        again = wbc.ik.solve(fetch.model, *FETCH_ARM, T, **BUDGET)  # a Model works too
         assert np.array_equal(result.q, again.q)
 
 
@@ -48,7 +48,7 @@ def test_winner_is_named_and_both_solvers_can_win(fetch):
     winners = {"crippled": [], "default": []}
     for _, T in random_targets(default.chain, 40, seed=33):
         for key, ik in (("crippled", crippled), ("default", default)):
-            result = ik.solve(T, timeout=0.05)
+            result = ik.solve(T, **BUDGET)
             assert_solution(ik.chain, result, T)
             winners[key].append(result.solver)
     assert winners["crippled"].count("sqp") > 20
@@ -58,7 +58,7 @@ def test_winner_is_named_and_both_solvers_can_win(fetch):
 def test_sqp_burst_zero_runs_the_pseudoinverse_alone(fetch):
     ik = RacingIK(fetch, *FETCH_ARM, sqp_burst=0)
     for _, T in random_targets(ik.chain, 20, seed=34):
-        result = ik.solve(T, timeout=0.05)
+        result = ik.solve(T, **BUDGET)
         assert result.solver == "pseudoinverse"
         assert_solution(ik.chain, result, T)
 
@@ -70,8 +70,8 @@ def test_racing_matches_the_pseudoinverse_when_it_wins_before_the_sqp_joins(fetc
     alone = wbc.ik.PseudoinverseIK(fetch, *FETCH_ARM)
     same = 0
     for _, T in random_targets(racing.chain, 30, seed=35):
-        a = alone.solve(T, timeout=0.05)
-        r = racing.solve(T, timeout=0.05)
+        a = alone.solve(T, **BUDGET)
+        r = racing.solve(T, **BUDGET)
         if a.success and a.iterations <= racing.pi_lead:
             assert r.solver == "pseudoinverse"
             assert np.array_equal(a.q, r.q)

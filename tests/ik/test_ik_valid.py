@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import FETCH_ARM, assert_solution, random_targets
+from conftest import BUDGET, FETCH_ARM, assert_solution, random_targets
 
 import wbc
 from wbc.collision import CollisionChecker
@@ -24,12 +24,12 @@ def test_refused_answers_are_not_solutions(fetch, solver_cls):
     elbow = 3  # elbow_flex_joint in the chain
     found = 0
     for _, T in random_targets(ik.chain, 40, seed=5):
-        result = ik.solve(T, timeout=0.2, valid=lambda q: q[elbow] < 0.0)
+        result = ik.solve(T, **BUDGET, valid=lambda q: q[elbow] < 0.0)
         if result.success:
             found += 1
             assert result.q[elbow] < 0.0
             assert_solution(ik.chain, result, T)
-        never = ik.solve(T, timeout=0.01, valid=lambda q: False)
+        never = ik.solve(T, timeout=30.0, max_iterations=500, valid=lambda q: False)
         assert not never.success
     assert found >= 20
 
@@ -57,7 +57,7 @@ def test_a_collision_checker_as_the_test_gives_collision_free_answers():
     for _ in range(15):
         p = np.array([rng.uniform(0.55, 0.75), rng.uniform(-0.3, 0.3), 0.68])
         T = T_world_base.inverse() * pin.SE3(np.eye(3), p)
-        result = ik.solve(T, timeout=0.5, valid=valid, seed=int(rng.integers(1000)))
+        result = ik.solve(T, **BUDGET, valid=valid, seed=int(rng.integers(1000)))
         if result.success:
             checked += 1
             assert checker.clearance(full(result.q)).distance >= 0.005

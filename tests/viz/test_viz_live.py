@@ -91,8 +91,12 @@ def test_live_viewer_streams_frames_to_its_server(robot, run):
         ports = (viewer.server.zmq_port, viewer.server.web_port)
         for port in ports:
             assert loopback_only(port), listening(port)
+        wall = [100.0]  # a fake wall clock [s]: the second update comes 10 ms after the first
+        viewer.pacer._clock = lambda: wall[0]
         assert viewer.update(log.t[0], log.q[0], world)
+        wall[0] += 0.01
         assert not viewer.update(log.t[1], log.q[1], world)  # within 1/30 s: no redraw
+        viewer.pacer._clock = time.monotonic
         q = robot.with_base_pose(log.q[-1], 2.5, 1.0, 0.3)
         viewer.pacer._last_draw = -np.inf  # force the next redraw
         assert viewer.update(log.t[-1], q, world)
