@@ -7,6 +7,8 @@ numba kernels (IK, joint controllers) call the same code as Python does.
 
 from __future__ import annotations
 
+import numbers
+
 import numba
 import numpy as np
 
@@ -20,7 +22,7 @@ def _wrap(angle):
 
 def wrap_angle(angle):
     """``angle`` [rad] wrapped to [-pi, pi): a float for a number, an array for an array."""
-    if np.isscalar(angle):
+    if isinstance(angle, numbers.Real):
         return float(_wrap(float(angle)))
     return _wrap(np.asarray(angle, dtype=float))
 

@@ -96,7 +96,7 @@ class Configuration:
         return {"robot": self.robot, "q": np.array(self._q), "v": np.array(self._v)}
 
     def __setstate__(self, state: dict) -> None:
-        self.__init__(state["robot"], state["q"], state["v"])
+        Configuration.__init__(self, state["robot"], state["q"], state["v"])
 
     # ------------------------------------------------------------------ frames
     def frame_placement(self, frame: str) -> pin.SE3:

@@ -406,7 +406,7 @@ def _row_between(joint: str, kind: str, T_prev: np.ndarray, T_this: np.ndarray) 
     R, p = T[:3, :3], T[:3, 3]
     alpha = _snap_angle(np.arctan2(-R[1, 2], R[2, 2]))
     theta = _snap_angle(np.arctan2(-R[0, 1], R[0, 0]))
-    a, d = _snap(p[0]), _snap(p @ R[:, 2])
+    a, d = _snap(float(p[0])), _snap(float(p @ R[:, 2]))
     err = np.abs(_dh_matrix(alpha, a, theta, d) - T).max()
     if err > _CHECK_TOL:
         raise WbcError(f"joint {joint!r}: the DH frames could not be built to {_CHECK_TOL} "

@@ -81,7 +81,8 @@ class RunLog:
         self.meta: dict[str, Any] = dict(meta) if meta is not None else {}
         self.decimation = int(decimation)
         self._calls = 0
-        self._rows: dict[str, list[np.ndarray]] = {"t": [], "q": [], "v": [], "tau": []}
+        self._t: list[float] = []  # [s] one per row
+        self._rows: dict[str, list[np.ndarray]] = {"q": [], "v": [], "tau": []}
         self._channels: dict[str, tuple[int, list[tuple[int, np.ndarray]]]] = {}
         self._cache: dict[str, np.ndarray] = {}
 
@@ -119,13 +120,13 @@ class RunLog:
             **channels: Named vectors (or scalars) of a fixed width per name.
         """
         rows = self._rows
-        n = len(rows["t"])
+        n = len(self._t)
         if n:
             for key, x in (("q", q), ("v", v), ("tau", tau)):
                 if np.shape(x) != rows[key][0].shape:
                     raise InvalidInputError(f"RunLog.record: {key} has shape {np.shape(x)}, "
                                             f"earlier rows {rows[key][0].shape}")
-        rows["t"].append(float(t))
+        self._t.append(float(t))
         rows["q"].append(np.array(q, dtype=float))
         rows["v"].append(np.array(v, dtype=float))
         rows["tau"].append(np.array(tau, dtype=float))
@@ -146,15 +147,15 @@ class RunLog:
         self.meta.setdefault("channels", {})[name] = text
 
     def __len__(self) -> int:
-        return len(self._rows["t"])
+        return len(self._t)
 
     # ----------------------------------------------------------------- access
     def _stacked(self, key: str) -> np.ndarray:
         if key not in self._cache:
-            rows = self._rows[key]
             if key == "t":
-                self._cache[key] = np.array(rows, dtype=float)
+                self._cache[key] = np.array(self._t, dtype=float)
             else:
+                rows = self._rows[key]
                 self._cache[key] = np.array(rows, dtype=float) if rows else np.zeros((0, 0))
         return self._cache[key]
 
@@ -221,7 +222,8 @@ class RunLog:
         fd, tmp = tempfile.mkstemp(prefix=path.name, suffix=".tmp", dir=path.parent)
         try:
             with os.fdopen(fd, "wb") as fh:
-                np.savez_compressed(fh, **arrays)
+                # numpy's stub types **kwds as possibly allow_pickle; our keys never are.
+                np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]
             os.replace(tmp, path)
         except BaseException:
             if os.path.exists(tmp):

@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+import numpy.typing as npt
 import pinocchio as pin
 
 from wbc.errors import InvalidInputError
@@ -182,7 +183,7 @@ class DropZone:
                               np.array([sx, t, h])))
         return parts
 
-    def contains(self, p_world: np.ndarray, tol: float = 1e-9) -> bool:
+    def contains(self, p_world: npt.ArrayLike, tol: float = 1e-9) -> bool:
         """True when the point's xy lies inside the zone."""
         d = np.abs(np.asarray(p_world, dtype=float)[:2] - np.asarray(self.center[:2]))
         return bool(np.all(d <= 0.5 * np.asarray(self.size) + tol))

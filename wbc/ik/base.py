@@ -146,7 +146,7 @@ class Problem:
 
     def result(self, t0: float) -> IKResult:
         """The answer: the solution if any, else the best iterate (or the seed)."""
-        if self.solution is not None:
+        if self.solution is not None and self._solution_error is not None:  # set together
             q, success, solver = self.solution, True, self.solution_solver
             e = self._solution_error
         else:

@@ -252,6 +252,8 @@ class Simulator(PayloadMixin):
         >>> state = sim.step(np.zeros(robot.nv))
     """
 
+    _state: State | None  # the current state; None after a reset until first read
+
     def __init__(self, robot: Robot, q: np.ndarray | None = None, v: np.ndarray | None = None,
                  options: SimOptions | None = None, t: float = 0.0):
         checks.instance_of("Simulator: robot", robot, Robot, " (wbc.load_robot(name))")
