@@ -231,6 +231,11 @@ def test_wbc_rows_track_a_short_path(robot):
         # nu cannot slide base_link sideways (the kinematic run integrates nu exactly).
         assert s["max_lateral_velocity_base_link_mps"] < (1e-6 if closed_loop else 1e-9)
         assert run.notes["qp_solve_median_ms"] > 0
+    if controller_class("torque") is not None:
+        run = run_wbc(robot, path, start_configuration(robot), "torque", closed_loop=True)
+        s = summarize(run, path, axle_point(robot))
+        assert s["ee_rms_pos_err_m"] < 5e-3 and s["ee_rms_rot_err_rad"] < 1e-2
+        assert s["max_lateral_velocity_base_link_mps"] < 1e-6
 
 
 # --------------------------------------------------------------------------------- CLI / JSON

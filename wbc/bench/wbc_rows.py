@@ -3,8 +3,9 @@
 The adapter is :func:`run_wbc` ``(robot, path, q0, level, closed_loop) -> TrackedRun``, built on
 the controller's API (:mod:`wbc.wholebody.controller`): ``WholeBodyController(robot, arm_ref,
 base_ref, options)``, ``set_ee_reference(path)`` (the path's ``sample(t) -> (T_world_gripper,
-twist)``), ``update(t, state) -> nu`` (one control tick: the QP built and solved) and
-``command(t, state) -> tau`` (the low-level loops on top).
+twist)``), ``update(t, state) -> nu`` (one velocity-level tick: the QP built and solved),
+``update_torque(t, state) -> tau`` (one torque-level tick, ``level: torque``) and
+``command(t, state) -> tau`` (the ticks at their rate, the low-level loops on top).
 
 * Kinematic (``closed_loop=False``, velocity level only): every tick t_k,
   ``nu = controller.update(t_k, State(t_k, q, v))`` (timed), then q <- q (+) S nu dt
@@ -40,15 +41,15 @@ SIM_DT = 1e-3  # [s] simulator step of the closed-loop rows
 
 def controller_class(level: str):
     """The controller class of ``level`` ("velocity" | "torque"), or None while it is not
-    on this branch."""
+    on this branch (the torque level is WholeBodyController with ``level: torque``, on the
+    inverse-dynamics QP of ``wbc.wholebody.dynamics_qp``)."""
     try:
-        if level == "velocity":
-            from wbc.wholebody.controller import WholeBodyController as cls
-        else:
-            from wbc.wholebody.dynamics_qp import TorqueWholeBodyController as cls
+        from wbc.wholebody.controller import WholeBodyController
+        if level == "torque":
+            import wbc.wholebody.dynamics_qp  # noqa: F401
     except ImportError:
         return None
-    return cls
+    return WholeBodyController
 
 
 def _controller(robot: Robot, path: GripperPath, q0: np.ndarray, level: str):
@@ -94,7 +95,8 @@ def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str = "veloc
     conf = Configuration(robot, q0)
     rec.record(0, conf)
     tick, solve = [], []
-    qp_solve = ctrl.qp.solve
+    qp = ctrl.torque_qp if level == "torque" else ctrl.qp
+    qp_solve = qp.solve
 
     def timed_solve(*args, **kwargs):
         t0 = time.perf_counter()
@@ -102,7 +104,7 @@ def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str = "veloc
         solve.append(time.perf_counter() - t0)
         return out
 
-    ctrl.qp.solve = timed_solve  # the QP solver's call alone, for the table's QP column
+    qp.solve = timed_solve  # the QP solver's call alone, for the table's QP column
     if not closed_loop:
         q, v = np.array(q0, dtype=float), np.zeros(robot.nv)
         for k in range(n):
@@ -117,7 +119,8 @@ def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str = "veloc
     else:
         from wbc.sim.simulator import SimOptions, Simulator
 
-        update = ctrl.update
+        name = "update_torque" if level == "torque" else "update"  # the controller's tick
+        update = getattr(ctrl, name)
 
         def timed_update(tk, state):
             t0 = time.perf_counter()
@@ -125,7 +128,7 @@ def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str = "veloc
             tick.append(time.perf_counter() - t0)
             return out
 
-        ctrl.update = timed_update
+        setattr(ctrl, name, timed_update)
         sim = Simulator(robot, q0, options=SimOptions(dt=SIM_DT))
         steps = int(round(dt / SIM_DT))
         state = sim.state
