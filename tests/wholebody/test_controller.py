@@ -182,3 +182,44 @@ def test_options_are_validated(robot, q_ready):
         WholeBodyOptions.from_mapping({"ee_gian": 3.0})
     with pytest.raises(InvalidInputError, match="ee_gain"):
         WholeBodyOptions.from_mapping({"ee_gain": -1.0})
+
+
+def _closed_loop_line(robot, level, rate_hz, seconds=3.0):
+    q0 = robot.with_base_pose(robot.pose("ready"), 0.0, 0.0, 0.0)
+    sim = Simulator(robot, q0, options=SimOptions(dt=0.001))
+    ctrl = _controller(robot, q0, level=level, rate_hz=rate_hz)
+    line = _Line(Configuration(robot, q0).frame_placement("gripper_link"), [0.2, 0.0, 0.0])
+    ctrl.set_ee_reference(line)
+    state = sim.state
+    errs, lateral, tau_ratio = [], [], []
+    lim = np.array(robot.effort_limit)[ctrl.idx_v]
+    for k in range(int(seconds / 0.001)):
+        tau = ctrl.command(state.t, state)
+        tau_ratio.append(np.max(np.abs(tau[ctrl.idx_v]) / lim))
+        state = sim.step(tau)
+        lateral.append(abs(lateral_velocity(robot, state.v)))
+        if k % 10 == 0:
+            T = Configuration(robot, state.q).frame_placement("gripper_link")
+            errs.append(np.linalg.norm(T.translation - line.sample(state.t)[0].translation))
+    return np.array(errs), max(lateral), max(tau_ratio), robot.base_pose(state.q)
+
+
+def test_torque_level_tracks_a_line_through_the_reduced_dynamics(robot):
+    errs, lateral, tau_ratio, base = _closed_loop_line(robot, "torque", 1000.0)
+    assert np.sqrt(np.mean(np.square(errs))) < 1e-3 and errs.max() < 3e-3
+    assert lateral <= 1e-9 and tau_ratio <= 1.0 + 1e-9
+    assert base[0] > 0.3
+
+
+def test_torque_level_holds_a_still_robot_against_gravity(robot, q_ready):
+    sim = Simulator(robot, q_ready, options=SimOptions(dt=0.001))
+    ctrl = _controller(robot, q_ready, level="torque", rate_hz=1000.0)
+    T0 = Configuration(robot, q_ready).frame_placement("gripper_link")
+    ctrl.set_ee_reference(_Fixed(T0))
+    state = sim.state
+    for _ in range(1000):
+        state = sim.step(ctrl.command(state.t, state))
+    T = Configuration(robot, state.q).frame_placement("gripper_link")
+    assert np.linalg.norm(T.translation - T0.translation) < 1e-4
+    # gravity is held by torques, not by luck: the shoulder lift carries the arm's weight
+    assert abs(ctrl.command(state.t + 0.001, state)[robot.joint_v("shoulder_lift_joint").start]) > 5

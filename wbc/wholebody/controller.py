@@ -27,7 +27,9 @@ The QP sees the base where it is (measured) and the joints where they are comman
 integrated references), so the base's drift is corrected by the tasks while the joints' fast
 tracking stays with computed torque.
 
-Torque level (``level: torque``): :mod:`wbc.wholebody.dynamics_qp`.
+Torque level (``level: torque``): the same tasks and limits in the inverse-dynamics QP of
+:mod:`wbc.wholebody.dynamics_qp` at the measured state, one per tick; its torques go straight to
+the actuators (wheels and joints), held until the next tick.
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ from wbc.errors import InvalidInputError
 from wbc.robot import Robot
 from wbc.state import State
 from wbc.wholebody._joints import joint_columns
+from wbc.wholebody.dynamics_qp import TorqueQP
 from wbc.wholebody.limits import (
     BaseAccelerationLimit,
     JointPositionLimit,
@@ -100,9 +103,6 @@ class WholeBodyController:
                                     "base")
         if not isinstance(options, WholeBodyOptions):
             options = WholeBodyOptions.from_mapping(options)
-        if options.level != "velocity":
-            raise InvalidInputError("WholeBodyController: level 'torque' is "
-                                    "TorqueWholeBodyController's")
         self.robot = robot
         self.options = o = options
         self.arm_ref, self.base_ref = arm_ref, base_ref
@@ -126,7 +126,8 @@ class WholeBodyController:
                   WheelSpeedLimit(robot, o.velocity_scale), BaseAccelerationLimit(robot)]
         self._tasks_tracking = [self.base_path_task, *common]
         self._tasks_ee = [self.ee_task, self.base_task, *common]
-        self.qp = VelocityQP(self._tasks_tracking, limits, n_nu, columns=np.r_[[0, 1], cols],
+        columns = np.r_[[0, 1], cols]
+        self.qp = VelocityQP(self._tasks_tracking, limits, n_nu, columns=columns,
                              on_infeasible=o.on_infeasible)
         self._ref = _IntegratedReference(self.joints, np.zeros(len(self.joints)))
         ct = dict(gains.get("computed_torque", {}))
@@ -139,6 +140,10 @@ class WholeBodyController:
         S = self.conf.S
         self._S_wheels = S[self.wheel_loop.idx_v]
         self._dt = 1.0 / o.rate_hz
+        self.torque_qp: TorqueQP | None = None
+        if o.level == "torque":
+            self.torque_qp = TorqueQP(robot, self._tasks_tracking, limits, columns, self.idx_v,
+                                      kp=o.kp, on_infeasible=o.on_infeasible)
         self.reset()
 
     # ----------------------------------------------------------------- references
@@ -150,12 +155,11 @@ class WholeBodyController:
                                     "sample(t)")
         self.ee_reference = reference
         o = self.options
-        if reference is None:
-            self.qp.tasks = self._tasks_tracking
-            self.posture_task.weight = o.tracking_weight
-        else:
-            self.qp.tasks = self._tasks_ee
-            self.posture_task.weight = o.posture_weight
+        tasks = self._tasks_tracking if reference is None else self._tasks_ee
+        self.qp.tasks = tasks
+        if self.torque_qp is not None:
+            self.torque_qp.tasks = tasks
+        self.posture_task.weight = o.tracking_weight if reference is None else o.posture_weight
 
     def reset(self) -> None:
         """Forget the integrated references and the loops' state (the next tick starts over)."""
@@ -165,22 +169,33 @@ class WholeBodyController:
         self._w_ref = (0.0, 0.0)
         self._started = False
         self.last_problem: QPProblem | None = None
+        self._tau = np.zeros(self.robot.nv)
+        self.nu_dot = np.zeros(self.conf.reduced.n)
         self.joint_loop.reset()
         self.wheel_loop.reset()
 
     # ----------------------------------------------------------------- payload
     def set_payload(self, frame: str, inertia: pin.Inertia, T_frame_payload: pin.SE3) -> None:
-        """Tell the joint loop's model of a held object."""
+        """Tell the dynamics models (joint loop, torque QP) of a held object."""
         self.joint_loop.set_payload(frame, inertia, T_frame_payload)
+        if self.torque_qp is not None:
+            self.torque_qp.set_payload(frame, inertia, T_frame_payload)
 
     def clear_payload(self) -> None:
-        """The joint loop's model holds nothing."""
+        """The dynamics models hold nothing."""
         self.joint_loop.clear_payload()
+        if self.torque_qp is not None:
+            self.torque_qp.clear_payload()
 
     # ----------------------------------------------------------------- control
     def command(self, t: float, state: State) -> np.ndarray:
         """Efforts (nv,) [N m | N] on the wheels and the controlled joints."""
         tick = math.floor(t * self.options.rate_hz + 1e-9)
+        if self.torque_qp is not None:
+            if tick != self._tick:
+                self._tick = tick
+                self.update_torque(t, state)
+            return self._tau.copy()
         if tick != self._tick:
             self._tick = tick
             self.update(t, state)
@@ -214,6 +229,19 @@ class WholeBodyController:
         self.nu = nu
         self._w_ref = tuple(self._S_wheels @ nu)
         return nu
+
+    def update_torque(self, t: float, state: State) -> np.ndarray:
+        """One torque-level tick: the inverse-dynamics QP at the measured state; returns tau."""
+        tqp = self.torque_qp
+        assert tqp is not None
+        self.conf.update(state.q, state.v)
+        self._set_targets(t)
+        problem = tqp.build(self.conf, t, self._dt, self._set_targets)
+        self.nu_dot, tau = tqp.solve(problem, t)
+        self.last_problem = problem
+        self.nu = self.conf.nu
+        self._tau = tau
+        return tau
 
     def _set_targets(self, t: float) -> None:
         base = self.base_ref.sample(t)
