@@ -143,6 +143,8 @@ class DiffDriveBase:
         right_wheel: Name of the right wheel's joint (at -y in the base frame).
         left_wheel: Name of the left wheel's joint (at +y).
         footprint_radius: Radius of a disc covering the base [m], for grid inflation.
+        support_polygon: Floor contact points (x, y) [m] in the base frame (drive wheels and
+            casters), whose convex hull the zero-moment point must stay in; empty if unknown.
         limits: The base's :class:`DiffDriveLimits` (with r and b).
         right_sign: +1 when a positive right-wheel joint rate drives the base forward, else -1.
         left_sign: The same for the left wheel.
@@ -152,6 +154,7 @@ class DiffDriveBase:
     left_wheel: str
     footprint_radius: float
     limits: DiffDriveLimits
+    support_polygon: tuple[tuple[float, float], ...] = ()
     right_sign: float = 1.0
     left_sign: float = 1.0
 
@@ -578,7 +581,8 @@ def _resolve_urdf(r: FieldReader, spec: Any, yaml_path: Path) -> Path:
 
 _TOP_KEYS = {"name", "urdf", "root_link", "base", "groups", "arm_base", "end_effector",
              "gripper", "manipulation", "poses", "gains", "collision"}
-_BASE_KEYS = {"type", "wheels", "wheel_radius", "wheel_separation", "footprint_radius", "limits"}
+_BASE_KEYS = {"type", "wheels", "wheel_radius", "wheel_separation", "footprint_radius", "limits",
+              "support_polygon"}
 _LIMIT_KEYS = {"v_max", "a_max", "omega_max", "alpha_max", "wheel_speed_max",
                "lateral_accel_max"}
 _GAIN_KEYS = {"pid", "computed_torque", "base", "wheel_velocity"}
@@ -625,7 +629,9 @@ def _robot_from_yaml(yaml_path: Path) -> Robot:
             right_wheel=right, left_wheel=left,
             footprint_radius=r.positive(b.get("footprint_radius", separation),
                                         "base.footprint_radius", 10.0),
-            limits=limits, right_sign=_wheel_sign(model, right),
+            limits=limits,
+            support_polygon=_support_polygon(b.get("support_polygon"), yaml_path),
+            right_sign=_wheel_sign(model, right),
             left_sign=_wheel_sign(model, left))
         groups["base"] = _make_group(model, "base", (right, left))
 
@@ -680,6 +686,23 @@ def _robot_from_yaml(yaml_path: Path) -> Robot:
                  poses=poses, gains=dict(gains), gripper=gripper,
                  manipulation=manipulation,
                  allowed_collisions=_allowed_collisions(desc.get("collision"), model, yaml_path))
+
+
+def _support_polygon(spec: Any, yaml_path: Path) -> tuple[tuple[float, float], ...]:
+    """``base.support_polygon: [[x, y], ...]`` (>= 3 points [m] in the base frame) or none."""
+    if spec is None:
+        return ()
+    def number(c: Any) -> bool:
+        return (isinstance(c, (int, float)) and not isinstance(c, bool)
+                and bool(np.isfinite(c)))
+
+    ok = (isinstance(spec, list) and len(spec) >= 3
+          and all(isinstance(p, list) and len(p) == 2 and all(number(c) for c in p)
+                  for p in spec))
+    if not ok:
+        raise RobotDescriptionError(f"{yaml_path}: base.support_polygon: expected a list of at "
+                                    f"least 3 [x, y] points [m], got {spec!r}")
+    return tuple((float(x), float(y)) for x, y in spec)
 
 
 def _allowed_collisions(spec: Any, model: pin.Model, yaml_path: Path

@@ -10,6 +10,13 @@ base:
   wheel_radius: 0.0613          # [m]
   wheel_separation: 0.37476     # [m] track, wheel joints at y = +-0.18738
   footprint_radius: 0.30        # [m] disc that covers the base, for inflating occupancy grids
+  support_polygon:              # [m] floor contacts in base_link: the zero-moment point's polygon
+    - [0.0, -0.18738]           # right drive wheel (URDF)
+    - [0.0, 0.18738]            # left drive wheel (URDF)
+    - [0.20, 0.14]              # casters: four, inside the 0.30 m footprint disc; positions
+    - [-0.20, 0.14]             #   APPROXIMATE (from the footprint, not a measured drawing:
+    - [-0.20, -0.14]            #   see robots/fetch/README.md)
+    - [0.20, -0.14]
   limits:
     v_max: 1.0                  # [m/s]
     a_max: 0.75                 # [m/s^2]

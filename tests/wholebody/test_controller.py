@@ -223,3 +223,34 @@ def test_torque_level_holds_a_still_robot_against_gravity(robot, q_ready):
     assert np.linalg.norm(T.translation - T0.translation) < 1e-4
     # gravity is held by torques, not by luck: the shoulder lift carries the arm's weight
     assert abs(ctrl.command(state.t + 0.001, state)[robot.joint_v("shoulder_lift_joint").start]) > 5
+
+
+def test_zmp_constraint_keeps_the_margin_the_free_motion_would_lose(robot, q_ready):
+    T0 = Configuration(robot, q_ready).frame_placement("gripper_link")
+    yaw = robot.base_pose(q_ready)[2]
+    T = pin.SE3(T0.rotation, T0.translation + 0.8 * np.array([np.cos(yaw), np.sin(yaw), 0.0]))
+    free = _controller(robot, q_ready)
+    still = free.stability_margin
+    free.set_ee_reference(_Fixed(T))
+    margins_free = []
+    q, v = q_ready.copy(), np.zeros(robot.nv)
+    for k in range(300):
+        nu = free.update(k * DT, State(k * DT, q, v))
+        margins_free.append(free.stability_margin)
+        v = free.conf.S @ nu
+        q = pin.integrate(robot.model, q, v * DT)
+    # the arm's first jerk toward a far target throws the ZMP out of the polygon...
+    assert np.nanmin(margins_free) < -0.01
+    required = 0.0  # ...which the constraint forbids
+    ctrl = _controller(robot, q_ready, zmp=True, zmp_margin=required)
+    ctrl.set_ee_reference(_Fixed(T))
+    q, v = q_ready.copy(), np.zeros(robot.nv)
+    margins = []
+    for k in range(300):
+        nu = ctrl.update(k * DT, State(k * DT, q, v))
+        margins.append(ctrl.stability_margin)
+        v = ctrl.conf.S @ nu
+        q = pin.integrate(robot.model, q, v * DT)
+    assert np.isnan(still)  # nothing computed before the first tick
+    assert min(margins) >= required - 1e-6
+    assert not ctrl.qp.events

@@ -52,11 +52,13 @@ from wbc.wholebody.limits import (
     JointPositionLimit,
     VelocityLimit,
     WheelSpeedLimit,
+    ZMPLimit,
 )
 from wbc.wholebody.options import WholeBodyOptions
 from wbc.wholebody.qp import VelocityQP
 from wbc.wholebody.solver import QPProblem
 from wbc.wholebody.tasks import BaseTask, BaseTwistTask, FrameTask, JointCenteringTask, PostureTask
+from wbc.wholebody.zmp import SupportPolygon, zmp_margin
 
 __all__ = ["WholeBodyController"]
 
@@ -94,6 +96,8 @@ class WholeBodyController:
         nu: The last commanded nu.
         last_problem: The last tick's :class:`~wbc.wholebody.qp.QPProblem`.
         idx_v: The v indices this controller drives (wheels and the reference's joints).
+        stability_margin: The zero-moment point's distance inside the support polygon at the
+            last tick [m] (NaN without ``base.support_polygon``).
     """
 
     def __init__(self, robot: Robot, arm_ref, base_ref, options=None, *,
@@ -124,6 +128,11 @@ class WholeBodyController:
         limits = [JointPositionLimit(robot, self.joints, o.joint_limit_gain, o.joint_limit_margin),
                   VelocityLimit(robot, self.joints, o.velocity_scale),
                   WheelSpeedLimit(robot, o.velocity_scale), BaseAccelerationLimit(robot)]
+        if o.zmp:
+            limits.append(ZMPLimit(robot, o.zmp_margin))
+        self._polygon = (SupportPolygon(robot.base.support_polygon)
+                         if robot.base.support_polygon else None)
+        self._zmp_data = robot.model.createData()
         self._tasks_tracking = [self.base_path_task, *common]
         self._tasks_ee = [self.ee_task, self.base_task, *common]
         columns = np.r_[[0, 1], cols]
@@ -171,6 +180,7 @@ class WholeBodyController:
         self.last_problem: QPProblem | None = None
         self._tau = np.zeros(self.robot.nv)
         self.nu_dot = np.zeros(self.conf.reduced.n)
+        self.stability_margin = math.nan
         self.joint_loop.reset()
         self.wheel_loop.reset()
 
@@ -226,9 +236,17 @@ class WholeBodyController:
         ref.a = (v_new - ref.v) / dt if dt > 0 else np.zeros_like(v_new)
         ref.v = v_new
         ref.t_k = t
+        self.nu_dot = (nu - self.nu) / self._dt
         self.nu = nu
         self._w_ref = tuple(self._S_wheels @ nu)
+        self._update_margin()
         return nu
+
+    def _update_margin(self) -> None:
+        """The ZMP's margin in the support polygon at this tick's state and nu_dot [m]."""
+        if self._polygon is not None:
+            self.stability_margin = zmp_margin(self.conf, self._polygon, self.nu_dot,
+                                               self._zmp_data)
 
     def update_torque(self, t: float, state: State) -> np.ndarray:
         """One torque-level tick: the inverse-dynamics QP at the measured state; returns tau."""
@@ -241,6 +259,7 @@ class WholeBodyController:
         self.last_problem = problem
         self.nu = self.conf.nu
         self._tau = tau
+        self._update_margin()
         return tau
 
     def _set_targets(self, t: float) -> None:

@@ -19,8 +19,9 @@ eps = 1e-4 s: the configuration moved by ``S nu eps`` and the targets at ``t + e
 
 Limits: every velocity-level limit ``G nu <= h`` holds at the next tick,
 ``G (nu + dt nu_dot) <= h``, and the torques are bounded by the URDF's effort limits
-(rows ``tau_max[joint]``, ``tau_min[joint]``). An optional linear constraint on nu_dot (the
-zero-moment point, :mod:`wbc.wholebody.zmp`) is added by the controller.
+(rows ``tau_max[joint]``, ``tau_min[joint]``). A limit on accelerations written at velocity
+level as ``(G_a / dt) nu <= h_a + G_a nu0 / dt`` (the base accelerations, the zero-moment point)
+comes back exactly as ``G_a nu_dot <= h_a``.
 """
 
 from __future__ import annotations
@@ -61,8 +62,6 @@ class TorqueQP(PayloadMixin):
 
     Attributes:
         solver: The :class:`~wbc.wholebody.solver.ProxQPSolver`.
-        extra_inequalities: Optional ``f(conf, nu, dt) -> (G_nu_dot (m, n_nu), h, rows)`` added
-            to the QP (the ZMP constraint).
     """
 
     def __init__(self, robot: Robot, tasks: Sequence[Task], limits: Sequence[Limit],
@@ -79,7 +78,6 @@ class TorqueQP(PayloadMixin):
         self.regularization = float(regularization)
         self.torque_weight = float(torque_weight)
         self.solver = ProxQPSolver(on_infeasible)
-        self.extra_inequalities: Callable | None = None
         self._rows = LimitRows(self.columns)
         self.model = robot.model.copy()  # its own: set_payload changes it
         self._payload_original = {}
@@ -156,11 +154,6 @@ class TorqueQP(PayloadMixin):
                                                                      -np.eye(n_tau)])]))
         us.append(np.concatenate((self._tau_max, self._tau_max)))
         names.extend(self._tau_rows)
-        if self.extra_inequalities is not None:
-            G_nd, hx, rows = self.extra_inequalities(conf, nu, dt)
-            Cs.append(np.hstack([G_nd[:, cols], np.zeros((G_nd.shape[0], n_tau))]))
-            us.append(hx)
-            names.extend(rows)
         return QPProblem(H=H, g=g, C=np.vstack(Cs), u=np.concatenate(us), rows=tuple(names),
                          A=A_eq, b=b_eq, columns=cols, n_nu=S.shape[1])
 

@@ -47,6 +47,7 @@ class WholeBodyOptions:
         on_infeasible: ``"raise"`` or ``"slack"`` (:mod:`wbc.wholebody.qp`).
         kp: Torque level: task-space stiffness [1/s^2] (damping kd = 2 sqrt(kp)).
         zmp: Keep the zero-moment point inside the support polygon (a QP constraint).
+        zmp_margin: Distance the ZMP keeps from the polygon's edges with ``zmp`` [m].
     """
 
     level: str = "velocity"
@@ -67,6 +68,7 @@ class WholeBodyOptions:
     on_infeasible: str = "raise"
     kp: float = 400.0
     zmp: bool = False
+    zmp_margin: float = 0.02
 
     def __post_init__(self) -> None:
         if self.level not in LEVELS:

@@ -5,6 +5,7 @@ from wbc.wholebody.limits.joint_position import JointPositionLimit
 from wbc.wholebody.limits.joint_velocity import VelocityLimit
 from wbc.wholebody.limits.limit import Limit
 from wbc.wholebody.limits.wheel_speed import WheelSpeedLimit
+from wbc.wholebody.limits.zmp_limit import ZMPLimit
 
 __all__ = ["BaseAccelerationLimit", "JointPositionLimit", "Limit", "VelocityLimit",
-           "WheelSpeedLimit"]
+           "WheelSpeedLimit", "ZMPLimit"]
