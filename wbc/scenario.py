@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import pinocchio as pin
 
 from wbc.errors import InvalidInputError
@@ -273,7 +274,7 @@ def _robot(r: FieldReader, raw: Any, base_dir: Path) -> RobotSpec:
 
 
 def _xy(r: FieldReader, raw: Any, where: str) -> tuple[float, float]:
-    return r.vector(raw, where, 2, bound=MAX_COORD)  # type: ignore[return-value]
+    return r.vector(raw, where, 2, bound=MAX_COORD)
 
 
 def _yaw(r: FieldReader, raw: Any, where: str) -> float:
@@ -616,8 +617,8 @@ def _check_gains(r: FieldReader, s: Scenario, robot: _RobotFacts) -> None:
     gains = s.control.gains
     w = "control.gains"
 
-    def numbers(raw: Any, where: str, keys: set[str], required: set[str] = frozenset()
-                ) -> dict[str, float]:
+    def numbers(raw: Any, where: str, keys: set[str],
+                required: set[str] | frozenset[str] = frozenset()) -> dict[str, float]:
         d = r.mapping(raw, where, keys, required)
         return {k: r.number(v, f"{where}.{k}", 0.0, MAX_GAIN, lo_open=k == "near")
                 for k, v in d.items()}
@@ -646,7 +647,7 @@ class _Solid:
     """A prism standing on z in [z0, z1] over a footprint: a rectangle (centre, half sizes, yaw)
     or a disc (centre, radius); ``label`` names it in messages."""
 
-    def __init__(self, label: str, center: np.ndarray, z0: float, z1: float, *,
+    def __init__(self, label: str, center: npt.ArrayLike, z0: float, z1: float, *,
                  half: np.ndarray | None = None, yaw: float = 0.0, radius: float = 0.0):
         self.label, self.center, self.z0, self.z1 = label, np.asarray(center, float), z0, z1
         self.half, self.yaw, self.radius = half, yaw, radius
@@ -658,7 +659,10 @@ class _Solid:
             self.reach = np.array([radius, radius])
 
     def corners(self) -> np.ndarray:
+        """The rectangle's four corners (4, 2) [m] in the world."""
         h = self.half
+        if h is None:
+            raise ValueError(f"{self.label}: a disc has no corners")
         local = np.array([[h[0], h[1]], [-h[0], h[1]], [-h[0], -h[1]], [h[0], -h[1]]])
         return self.center + local @ self.axes
 
@@ -671,9 +675,11 @@ def _penetrates(a: _Solid, b: _Solid, tol: float) -> bool:
         return float(np.linalg.norm(a.center - b.center)) < a.radius + b.radius - tol
     if a.half is None or b.half is None:
         disc, rect = (a, b) if a.half is None else (b, a)
+        half = rect.half
+        assert half is not None  # two discs were handled above
         local = rect.axes @ (disc.center - rect.center)
-        inside = np.all(np.abs(local) < rect.half)
-        nearest = np.clip(local, -rect.half, rect.half)
+        inside = np.all(np.abs(local) < half)
+        nearest = np.clip(local, -half, half)
         return bool(inside) or float(np.linalg.norm(local - nearest)) < disc.radius - tol
     ca, cb = a.corners(), b.corners()
     for axis in (*a.axes, *b.axes):  # separating-axis test: overlap on every axis

@@ -28,9 +28,9 @@ from __future__ import annotations
 import difflib
 import math
 import re
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Collection, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, overload
 
 import yaml
 from yaml.composer import Composer
@@ -303,7 +303,7 @@ def show(value: Any, limit: int = 80) -> str:
     return text if len(text) <= limit else text[:limit - 3] + "..."
 
 
-def closest_hint(key: str, allowed: set[str] | list[str]) -> str:
+def closest_hint(key: str, allowed: Collection[str]) -> str:
     """``" (did you mean 'x'?)"`` for the allowed name closest to ``key``, or ``""``."""
     match = difflib.get_close_matches(key[:100], sorted(allowed), n=1, cutoff=0.6)
     return f" (did you mean {match[0]!r}?)" if match else ""
@@ -366,6 +366,18 @@ class FieldReader:
         if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
             raise self.fail(where, f"expected an integer in [{lo}, {hi}], got {show(value)}")
         return value
+
+    @overload
+    def vector(self, value: Any, where: str, n: Literal[2], positive: bool = False,
+               bound: float = math.inf) -> tuple[float, float]: ...
+
+    @overload
+    def vector(self, value: Any, where: str, n: Literal[3], positive: bool = False,
+               bound: float = math.inf) -> tuple[float, float, float]: ...
+
+    @overload
+    def vector(self, value: Any, where: str, n: int, positive: bool = False,
+               bound: float = math.inf) -> tuple[float, ...]: ...
 
     def vector(self, value: Any, where: str, n: int, positive: bool = False,
                bound: float = math.inf) -> tuple[float, ...]:

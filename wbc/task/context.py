@@ -281,8 +281,10 @@ class TaskContext:
     # -------------------------------------------------------------- collision
     def sync_collision(self) -> None:
         """Bring the checker up to date: the grasp (attach at the object's current pose in the
-        gripper, or detach) and the objects' poses."""
+        gripper, or detach) and the objects' poses. Nothing to do without a checker."""
         checker = self.collision
+        if checker is None:
+            return
         held = self.env.held
         if checker.held != held:
             if held is None:

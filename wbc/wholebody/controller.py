@@ -58,6 +58,7 @@ from wbc.wholebody.options import WholeBodyOptions
 from wbc.wholebody.qp import VelocityQP
 from wbc.wholebody.solver import QPProblem
 from wbc.wholebody.tasks import BaseTask, BaseTwistTask, FrameTask, JointCenteringTask, PostureTask
+from wbc.wholebody.tasks.task import Task
 from wbc.wholebody.zmp import SupportPolygon, zmp_margin
 
 __all__ = ["WholeBodyController"]
@@ -122,7 +123,7 @@ class WholeBodyController:
                                   o.base_gain)
         self.base_path_task = BaseTwistTask(robot, gains.get("base"), o.tracking_weight)
         self.posture_task = PostureTask(robot, self.joints, o.tracking_weight, o.posture_gain)
-        common = [self.posture_task]
+        common: list[Task] = [self.posture_task]
         if o.centering_weight > 0:
             common.append(JointCenteringTask(robot, self.joints, o.centering_weight))
         limits = [JointPositionLimit(robot, self.joints, o.joint_limit_gain, o.joint_limit_margin),
@@ -216,12 +217,13 @@ class WholeBodyController:
     def update(self, t: float, state: State) -> np.ndarray:
         """One control tick: build and solve the QP, integrate the references; returns nu."""
         ref = self._ref
-        if not self._started:
+        t_k = self._t_k
+        if not self._started or t_k is None:
             ref.q = np.array([self.robot.get_joint(state.q, j) for j in self.joints])
             self._started = True
             dt = self._dt
         else:
-            dt = t - self._t_k
+            dt = t - t_k
             ref.q = ref.q + ref.v * dt
         self._t_k = t
         q = np.array(state.q, dtype=float)

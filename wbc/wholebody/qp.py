@@ -91,7 +91,9 @@ class VelocityQP:
             A = A[:, cols]
             H += A.T @ A
             g -= A.T @ b
-        Cs, us, names = [], [], []
+        Cs: list[np.ndarray] = []
+        us: list[np.ndarray] = []
+        names: list[str] = []
         for limit in self.limits:
             G, h = limit.inequalities(conf, dt)
             keep, rows = self._rows.of(limit, G)

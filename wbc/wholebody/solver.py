@@ -137,12 +137,13 @@ class ProxQPSolver:
         lower = np.full(m, -_BIG)
         qp = self._qp
         solved = proxqp.QPSolverOutput.PROXQP_SOLVED
-        warm = (qp is not None and qp.model.dim == n and qp.model.n_in == m
-                and qp.model.n_eq == n_eq)
-        if warm:
+        if qp is not None and not (qp.model.dim == n and qp.model.n_in == m
+                                   and qp.model.n_eq == n_eq):
+            qp = None  # another shape: no warm start
+        if qp is not None:
             qp.update(p.H, p.g, A, b, p.C, lower, p.u)
             qp.solve()
-        if not warm or qp.results.info.status != solved:
+        if qp is None or qp.results.info.status != solved:
             # A warm start can mislead ProxQP's infeasibility test: retry from scratch.
             qp = self._new_qp(n, n_eq, m)
             qp.init(p.H, p.g, A, b, p.C, lower, p.u)

@@ -35,10 +35,10 @@ class VelocityLimit(Limit):
         if not (np.isfinite(scale) and 0 < scale <= 1):
             raise InvalidInputError(f"VelocityLimit.scale: expected a number in (0, 1], got "
                                     f"{scale!r}")
-        names, cols = joint_columns(robot, joints)
+        names, joint_cols = joint_columns(robot, joints)
         vmax = [robot.velocity_limit[robot.joint_v(j).start] for j in names]
         labels = list(names)
-        cols = list(cols)
+        cols = list(joint_cols)
         if robot.base is not None:
             lim = robot.base.limits
             labels = ["base_v", "base_omega", *labels]

@@ -59,10 +59,13 @@ class FrameTask(Task):
         """Aim at the frame's current pose, at rest."""
         self.set_target(conf.frame_placement(self.frame))
 
-    def _E(self, conf: Configuration) -> pin.SE3:
+    def _target(self) -> pin.SE3:
         if self.T_world_target is None:
             raise InvalidInputError(f"FrameTask({self.frame!r}): no target; call set_target")
-        return self.T_world_target.actInv(conf.frame_placement(self.frame))
+        return self.T_world_target
+
+    def _E(self, conf: Configuration) -> pin.SE3:
+        return self._target().actInv(conf.frame_placement(self.frame))
 
     def error(self, conf: Configuration) -> np.ndarray:
         """``log6(T_world_target^-1 T_world_frame)`` (6,) [m, rad]."""
@@ -80,7 +83,7 @@ class FrameTask(Task):
         return pin.Jlog6(E) @ self._ad_target(E)
 
     def _ad_target(self, E: pin.SE3) -> np.ndarray:
-        R = self.T_world_target.rotation
+        R = self._target().rotation
         V_b = np.concatenate((R.T @ self.twist_target[:3], R.T @ self.twist_target[3:]))
         return E.inverse().action @ V_b
 
@@ -92,5 +95,5 @@ class FrameTask(Task):
         b = -self.gain * np.array(pin.log6(E).vector)
         if np.any(self.twist_target):
             b = b + Jlog @ self._ad_target(E)
-        w = self.weight
+        w = np.asarray(self.weight)  # one weight per row (6,)
         return w[:, None] * J, w * b

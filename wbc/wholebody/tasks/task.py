@@ -77,6 +77,6 @@ class Task(abc.ABC):
         if f is not None:
             b = b + f
         w = self.weight
-        if np.ndim(w):
+        if isinstance(w, np.ndarray) and w.ndim:
             return w[:, None] * J, w * b
         return w * J, w * b
