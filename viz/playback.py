@@ -316,10 +316,11 @@ def _css(rgb) -> str:
 
 
 def legend(world: World, grid=None, inflated_grid=None, planned: bool = False,
-           executed: bool = False, targets: bool = False) -> list[list[str]]:
+           executed: bool = False, targets: bool = False,
+           clearance: Iterable[str] = ()) -> list[list[str]]:
     """[label, CSS colour] of what the scene shows (only what is in it), for the page's
-    legend."""
-    items = []
+    legend; ``clearance``: the labels of the closest-approach marks."""
+    items = [[label, _css(sc.CLEARANCE_COLOUR)] for label in clearance]
     if planned:
         items.append(["planned base path", _css(sc.PLANNED_PATH_COLOUR)])
     if executed:
@@ -742,7 +743,8 @@ def build_playback(log, robot: Robot, world: World, fps: float = 30.0, grid=None
                    tolerance: KeyframeTolerance | None = KeyframeTolerance(),  # noqa: B008
                    show_executed_path: bool = True, camera: str = "chase",
                    title: str | None = None, inflated_grid=None,
-                   chase: cam.ChaseOptions | None = None) -> Playback:
+                   chase: cam.ChaseOptions | None = None,
+                   clearance: Mapping[str, tuple] | None = None) -> Playback:
     """The playback page of a run (see :func:`write_playback`) without writing it."""
     frames = resample(log, robot, fps)
     rec = RecordingWindow()
@@ -757,6 +759,8 @@ def build_playback(log, robot: Robot, world: World, fps: float = 30.0, grid=None
     if camera not in cam.CAMERA_MODES:
         raise InvalidInputError(f"camera {camera!r}: expected one of "
                                 f"{', '.join(cam.CAMERA_MODES)}")
+    if clearance:
+        sc.add_clearance_marks(vis, {label: pts for label, pts in clearance.items()})
     axes = sc.add_frame_axes(vis, robot_scene, ("base_link", robot.end_effector))
     anim = build_animation(frames, robot_scene, world)
     views = camera_views(frames, robot, world, chase)
@@ -773,7 +777,8 @@ def build_playback(log, robot: Robot, world: World, fps: float = 30.0, grid=None
             "camera": camera, "cameras": cameras, "axes": axes,
             "legend": legend(world, grid=grid, inflated_grid=inflated_grid,
                              planned=base_path is not None or bool(base_paths),
-                             executed=executed is not None, targets=bool(targets)),
+                             executed=executed is not None, targets=bool(targets),
+                             clearance=list(clearance or ())),
             "views": {name: _views_b64(Ts) for name, Ts in views.items()}}
     html = render_html(rec.commands, info, title or f"wbc playback: {robot.name}")
     return Playback(html=html, animation=anim, frames=frames, views=views)
@@ -783,7 +788,8 @@ def write_playback(log, robot: Robot, world: World, path, fps: float = 30.0, gri
                    base_path=None, targets=None, base_paths=None,
                    tolerance: KeyframeTolerance | None = KeyframeTolerance(),  # noqa: B008
                    show_executed_path: bool = True, camera: str = "chase",
-                   inflated_grid=None, chase: cam.ChaseOptions | None = None) -> Path:
+                   inflated_grid=None, chase: cam.ChaseOptions | None = None,
+                   clearance: Mapping[str, tuple] | None = None) -> Path:
     """Write a run's animation as one self-contained HTML file.
 
     Args:
@@ -813,6 +819,9 @@ def write_playback(log, robot: Robot, world: World, path, fps: float = 30.0, gri
             start pose; "top": follow from 8 m above. The camera still orbits and zooms
             freely in every mode, and occluders are faded in every mode.
         chase: Parameters of the chase camera (:class:`wbc.viz.camera.ChaseOptions`).
+        clearance: Optional closest approaches to mark: label (e.g. "min clearance 43 mm,
+            wrist_roll_link - shelf_a board@0.75, t = 28.02 s") -> the pair's two closest
+            points (p_a, p_b) in the world [m], drawn as red spheres and named in the legend.
 
     Returns:
         The file written.
@@ -823,7 +832,7 @@ def write_playback(log, robot: Robot, world: World, path, fps: float = 30.0, gri
     playback = build_playback(log, robot, world, fps=fps, grid=grid, base_path=base_path,
                               targets=targets, base_paths=base_paths, tolerance=tolerance,
                               show_executed_path=show_executed_path, camera=camera,
-                              inflated_grid=inflated_grid, chase=chase)
+                              inflated_grid=inflated_grid, chase=chase, clearance=clearance)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(playback.html, encoding="utf-8")
     return out

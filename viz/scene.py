@@ -568,6 +568,20 @@ def add_targets(vis: meshcat.Visualizer, targets, scale: float = TARGET_TRIAD_SC
         vis[path].set_transform(se3_matrix(T))
 
 
+CLEARANCE_COLOUR = (0.9, 0.1, 0.1)  # the closest approach of a run
+CLEARANCE_MARK_RADIUS = 0.015  # [m]
+
+
+def add_clearance_marks(vis: meshcat.Visualizer, marks: Mapping[str, tuple]) -> None:
+    """Closest approaches: for each name, the two closest points (p_a, p_b) of the pair as
+    small red spheres, at ``wbc/clearance/<name>/a`` and ``.../b``."""
+    for name, (p_a, p_b) in marks.items():
+        for key, p in (("a", p_a), ("b", p_b)):
+            path = f"{ROOT}/clearance/{node_name(str(name))}/{key}"
+            vis[path].set_object(g.Sphere(CLEARANCE_MARK_RADIUS), material(CLEARANCE_COLOUR))
+            vis[path].set_transform(homogeneous(p=tuple(float(v) for v in p)))
+
+
 AXES_PATH = "axes"  # child name of every frame-axes node (hidden until the page shows them)
 FRAME_AXES_SCALE = 0.25  # [m]
 WORLD_AXES_SCALE = 1.0  # [m]

@@ -10,6 +10,10 @@ expressed in the REFERENCE's heading frame: along-track ``e_a = cos(yaw_r) d_x +
 reference's left); the final pose error is against the last reference row (the goal once the
 trajectory has ended): ``|p - p_ref|`` [m] and ``wrap(yaw - yaw_r)`` [rad].
 
+Clearance (:func:`clearance`): every logged frame checked by :mod:`wbc.collision.replay`: the
+minimum signed distance [m] of the robot's links to the world, of the held object to the world,
+and of the robot to itself (and to the held object), each with its pair and time.
+
 Saturation time: the time [s] during which at least one actuator sits at its effort limit
 (``|tau_i| >= (1 - 1e-9) limit_i``), each row counting for the interval to the next row.
 """
@@ -25,7 +29,8 @@ from wbc.errors import InvalidInputError
 from wbc.log import RunLog
 from wbc.robot import BASE_JOINT, Robot
 
-__all__ = ["base_tracking", "error_stats", "joint_errors", "joint_tracking", "saturation"]
+__all__ = ["base_tracking", "clearance", "error_stats", "joint_errors", "joint_tracking",
+           "saturation"]
 
 
 def error_stats(errors: np.ndarray, names: Sequence[str]) -> dict:
@@ -143,3 +148,23 @@ def base_tracking(robot: Robot, log: RunLog, ref_channel: str = "base_ref",
         "final_yaw_err_rad": float(wrap_angle(yaw[-1] - yawr[-1])),
         "max_lateral_velocity_mps": float(np.max(lateral)) if lateral.size else 0.0,
     }
+
+
+def clearance(robot: Robot, world, log: RunLog):
+    """The :class:`wbc.collision.replay.ClearanceTrace` of a run's log (every frame).
+
+    Args:
+        robot: The robot.
+        world: The scenario's world at the start (a fresh one: its objects are moved).
+        log: The run's log (``object/<name>`` and ``held_index`` channels, ``meta["objects"]``).
+    """
+    from wbc.collision.replay import clearance_trace
+
+    names = list(log.meta.get("objects", sorted(world.objects)))
+    poses = {n: log.channel(f"object/{n}") for n in names if f"object/{n}" in log.channel_names}
+    if "held_index" in log.channel_names:
+        idx = log.channel("held_index")[:, 0].astype(int)
+        held = [names[i] if i >= 0 else None for i in idx]
+    else:
+        held = [None] * len(log)
+    return clearance_trace(robot, world, log.t, log.q, poses, held)

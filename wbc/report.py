@@ -175,6 +175,7 @@ def task_metrics(ctx, log) -> dict[str, Any]:
         "base": base,
         "saturation": metrics.saturation(robot, log),
         "base_route_m": float(sum(r.cost_m for r in ctx.astar_results)),
+        "min_clearance_m": metrics.clearance(robot, ctx.scenario.world(), log).to_json(),
     }
 
 

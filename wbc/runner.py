@@ -196,6 +196,8 @@ def _record(log: RunLog, ctx: TaskContext, fsm: StateMachine, state, tau, state_
     channels = {"q_ref": np.asarray(q_ref), "v_ref": np.asarray(v_ref),
                 "a_ref": np.asarray(a_ref), "base_ref": np.array([x, y, yaw, v_b, w_b]),
                 "wheel_speed": wheels, "held": np.array([0.0 if ctx.held is None else 1.0]),
+                "held_index": np.array([-1.0 if ctx.held is None
+                                        else float(sorted(ctx.world.objects).index(ctx.held))]),
                 "state_index": np.array([-1.0 if fsm.current is None
                                          else float(state_index.get(fsm.current, -1))]),
                 "gripper_force": np.array([ctx.gripper.squeeze_force() if ctx.gripper else 0.0])}
@@ -240,8 +242,22 @@ def write_outputs(result: RunResult, run_dir: Path) -> None:
         write_playback(log, ctx.robot, ctx.scenario.world(), run_dir / "playback.html",
                        grid=ctx.grid, inflated_grid=ctx.grid_inflated(),
                        base_paths=[tr.path_xy for tr in ctx.base_plans], targets=ctx.targets,
-                       camera=ctx.scenario.output.camera)
+                       camera=ctx.scenario.output.camera,
+                       clearance=_clearance_marks(report.metrics.get("min_clearance_m", {})))
         report.playback = "playback.html"
+
+
+def _clearance_marks(minima: dict) -> dict[str, tuple]:
+    """The closest approach of the robot (and the held object) to the world, for the
+    playback: label -> its two closest points."""
+    marks = {}
+    for kind in ("world", "held"):
+        c = minima.get(kind)
+        if c is not None:
+            label = (f"closest approach {1000 * c['distance_m']:.0f} mm: {c['pair'][0]} - "
+                     f"{c['pair'][1]}, t = {c['t']:.2f} s")
+            marks[label] = (c["p_a"], c["p_b"])
+    return marks
 
 
 def write_reports(result: RunResult, run_dir: Path) -> None:

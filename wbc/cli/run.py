@@ -119,6 +119,11 @@ def summary(r: RunReport, run_dir: Path) -> str:
              f"  task time {r.sim_time_s:.2f} s simulated, {r.wall_time_s:.1f} s wall"]
     for key, value in r.metrics.get("tracking", {}).items():
         lines.append(f"  {key} = {value:.3g}")
+    labels = {"world": "robot vs world", "grip": "gripper vs objects",
+              "held": "held object vs world", "self": "robot vs itself"}
+    for kind, c in r.metrics.get("min_clearance_m", {}).items():
+        lines.append(f"  min clearance, {labels.get(kind, kind)}: {1000 * c['distance_m']:.1f} mm "
+                     f"({c['pair'][0]} - {c['pair'][1]}, t = {c['t']:.2f} s)")
     for name, obj in r.objects.items():
         zone = obj.get("in_zone")
         lines.append(f"  {name}: " + (f"in zone {zone}" if zone else "not in any drop zone"))

@@ -3,7 +3,9 @@
 Three pin.GeometryModel s, one per kind of pair, each answered by Pinocchio + coal in C++:
 
 * ``"world"``: every collision shape of the robot (the URDF's primitives, Pinocchio's
-  collision GeometryModel) against every part of the world (:func:`world_parts`);
+  collision GeometryModel) against every part of the world (:func:`world_parts`), but
+* ``"grip"``: the end effector's and the fingers' shapes against the objects (where a grasp
+  touches by design: the finger-object contact of the physics);
 * ``"held"``: the held object, attached to the end effector at the pose it had when grasped,
   against the world (minus itself) and against the robot's links but the end effector's and the
   fingers' (they hold it);
@@ -44,7 +46,7 @@ from wbc.world import World
 
 __all__ = ["KINDS", "Clearance", "CollisionChecker"]
 
-KINDS = ("world", "held", "self")
+KINDS = ("world", "grip", "held", "self")
 
 
 @dataclass(frozen=True)
@@ -54,7 +56,7 @@ class Clearance:
     Attributes:
         distance: Signed distance [m] (< 0: penetration depth); +inf when there is no pair.
         pair: (robot link or ``"held <object>"``, world part or robot link).
-        kind: ``"world"``, ``"held"`` or ``"self"``.
+        kind: ``"world"``, ``"grip"``, ``"held"`` or ``"self"``.
         p_a, p_b: The closest points of the pair's two shapes in the world [m].
     """
 
@@ -167,7 +169,15 @@ class CollisionChecker:
             geom.addGeometryObject(_static(part))
         names = self._link_of + [p.name for p in parts]
         pairs = [(i, n_r + j) for i in range(n_r) for j in range(len(parts))]
-        self._groups["world"] = _Group("world", geom, names, pairs)
+        grip = [(i, j) for i, j in pairs
+                if self._link_of[i] in self._grip_links and parts[j - n_r].movable]
+        self._groups["world"] = _Group("world", geom, names, [p for p in pairs if p not in grip])
+        geom = pin.GeometryModel()
+        for g in self._robot_objects():
+            geom.addGeometryObject(g)
+        for part in parts:
+            geom.addGeometryObject(_static(part))
+        self._groups["grip"] = _Group("grip", geom, names, grip)
 
         # robot vs itself (+ the held object vs the robot's non-gripper links)
         geom = pin.GeometryModel()
@@ -255,12 +265,13 @@ class CollisionChecker:
         return best
 
     def clearances(self, conf_or_q, kinds: tuple[str, ...] = KINDS) -> dict[str, Clearance]:
-        """The closest pair of each kind (``world``, ``held`` when holding, ``self``)."""
+        """The closest pair of each kind (``world``, ``grip``, ``held`` when holding,
+        ``self``) that has pairs."""
         conf = self._conf(conf_or_q)
         out = {}
         for kind in kinds:
             group = self._groups.get(kind)
-            if group is not None:
+            if group is not None and group.n_pairs:
                 group.place(self.robot.model, conf.data)
                 out[kind] = group.closest()
         return out
