@@ -25,7 +25,7 @@ from wbc.viz import playback as pb
 from wbc.world import World
 
 HEADLESS_ENV = "WBC_HEADLESS"
-FLOOR_SIZE = 6.0  # [m] side of the floor drawn around the robot when no world is given
+FLOOR_MARGIN = 3.0  # [m] floor drawn around the base when no world is given
 
 
 def headless() -> bool:
@@ -52,12 +52,13 @@ def _out(path, name: str) -> Path:
     return p / name if p.is_dir() else p
 
 
-def _floor_around(robot: Robot, q: np.ndarray) -> World:
-    """An empty world: a FLOOR_SIZE square of floor centred on the base."""
-    x, y, _ = robot.base_pose(q)
-    half = 0.5 * FLOOR_SIZE
-    return World(size_xy=(FLOOR_SIZE, FLOOR_SIZE), origin_xy=(np.floor(x) - half,
-                                                              np.floor(y) - half))
+def _floor_around(robot: Robot, qs: np.ndarray) -> World:
+    """An empty world: a floor covering every base position in ``qs`` (K, nq) with FLOOR_MARGIN
+    around it, on whole metres."""
+    xy = np.array([robot.base_pose(q)[:2] for q in np.atleast_2d(qs)])
+    lo = np.floor(xy.min(axis=0) - FLOOR_MARGIN)
+    hi = np.ceil(xy.max(axis=0) + FLOOR_MARGIN)
+    return World(size_xy=tuple(float(v) for v in hi - lo), origin_xy=tuple(float(v) for v in lo))
 
 
 def _open(page: Path, open_browser: bool | None) -> Path:
@@ -74,8 +75,8 @@ def show(robot: Robot, q: np.ndarray | None = None, world: World | None = None, 
     Args:
         robot: The robot.
         q: (nq,) configuration (planar base pose included).
-        world: Shelves, objects, zones and obstacles to draw (default: a FLOOR_SIZE floor
-            around the base).
+        world: Shelves, objects, zones and obstacles to draw (default: a floor reaching
+            FLOOR_MARGIN around the base).
         path: The page to write (a folder gets ``view.html``; default: a temporary folder).
         targets: End-effector targets to draw as triads, T_world_target (pin.SE3 or 4x4), a
             mapping name -> pose or a sequence.
@@ -90,7 +91,7 @@ def show(robot: Robot, q: np.ndarray | None = None, world: World | None = None, 
     """
     q = robot.neutral() if q is None else np.asarray(q, dtype=float)
     out = _out(path, "view.html")
-    pb.write_playback(_OneSample(robot, q), robot, world or _floor_around(robot, q), out,
+    pb.write_playback(_OneSample(robot, q), robot, world or _floor_around(robot, q[None]), out,
                       targets=targets,
                       base_path=base_path, show_executed_path=False, camera=camera, grid=grid,
                       inflated_grid=inflated_grid)
@@ -106,7 +107,7 @@ def show_log(log, robot: Robot, world: World | None = None, path=None, targets=N
         The page written (``playback.html`` in ``path`` if it is a folder).
     """
     out = _out(path, pb.PLAYBACK_FILE)
-    world = world or _floor_around(robot, np.asarray(log.q)[0])
+    world = world or _floor_around(robot, np.asarray(log.q))
     pb.write_playback(log, robot, world, out, targets=targets,
                       base_paths=base_paths, camera=camera)
     return _open(out, open_browser)

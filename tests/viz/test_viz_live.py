@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 import umsgpack
 
-from wbc.viz.live import LiveViewer, RealTimePacer, ZmqWindow
+from wbc.viz.live import STATUS_PATH, LiveViewer, RealTimePacer, ZmqWindow
 from wbc.viz.server import MeshcatServer, ViewerServerError
 
 WAIT_S = 10.0  # [s] upper bound for anything to happen before a test gives up
@@ -110,6 +110,15 @@ def test_live_viewer_streams_frames_to_its_server(robot, run):
         assert any(c["type"] == "set_object" and c["path"].startswith("/meshcat/wbc/shelves")
                    for c in cmds)
         assert viewer.frames_drawn == 2
+        # the clock and the task's state float above the robot as a label
+        assert not viewer.wait_for_browser(0.3)  # no browser opened the page
+        viewer.show_status(12.34, "pick/approach")
+        viewer.show_status(12.34, "pick/approach")
+        labels = [c for c in scene_commands(viewer.scene_html())
+                  if c["type"] == "set_object" and c["path"] == f"/meshcat/{STATUS_PATH}"]
+        assert len(labels) == 1 and viewer._status == "t =  12.3 s   pick/approach"
+        viewer.show_status(13.0, "pick/grasp")
+        assert viewer._status.endswith("pick/grasp")
     assert not viewer.server.running
     for port in ports:
         assert wait_until(lambda p=port: not listening(p))
