@@ -93,7 +93,7 @@ def main() -> dict:
     png = OUT / "paths.png"
     fig.savefig(png, dpi=110)
     plt.close(fig)
-    page = wbc.viz.show_log(log, robot, path=OUT / "playback.html", base_paths=[p_ref[:, :2]])
+    page = wbc.viz.show_log(log, robot, path=OUT / "playback.html")
     if not headless():
         webbrowser.open(png.resolve().as_uri())
     print(f"figure: {png}\nplayback: {page}")

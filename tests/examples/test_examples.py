@@ -51,6 +51,14 @@ def test_example_runs_headless(name, tmp_path):
         assert "every point free: True" in out
         assert (folder / "path.png").stat().st_size > 20_000
         _page_ok(folder / "view.html")
+    elif name == "drive_and_reach":
+        m = re.search(r"gripper position error RMS ([0-9.]+) mm, max ([0-9.]+) mm; base drove "
+                      r"([0-9.]+) m and turned (-?[0-9]+) deg", out)
+        rms_mm, max_mm, driven_m, turned_deg = (float(x) for x in m.groups())
+        assert rms_mm < 2.0 and max_mm < 10.0  # the gripper follows its path...
+        assert driven_m > 3.0 and turned_deg > 45  # ...because the base drives and turns
+        assert (folder / "paths.png").stat().st_size > 20_000
+        _page_ok(folder / "playback.html")
     elif name == "run_scenario":
         assert "warehouse_pick: succeeded" in out and "box_1 ended in zone bin_1" in out
         _page_ok(folder / "warehouse_pick" / "playback.html")
