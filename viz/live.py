@@ -49,7 +49,7 @@ class ZmqWindow:
         self.zmq_url = zmq_url
         self.web_url = web_url
         self.timeout_ms = int(1000 * timeout)
-        self._context = zmq.Context.instance()
+        self._context: zmq.Context = zmq.Context.instance()
         self._socket = None
         self._connect()
 
@@ -200,11 +200,13 @@ class LiveViewer:
         """[s] how far the simulation is behind real time (times the factor)."""
         return self.pacer.lag
 
-    def _build(self, q0: np.ndarray) -> None:
-        self._scene = sc.build_scene(self.vis, self.robot, self._world, q0, **self._extras)
+    def _build(self, q0: np.ndarray) -> sc.RobotScene:
+        self._scene = scene = sc.build_scene(self.vis, self.robot, self._world, q0,
+                                             **self._extras)
         self._camera = sc.camera_position(self.robot, q0)
         self._object_poses = {name: sc.se3_matrix(obj.T_world_object)
                               for name, obj in self._world.objects.items()}
+        return scene
 
     def update(self, t: float, q: np.ndarray, world: World | None = None) -> bool:
         """Pace to simulated time t [s] and, when a redraw is due, show q and the objects.
@@ -213,13 +215,14 @@ class LiveViewer:
             True if the frame was drawn.
         """
         q = np.asarray(q, dtype=float)
-        if self._scene is None:
+        scene = self._scene
+        if scene is None:
             if world is not None:
                 self._world = world
-            self._build(q)
+            scene = self._build(q)
         if not self.pacer.wait(float(t)):
             return False
-        self._scene.set_configuration(self.vis, q)
+        scene.set_configuration(self.vis, q)
         if self.follow_robot:
             self.vis[sc.ROOT].set_transform(sc.view_offset(self.robot, q))
         for name, obj in (world or self._world).objects.items():

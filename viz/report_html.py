@@ -137,23 +137,23 @@ def markdown_to_html(text: str, image_src: ImageSource | None = None) -> str:
             out.append(f"<h{n}>{_inline(m.group(2), image_src)}</h{n}>")
         elif stripped.startswith("|"):
             flush()
-            rows = []
+            rows: list[list[str]] = []
             while i < len(lines) and lines[i].strip().startswith("|"):
                 cells = [c.strip() for c in lines[i].strip().strip("|").split("|")]
                 rows.append(cells)
                 i += 1
             i -= 1
             has_rule = len(rows) > 1 and all(re.fullmatch(r":?-{2,}:?", c) for c in rows[1])
-            head, body = (rows[0], rows[2:]) if has_rule else (None, rows)
+            head, body_rows = (rows[0], rows[2:]) if has_rule else (None, rows)
             table = ["<table>"]
             if head is not None:
-                cells = "".join(f"<th>{_inline(html.escape(c, quote=False), image_src)}</th>"
-                                for c in head)
-                table.append(f"<tr>{cells}</tr>")
-            for row in body:
-                cells = "".join(f"<td>{_inline(html.escape(c, quote=False), image_src)}</td>"
-                                for c in row)
-                table.append(f"<tr>{cells}</tr>")
+                th = "".join(f"<th>{_inline(html.escape(c, quote=False), image_src)}</th>"
+                             for c in head)
+                table.append(f"<tr>{th}</tr>")
+            for row in body_rows:
+                td = "".join(f"<td>{_inline(html.escape(c, quote=False), image_src)}</td>"
+                             for c in row)
+                table.append(f"<tr>{td}</tr>")
             out.append("".join(table) + "</table>")
         elif re.match(r"([-*]|\d+\.)\s+", stripped):
             flush()

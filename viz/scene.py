@@ -95,18 +95,19 @@ def node_name(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.+-]", "_", name) or "_"
 
 
-def colour_int(rgb: Sequence[float]) -> int:
+def colour_int(rgb: Sequence[float] | np.ndarray) -> int:
     """0xRRGGBB from components in [0, 1]."""
     r, gr, b = (int(round(255 * float(np.clip(c, 0.0, 1.0)))) for c in rgb[:3])
     return (r << 16) | (gr << 8) | b
 
 
-def material(rgb: Sequence[float], opacity: float = 1.0) -> g.MeshLambertMaterial:
+def material(rgb: Sequence[float] | np.ndarray, opacity: float = 1.0) -> g.MeshLambertMaterial:
     """A Lambert (matte) material of colour ``rgb`` (components in [0, 1]) and opacity."""
     return g.MeshLambertMaterial(color=colour_int(rgb), opacity=float(opacity))
 
 
-def homogeneous(R: np.ndarray | None = None, p: Sequence[float] | None = None) -> np.ndarray:
+def homogeneous(R: np.ndarray | None = None,
+                p: Sequence[float] | np.ndarray | None = None) -> np.ndarray:
     """4x4 float64 transform from a rotation and a translation."""
     T = np.eye(4)
     if R is not None:
@@ -313,7 +314,7 @@ def camera_position(robot: Robot, q0: np.ndarray,
     return np.array([c * ox - s * oy, s * ox + c * oy, oz])
 
 
-def set_camera(vis: meshcat.Visualizer, p_view_camera: Sequence[float]) -> None:
+def set_camera(vis: meshcat.Visualizer, p_view_camera: Sequence[float] | np.ndarray) -> None:
     """Put meshcat's orbit camera at p_view_camera [m] (view frame, z up), looking at the
     origin with a CAMERA_FOV field of view. The camera node lives in meshcat's "rotated"
     frame (x, z, -y of the view frame)."""

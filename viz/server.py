@@ -27,6 +27,7 @@ import tempfile
 import threading
 import time
 from pathlib import Path
+from typing import IO
 
 from wbc.errors import WbcError
 
@@ -127,7 +128,7 @@ class MeshcatServer:
     def __init__(self, timeout: float = 10.0):
         self.timeout = float(timeout)
         self._proc: subprocess.Popen | None = None
-        self._stderr = None
+        self._stderr: IO[bytes] | None = None  # the child's stderr, kept for error messages
         self.zmq_url = ""
         self.web_url = ""
         self.zmq_port = 0
@@ -160,7 +161,7 @@ class MeshcatServer:
 
         threading.Thread(target=read_urls, args=(self._proc.stdout,), daemon=True).start()
         deadline = time.monotonic() + self.timeout
-        urls = {}
+        urls: dict[str, str] = {}
         while len(urls) < 2:
             remaining = deadline - time.monotonic()
             try:

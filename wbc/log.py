@@ -303,7 +303,8 @@ def state_changes(log) -> list[list]:
     index = np.asarray(values, dtype=float).reshape(len(t), -1)[:, 0]
     ok = np.isfinite(index) & np.isfinite(t)
     t, index = t[ok], np.round(index[ok]).astype(int)
-    changes, last = [], None
+    changes: list[list] = []
+    last = None
     for tk, i in zip(t, index, strict=True):
         if 0 <= i < len(names):
             name = str(names[i])
