@@ -58,6 +58,7 @@ bench: $(STAMP)
 	$(BIN)/wbc bench ik --robot panda --json runs/bench/ik_panda.json
 	$(BIN)/wbc bench astar --json runs/bench/astar.json
 	$(BIN)/wbc bench sim --json runs/bench/sim.json
+	$(BIN)/wbc bench collision --demo --json runs/bench/collision.json
 	$(MAKE) bench-wbc
 
 bench-wbc: $(STAMP) $(PLACO_STAMP)

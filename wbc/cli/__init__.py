@@ -8,7 +8,7 @@
     wbc export RUN_DIR --rosbag2 OUT             a run as a ROS 2 bag
     wbc dh ROBOT [--json]                        DH table of the robot's arm
     wbc robots                                   list the robots wbc ships
-    wbc bench ik|astar|sim [...]                 benchmarks: tables and JSON
+    wbc bench ik|astar|sim|collision|wbc [...]   benchmarks: tables and JSON
 
 A SCENARIO is a YAML file or the name of a shipped one (``wbc run warehouse_pick``). Exit codes:
 0 success, 1 the task failed, 2 invalid input. One module per command family: :mod:`.run`,

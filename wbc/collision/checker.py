@@ -17,10 +17,12 @@ A distance is signed: > 0 the separation, < 0 the penetration depth [m] (coal's 
 Two kinds of query:
 
 * :meth:`CollisionChecker.clearance`: the minimum distance and the closest pair over every
-  kind (or one kind): ``pin.computeDistances`` over the pairs, which returns the closest one;
-* :meth:`CollisionChecker.colliding`: is any pair closer than a margin? (the state validity
-  test of IK answers, motion checks and the joint-space planner): ``pin.computeCollisions``
-  with the margin as coal's security margin, stopping at the first pair.
+  kind (or one kind): a broad phase (coal's dynamic AABB tree with a cutoff as its margin)
+  picks the pairs that can be the closest, GJK/EPA measures them;
+* :meth:`CollisionChecker.is_clear` / :meth:`CollisionChecker.colliding`: is any pair closer
+  than a margin? (the state validity test of IK answers, motion checks and the joint-space
+  planner): ``pin.computeCollisions`` with the margin as coal's security margin through a broad
+  phase (a dynamic AABB tree), stopping at the first pair.
 
 The world's objects move: :meth:`CollisionChecker.sync` reads their poses from the world (the
 task calls it before it checks a motion); :meth:`attach` / :meth:`detach` follow the grasp.
@@ -36,6 +38,7 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass
 
+import coal
 import numpy as np
 import pinocchio as pin
 
@@ -47,6 +50,7 @@ from wbc.world import World
 __all__ = ["KINDS", "Clearance", "CollisionChecker"]
 
 KINDS = ("world", "grip", "held", "self")
+BROAD_PHASE_REACH = 0.1  # [m] the broad phase finds every pair closer than this
 
 
 @dataclass(frozen=True)
@@ -86,30 +90,70 @@ class _Group:
         self.pair_names = [(names[i], names[j]) for i, j in pairs]
         self.data = pin.GeometryData(geom)
         self.margin = 0.0
+        self._model: pin.Model | None = None
+        self._broad_phase = None
 
     @property
     def n_pairs(self) -> int:
         return len(self.pair_names)
 
     def place(self, model: pin.Model, data: pin.Data) -> None:
+        self._model = model
         pin.updateGeometryPlacements(model, data, self.geom, self.data)
 
     def closest(self) -> Clearance:
+        """The closest pair (after :meth:`place`). Broad phase first: the AABB tree collects (in
+        C++) a superset of the pairs within ``BROAD_PHASE_REACH``; when the closest of those is
+        within the reach it is the closest of all (every other pair is farther). When no pair is
+        that close, every pair (``pin.computeDistances``, which returns the closest)."""
         if not self.pair_names:
             return NO_PAIR
-        k = pin.computeDistances(self.geom, self.data)
+        self._margin_to(BROAD_PHASE_REACH)
+        self._broad_phase.update(False)
+        collect = pin.CollisionCallBackCollect(self.geom, self.data, len(self.pair_names))
+        pin.computeCollisions(self._broad_phase, collect)
+        best, k = np.inf, -1
+        for i in collect.pair_indexes:  # a superset of the pairs within the reach
+            d = pin.computeDistance(self.geom, self.data, i).min_distance
+            if d < best:
+                best, k = d, i
+        if best >= BROAD_PHASE_REACH:  # nothing that close: the closest may be any pair
+            k = pin.computeDistances(self.geom, self.data)
         r = self.data.distanceResults[k]
         return Clearance(float(r.min_distance), self.pair_names[k], self.kind,
                          np.array(r.getNearestPoint1()), np.array(r.getNearestPoint2()))
 
-    def colliding(self, margin: float) -> bool:
-        if not self.pair_names:
-            return False
+    def _margin_to(self, margin: float) -> None:
+        if self._broad_phase is None:
+            self._broad_phase = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(
+                self._model, self.geom, self.data)
+            # Grow every shape's bounding boxes by half the reach: two shapes closer than the
+            # reach then have overlapping boxes (their midpoint is in both), so the tree finds
+            # every pair within a margin up to the reach (coal's tree ignores the margin).
+            r = 0.5 * BROAD_PHASE_REACH
+            for g in self.geom.geometryObjects:
+                shape = g.geometry
+                box = shape.aabb_local
+                shape.aabb_local = coal.AABB(np.asarray(box.min_) - r, np.asarray(box.max_) + r)
+                shape.aabb_radius = shape.aabb_radius + r
+            self._broad_phase.update(False)
         if margin != self.margin:
             n = len(self.geom.geometryObjects)
             self.data.setSecurityMargins(self.geom, np.full((n, n), margin))
             self.margin = margin
-        return bool(pin.computeCollisions(self.geom, self.data, True))
+
+    def colliding(self, margin: float) -> bool:
+        """Is a pair closer than ``margin``? (after :meth:`place`). A dynamic AABB tree (coal's,
+        through Pinocchio's broad-phase manager, which honours the security margin) keeps the
+        narrow phase to the pairs whose boxes come within the margin."""
+        if not self.pair_names:
+            return False
+        if margin > BROAD_PHASE_REACH:
+            self._margin_to(margin)
+            return bool(pin.computeCollisions(self.geom, self.data, True))
+        self._margin_to(margin)
+        self._broad_phase.update(False)
+        return bool(pin.computeCollisions(self._broad_phase, True))
 
 
 class CollisionChecker:
@@ -152,7 +196,14 @@ class CollisionChecker:
         return links
 
     def _robot_objects(self) -> list[pin.GeometryObject]:
-        return [pin.GeometryObject(g) for g in self._robot_geom.geometryObjects]
+        """Copies of the robot's collision objects with their own shapes (the broad phase
+        grows a shape's bounding box)."""
+        out = []
+        for g in self._robot_geom.geometryObjects:
+            obj = pin.GeometryObject(g)
+            obj.geometry = g.geometry.clone()
+            out.append(obj)
+        return out
 
     def _build(self) -> None:
         parts = [p for p in world_parts(self.world) if p.name != self.held]

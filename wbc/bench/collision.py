@@ -1,0 +1,177 @@
+"""``wbc bench collision``: collision queries of the full robot against the demo world, and what
+the checks cost a run of the demo.
+
+Queries (``--n`` seeded random configurations of every joint within its limits, the base
+facing shelf_a of the demo world 0.35-0.65 m from its front, where the arm reaches among the
+boards; one :class:`~wbc.configuration.Configuration` per query, FK done beforehand as in the
+task):
+
+* ``distance world``: :meth:`CollisionChecker.clearance` over the robot-world pairs (every
+  robot shape against every world part, no broad phase: the exact closest pair);
+* ``distance self``: the same over the self pairs;
+* ``distance all``: world + gripper-object + self;
+* ``check world`` / ``check all``: :meth:`CollisionChecker.is_clear` with a 1 cm margin (broad
+  phase on: a dynamic AABB tree, narrow phase to the first pair within the margin).
+
+Each is timed apart on the collision-free and on the colliding configurations (a penetrating
+pair costs coal's EPA on top of GJK).
+
+Demo cost (``--demo``): the demo run with every CollisionChecker method timed (the task's IK
+validity tests, motion checks, the planner's state tests, and the report's clearance over every
+logged frame, :func:`wbc.metrics.clearance`, which is also timed again on its own), against the
+run's wall time; ``task_checks_s`` is the difference (what the task's checks cost). OMPL's own
+search time between its state tests is not in it (the run's events give each plan's time).
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from wbc.bench.common import machine_info, write_json
+from wbc.collision import CollisionChecker
+from wbc.configuration import Configuration
+from wbc.robot import load_robot
+from wbc.scenarios import __file__ as _scenarios_init
+
+DEMO = Path(_scenarios_init).parent / "warehouse_pick.yaml"
+QUERIES = {
+    "distance world": lambda ch, c: ch.clearance(c, ("world", "grip")),
+    "distance self": lambda ch, c: ch.clearance(c, ("self",)),
+    "distance all": lambda ch, c: ch.clearance(c),
+    "check world": lambda ch, c: ch.is_clear(c, 0.01, ("world", "grip")),
+    "check all": lambda ch, c: ch.is_clear(c, 0.01),
+}
+
+
+def _configurations(robot, world, n: int, seed: int) -> list[Configuration]:
+    shelf = world.shelves["shelf_a"]
+    normal = np.array([np.cos(shelf.yaw), np.sin(shelf.yaw)])
+    front = np.asarray(shelf.center_xy) + 0.5 * shelf.size[0] * normal
+    rng = np.random.default_rng(seed)
+    confs = []
+    for _ in range(n):
+        q = robot.random_configuration(rng)
+        xy = front + normal * rng.uniform(0.35, 0.65) \
+            + np.array([-normal[1], normal[0]]) * rng.uniform(-0.3, 0.3)
+        confs.append(Configuration(robot, robot.with_base_pose(q, xy[0], xy[1],
+                                                               shelf.yaw + np.pi)))
+    return confs
+
+
+def bench_queries(n: int = 2000, seed: int = 0) -> dict:
+    """Time each query of the module docstring over n configurations: mean [us], queries/s."""
+    from wbc.scenario import load
+
+    robot = load_robot("fetch")
+    world = load(DEMO).world()
+    checker = CollisionChecker(robot, world)
+    confs = _configurations(robot, world, n, seed)
+    out = {"pairs": checker.n_pairs, "queries": {}}
+    clear = [c for c in confs if checker.is_clear(c, 0.0)]
+    hit = [c for c in confs if not checker.is_clear(c, 0.0)]
+    out["colliding_fraction"] = len(hit) / n
+    for subset, group in (("clear", clear), ("colliding", hit)):
+        if not group:
+            continue
+        for name, query in QUERIES.items():
+            query(checker, group[0])  # warm up
+            t0 = time.perf_counter()
+            for conf in group:
+                query(checker, conf)
+            dt = (time.perf_counter() - t0) / len(group)
+            out["queries"][f"{name} ({subset})"] = {"mean_us": dt * 1e6, "per_second": 1.0 / dt,
+                                                    "n": len(group)}
+    return out
+
+
+def bench_demo() -> dict:
+    """The demo with the checker timed, and the report's clearance metric timed."""
+    from wbc import metrics, scenario
+    from wbc.collision import checker as checker_module
+    from wbc.runner import run
+
+    spent = {"s": 0.0, "calls": 0}
+    originals = {}
+    for name in ("clearance", "clearances", "colliding", "is_clear", "sync", "attach",
+                 "detach", "_build"):
+        originals[name] = getattr(checker_module.CollisionChecker, name)
+
+    def timed(fn):
+        @functools.wraps(fn)
+        def wrapper(*args, **kwargs):
+            if spent.get("depth", 0):
+                return fn(*args, **kwargs)
+            spent["depth"] = 1
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                spent["s"] += time.perf_counter() - t0
+                spent["calls"] += 1
+                spent["depth"] = 0
+        return wrapper
+
+    s = scenario.load(DEMO)
+    for name, fn in originals.items():
+        setattr(checker_module.CollisionChecker, name, timed(fn))
+    try:
+        t0 = time.perf_counter()
+        result = run(s)
+        wall = time.perf_counter() - t0
+        task_checks = spent["s"]
+        calls = spent["calls"]
+    finally:
+        for name, fn in originals.items():
+            setattr(checker_module.CollisionChecker, name, fn)
+    robot = load_robot(s.robot.name)
+    t0 = time.perf_counter()
+    trace = metrics.clearance(robot, s.world(), result.log)
+    metric = time.perf_counter() - t0
+    return {"success": result.report.success, "run_wall_s": wall,
+            "collision_in_run_s": task_checks, "task_checks_s": max(0.0, task_checks - metric),
+            "checker_calls": calls,
+            "clearance_metric_s": metric, "frames": len(result.log),
+            "frames_checked_exactly": {k: int(v.sum()) for k, v in trace.exact.items()},
+            "min_clearance_m": trace.to_json(),
+            "events": [text for _, text in result.context.events if "collides" in text]}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark; print the table, optionally write JSON. Exit 0."""
+    parser = argparse.ArgumentParser(prog="wbc bench collision",
+                                     description="Collision queries of the full Fetch against "
+                                                 "the demo world, and their cost in the demo.")
+    parser.add_argument("--n", type=int, default=2000, help="configurations (default 2000)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the configurations")
+    parser.add_argument("--demo", action="store_true",
+                        help="also run the demo with the checks timed (about a minute)")
+    parser.add_argument("--json", type=Path, default=None, help="write the results to this file")
+    args = parser.parse_args(argv)
+    if args.n < 1:
+        print("error: --n must be >= 1", file=sys.stderr)
+        return 2
+    data = {"machine": machine_info(("numpy", "pinocchio", "coal", "ompl")), "n": args.n,
+            "seed": args.seed}
+    data.update(bench_queries(args.n, args.seed))
+    print(f"full Fetch vs the demo world: pairs {data['pairs']}, "
+          f"{100 * data['colliding_fraction']:.0f} % of the {args.n} configurations collide")
+    print(f"{'query (configurations)':30s} {'mean [us]':>10s} {'per second':>11s}")
+    for name, q in data["queries"].items():
+        print(f"{name:30s} {q['mean_us']:10.1f} {q['per_second']:11.0f}")
+    if args.demo:
+        demo = bench_demo()
+        data["demo"] = demo
+        print(f"demo: {'success' if demo['success'] else 'FAILED'}, run {demo['run_wall_s']:.1f} s "
+              f"wall; collision work in it {demo['collision_in_run_s']:.2f} s "
+              f"({demo['checker_calls']} checker calls): the report's clearance metric "
+              f"{demo['clearance_metric_s']:.2f} s over {demo['frames']} frames, the task's "
+              f"checks {demo['task_checks_s']:.2f} s")
+    if args.json is not None:
+        write_json(args.json, data)
+    return 0
