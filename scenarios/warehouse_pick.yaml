@@ -56,7 +56,7 @@ world:
       wall_height: 0.15
 
 task:                           # <= 100 steps, executed in order by the pick-and-place machine
-  - pick: {object: box_1}       # optional: effort (0, 60] N per finger (control.grasp_effort)
+  - pick: {object: box_1}       # optional: effort (0, gripper max_effort] N per finger
   # also: go_to: {pose: {x, y, yaw}} (inside the map, the robot's footprint clear of obstacles,
   # shelves and zones) and reach: {pose: [x, y, z, roll, pitch, yaw]} (not inside a solid) or
   # reach: {named: tuck}, with an optional torso: [0, 1] m
@@ -80,7 +80,7 @@ control:
   base: kanayama                # pid | kanayama
   rate_hz: 200                  # trajectory streaming rate [1, 1000] Hz (joint loops run every
                                 # sim step)
-  grasp_effort: 60.0            # [N] max effort per finger, (0, 60]
+  grasp_effort: 60.0            # [N] per finger, (0, gripper max_effort]; default: that max
   # gains: overrides of robots/<robot>/robot.yaml's gains, each a number in [0, 1e6]:
   #   pid: {JOINT: {kp, ki, kd}}             joints of the robot (control.arm: pid)
   #   computed_torque: {kp, kd, ki}          [1/s^2], [1/s], [1/s^3]; ki < kd kp

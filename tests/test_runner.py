@@ -138,7 +138,7 @@ def test_dh_command_prints_json(capsys):
 def test_bench_commands_dispatch(tmp_path):
     out = tmp_path / "ik.json"
     assert wbc_main(["bench", "ik", "--n", "20", "--solvers", "racing,pseudoinverse",
-                     "--json", str(out)]) == 0
+                     "--timeout", "0.5", "--json", str(out)]) == 0  # answers, not speed
     data = json.loads(out.read_text())
     assert data["n"] == 20 and data["solvers"]["racing"]["success_pct"] >= 95.0
     assert "machine" in data

@@ -54,6 +54,7 @@ MAX_TIME_LIMIT = 3_600.0  # [s] of simulated time
 MAX_SIM_STEPS = 20_000_000  # time_limit / dt
 MAX_LOG_VALUES = 64_000_000  # logged numbers: time_limit * log_rate_hz * (100 + 7 objects)
 MAX_GAIN = 1.0e6  # any controller gain
+MAX_FORCE = 1.0e4  # [N] any effort at parse time (a grasp's: at most the gripper's max_effort)
 MAX_NAME_CHARS = 64  # scenario, shelf, object and zone names
 MAX_DESCRIPTION_CHARS = 2_000
 MAX_PATH_CHARS = 1_024  # robot.name, world.map.file
@@ -117,7 +118,7 @@ class ControlSpec:
     base: str = "kanayama"  # pid | kanayama
     rate_hz: float = 200.0  # trajectory streaming rate
     gains: Mapping[str, Any] = field(default_factory=dict)  # overrides of robot.yaml gains
-    grasp_effort: float = 60.0  # [N] max effort per finger when grasping
+    grasp_effort: float | None = None  # [N] per finger when grasping; None: the gripper's max
     whole_body: WholeBodyOptions = field(default_factory=WholeBodyOptions)  # arm: whole_body
 
 
@@ -413,7 +414,9 @@ def _step(r: FieldReader, raw: Any, where: str) -> Step:
     if kind == "pick":
         r.string(args["object"], f"{w}.object", max_len=MAX_NAME_CHARS)
         if "effort" in args:
-            args["effort"] = r.number(args["effort"], f"{w}.effort", 0.0, 60.0, lo_open=True)
+            # bounded by the robot's gripper (its max_effort) once the robot is known
+            args["effort"] = r.number(args["effort"], f"{w}.effort", 0.0, MAX_FORCE,
+                                      lo_open=True)
     elif kind == "place":
         r.string(args["zone"], f"{w}.zone", max_len=MAX_NAME_CHARS)
     elif kind == "go_to":
@@ -483,7 +486,7 @@ def _control(r: FieldReader, raw: Any) -> ControlSpec:
         "base": lambda v, w: r.string(v, w, ("pid", "kanayama")),
         "rate_hz": lambda v, w: r.number(v, w, 1.0, 1000.0),
         "gains": gains,
-        "grasp_effort": lambda v, w: r.number(v, w, 0.0, 60.0, lo_open=True),
+        "grasp_effort": lambda v, w: r.number(v, w, 0.0, MAX_FORCE, lo_open=True),
         "whole_body": whole_body}, ControlSpec)
     # A whole_body section alone selects the whole-body controller; with another arm law it
     # would be silently unused.
@@ -542,6 +545,7 @@ class _RobotFacts:
     poses: frozenset[str]
     joints: frozenset[str]
     has_gripper: bool
+    max_effort: float  # [N] per finger (0 without a gripper)
     footprint_radius: float
     gains: Mapping[str, Any]
 
@@ -553,6 +557,7 @@ def _facts_cached(name: str, stamp: int) -> _RobotFacts:
     robot = load_robot(name)
     return _RobotFacts(name=robot.name, poses=frozenset(robot.poses),
                        joints=frozenset(robot.joint_names), has_gripper=robot.gripper is not None,
+                       max_effort=robot.gripper.max_effort if robot.gripper else 0.0,
                        footprint_radius=robot.base.footprint_radius if robot.base else 0.0,
                        gains=robot.gains)
 
@@ -577,6 +582,10 @@ def _check_references(r: FieldReader, s: Scenario, robot: _RobotFacts) -> None:
         w = f"task[{i}].{step.kind}"
         if step.kind in ("pick", "place") and not robot.has_gripper:
             raise r.fail(w, f"robot {robot.name!r} has no gripper described in its robot.yaml")
+        if step.kind == "pick" and step.args.get("effort", 0.0) > robot.max_effort:
+            raise r.fail(f"{w}.effort", f"expected (0, {robot.max_effort:g}] N (robot "
+                                        f"{robot.name!r}'s gripper max_effort), got "
+                                        f"{step.args['effort']:g}")
         if step.kind == "pick" and step.args["object"] not in objects:
             raise r.fail(f"{w}.object", f"expected one of the world's objects "
                                         f"({_names(objects)}), got {step.args['object']!r}")
@@ -586,6 +595,11 @@ def _check_references(r: FieldReader, s: Scenario, robot: _RobotFacts) -> None:
         if step.kind == "reach" and "named" in step.args and step.args["named"] not in robot.poses:
             raise r.fail(f"{w}.named", f"expected one of {', '.join(sorted(robot.poses))}, "
                                        f"got {step.args['named']!r}")
+    effort = s.control.grasp_effort
+    if effort is not None and robot.has_gripper and effort > robot.max_effort:
+        raise r.fail("control.grasp_effort", f"expected (0, {robot.max_effort:g}] N (robot "
+                                             f"{robot.name!r}'s gripper max_effort), got "
+                                             f"{effort:g}")
     held = False
     for i, step in enumerate(s.task):
         if step.kind == "pick":

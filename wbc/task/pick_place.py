@@ -354,7 +354,9 @@ def _states_of(step: Step, p: str, ctx: TaskContext) -> list[TaskState]:
 
 def _pick_states(step: Step, p: str, ctx: TaskContext) -> list[TaskState]:
     name = step.args["object"]
-    effort = float(step.args.get("effort", ctx.scenario.control.grasp_effort))
+    effort = step.args.get("effort", ctx.scenario.control.grasp_effort)
+    if effort is None:  # the gripper's own limit (robot.yaml gripper.max_effort)
+        effort = ctx.robot.gripper.max_effort if ctx.robot.gripper is not None else 0.0
 
     def shelf_of(ctx: TaskContext):
         obj = ctx.world.objects[name]
