@@ -17,10 +17,10 @@ Each is timed apart on the collision-free and on the colliding configurations (a
 pair costs coal's EPA on top of GJK).
 
 Demo cost (``--demo``): the demo run with every CollisionChecker method timed (the task's IK
-validity tests, motion checks, the planner's state tests, and the report's clearance over every
-logged frame, :func:`wbc.metrics.clearance`, which is also timed again on its own), against the
-run's wall time; ``task_checks_s`` is the difference (what the task's checks cost). OMPL's own
-search time between its state tests is not in it (the run's events give each plan's time).
+validity tests, motion checks and the planner's state tests: ``task_checks_s``) and the report's
+clearance over every logged frame (:func:`wbc.metrics.clearance`: ``clearance_metric_s``), against
+the run's wall time. OMPL's own search time between its state tests is not in it (the run's
+events give each plan's time).
 """
 
 from __future__ import annotations
@@ -91,55 +91,52 @@ def bench_queries(n: int = 2000, seed: int = 0) -> dict:
 
 
 def bench_demo() -> dict:
-    """The demo with the checker timed, and the report's clearance metric timed."""
+    """The demo with the checker's methods and the report's clearance metric timed apart."""
     from wbc import metrics, scenario
     from wbc.collision import checker as checker_module
     from wbc.runner import run
 
-    spent = {"s": 0.0, "calls": 0}
-    originals = {}
-    for name in ("clearance", "clearances", "colliding", "is_clear", "sync", "attach",
-                 "detach", "_build"):
-        originals[name] = getattr(checker_module.CollisionChecker, name)
+    spent = {"checks": 0.0, "metric": 0.0, "calls": 0, "depth": 0}
 
-    def timed(fn):
+    def timed(fn, key):
         @functools.wraps(fn)
         def wrapper(*args, **kwargs):
-            if spent.get("depth", 0):
+            if spent["depth"]:  # inside a timed call (or inside the metric): counted there
                 return fn(*args, **kwargs)
             spent["depth"] = 1
             t0 = time.perf_counter()
             try:
                 return fn(*args, **kwargs)
             finally:
-                spent["s"] += time.perf_counter() - t0
-                spent["calls"] += 1
+                spent[key] += time.perf_counter() - t0
+                spent["calls"] += key == "checks"
                 spent["depth"] = 0
         return wrapper
 
+    cls = checker_module.CollisionChecker
+    names = ("__init__", "clearance", "clearances", "colliding", "is_clear", "link_clearances",
+             "sync", "attach", "detach")
+    originals = {name: getattr(cls, name) for name in names}
+    original_metric = metrics.clearance
     s = scenario.load(DEMO)
     for name, fn in originals.items():
-        setattr(checker_module.CollisionChecker, name, timed(fn))
+        setattr(cls, name, timed(fn, "checks"))
+    metrics.clearance = timed(original_metric, "metric")
     try:
         t0 = time.perf_counter()
         result = run(s)
         wall = time.perf_counter() - t0
-        task_checks = spent["s"]
-        calls = spent["calls"]
     finally:
         for name, fn in originals.items():
-            setattr(checker_module.CollisionChecker, name, fn)
-    robot = load_robot(s.robot.name)
-    t0 = time.perf_counter()
-    trace = metrics.clearance(robot, s.world(), result.log)
-    metric = time.perf_counter() - t0
+            setattr(cls, name, fn)
+        metrics.clearance = original_metric
+    frames = result.log
+    planned = [text for _, text in result.context.events if "collides" in text]
     return {"success": result.report.success, "run_wall_s": wall,
-            "collision_in_run_s": task_checks, "task_checks_s": max(0.0, task_checks - metric),
-            "checker_calls": calls,
-            "clearance_metric_s": metric, "frames": len(result.log),
-            "frames_checked_exactly": {k: int(v.sum()) for k, v in trace.exact.items()},
-            "min_clearance_m": trace.to_json(),
-            "events": [text for _, text in result.context.events if "collides" in text]}
+            "task_checks_s": spent["checks"], "checker_calls": spent["calls"],
+            "clearance_metric_s": spent["metric"], "frames": len(frames),
+            "min_clearance_m": result.report.metrics.get("min_clearance_m", {}),
+            "planned_around": planned}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -168,10 +165,9 @@ def main(argv: list[str] | None = None) -> int:
         demo = bench_demo()
         data["demo"] = demo
         print(f"demo: {'success' if demo['success'] else 'FAILED'}, run {demo['run_wall_s']:.1f} s "
-              f"wall; collision work in it {demo['collision_in_run_s']:.2f} s "
-              f"({demo['checker_calls']} checker calls): the report's clearance metric "
-              f"{demo['clearance_metric_s']:.2f} s over {demo['frames']} frames, the task's "
-              f"checks {demo['task_checks_s']:.2f} s")
+              f"wall; the task's checks {demo['task_checks_s']:.2f} s ({demo['checker_calls']} "
+              f"calls), the report's clearance metric {demo['clearance_metric_s']:.2f} s over "
+              f"{demo['frames']} frames")
     if args.json is not None:
         write_json(args.json, data)
     return 0

@@ -36,7 +36,7 @@ Example:
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import coal
 import numpy as np
@@ -62,6 +62,8 @@ class Clearance:
         pair: (robot link or ``"held <object>"``, world part or robot link).
         kind: ``"world"``, ``"grip"``, ``"held"`` or ``"self"``.
         p_a, p_b: The closest points of the pair's two shapes in the world [m].
+        normal: Unit vector in the world along which the first shape would have to move to
+            reach the second (coal's normal, from shape a to shape b; also when penetrating).
     """
 
     distance: float
@@ -69,6 +71,7 @@ class Clearance:
     kind: str
     p_a: np.ndarray
     p_b: np.ndarray
+    normal: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def describe(self) -> str:
         """``"wrist_roll_link - shelf_a board@1.15: 0.043 m"``."""
@@ -121,7 +124,8 @@ class _Group:
             k = pin.computeDistances(self.geom, self.data)
         r = self.data.distanceResults[k]
         return Clearance(float(r.min_distance), self.pair_names[k], self.kind,
-                         np.array(r.getNearestPoint1()), np.array(r.getNearestPoint2()))
+                         np.array(r.getNearestPoint1()), np.array(r.getNearestPoint2()),
+                         np.array(r.normal))
 
     def _margin_to(self, margin: float) -> None:
         if self._broad_phase is None:
@@ -179,6 +183,7 @@ class CollisionChecker:
         self._grip_links = self._gripper_links()
         self._object_poses: dict[str, np.ndarray] = {}
         self._groups: dict[str, _Group] = {}
+        self._link_groups: dict[str, _Group] = {}
         self._build()
 
     # ------------------------------------------------------------------ building
@@ -206,7 +211,9 @@ class CollisionChecker:
         return out
 
     def _build(self) -> None:
+        self._link_groups = {}
         parts = [p for p in world_parts(self.world) if p.name != self.held]
+        self._parts = parts
         self._object_poses = {n: o.T_world_object.homogeneous.copy()
                               for n, o in self.world.objects.items()}
         robot_objs = self._robot_objects()
@@ -346,6 +353,41 @@ class CollisionChecker:
             if group.colliding(margin):
                 return group.closest()
         return None
+
+    def link_clearances(self, conf_or_q, links) -> dict[str, Clearance]:
+        """Each link's closest pair with the world (its shapes against every part; the held
+        object's against the world under the name ``"held <object>"``), for distance
+        constraints: link name -> :class:`Clearance` (the link first in the pair)."""
+        conf = self._conf(conf_or_q)
+        out = {}
+        for link in links:
+            if link.startswith("held "):
+                group = self._groups.get("held")
+                if group is None or group.geom.geometryObjects[0].name != link:
+                    continue
+            else:
+                group = self._link_groups.get(link)
+                if group is None:
+                    group = self._link_group(link)
+            group.place(self.robot.model, conf.data)
+            out[link] = group.closest()
+        return out
+
+    def _link_group(self, link: str) -> _Group:
+        objs = [g for g, name in zip(self._robot_objects(), self._link_of, strict=True)
+                if name == link]
+        if not objs:
+            raise KeyError(f"link {link!r} has no collision shape; links with one: "
+                           f"{', '.join(sorted(set(self._link_of)))}")
+        geom = pin.GeometryModel()
+        for g in objs:
+            geom.addGeometryObject(g)
+        for part in self._parts:
+            geom.addGeometryObject(_static(part))
+        names = [link] * len(objs) + [p.name for p in self._parts]
+        pairs = [(i, len(objs) + j) for i in range(len(objs)) for j in range(len(self._parts))]
+        group = self._link_groups[link] = _Group("world", geom, names, pairs)
+        return group
 
     def is_clear(self, conf_or_q, margin: float = 0.0, kinds: tuple[str, ...] = KINDS) -> bool:
         """True when every pair of the given kinds is at least ``margin`` [m] apart (the fast
