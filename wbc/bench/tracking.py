@@ -31,10 +31,11 @@ __all__ = ["TrackedRun", "lateral_velocities", "summarize"]
 
 @dataclass(frozen=True)
 class TrackedRun:
-    """One solver's run along a path (N ticks, N + 1 samples).
+    """One solver's run along a path (N + 1 samples at the path's ticks).
 
     Attributes:
-        tick_s: Time of each control tick [s], (N,).
+        tick_s: Time of each control tick [s] (N of them, or more for a controller that ticks
+            faster than the path, e.g. every simulator step).
         p_world_gripper: Gripper origin at t_0 .. t_N [m], (N + 1, 3).
         R_world_gripper: Gripper orientation at t_0 .. t_N, (N + 1, 3, 3).
         p_world_base: base_link origin [m], (N + 1, 3).
@@ -59,7 +60,10 @@ class TrackedRun:
             InvalidInputError: Shapes that do not agree (naming the field).
         """
         tick = np.asarray(tick_s, dtype=float).reshape(-1)
-        n = tick.size + 1
+        n = np.asarray(p_world_gripper, dtype=float).size // 3
+        if tick.size < max(n - 1, 1):
+            raise InvalidInputError(f"TrackedRun: tick_s: expected >= {n - 1} tick times for "
+                                    f"{n} samples, got {tick.size}")
         fields = {}
         for name, value, shape in (("p_world_gripper", p_world_gripper, (n, 3)),
                                    ("R_world_gripper", R_world_gripper, (n, 3, 3)),
@@ -67,15 +71,15 @@ class TrackedRun:
                                    ("R_world_base", R_world_base, (n, 3, 3))):
             arr = np.asarray(value, dtype=float)
             if arr.size != int(np.prod(shape)):
-                raise InvalidInputError(f"TrackedRun: {name}: expected {n} samples for "
-                                        f"{n - 1} ticks, shape {shape}, got {arr.shape}")
+                raise InvalidInputError(f"TrackedRun: {name}: expected {n} samples, shape "
+                                        f"{shape}, got {arr.shape}")
             fields[name] = arr.reshape(shape)
         return cls(tick_s=tick, notes=dict(notes or {}), **fields)
 
     @property
     def n_ticks(self) -> int:
-        """N."""
-        return self.tick_s.size
+        """N: the path's ticks covered (samples - 1)."""
+        return self.p_world_gripper.shape[0] - 1
 
 
 def lateral_velocities(run: TrackedRun, dt: float, p_base_axle: np.ndarray) -> np.ndarray:

@@ -1,211 +1,220 @@
-"""``wbc bench wbc``: the whole-body controllers on the drive-and-reach path.
+"""``wbc bench wbc``: whole-body controllers on the drive-and-reach path, side by side.
 
-The gripper of Fetch (``ready`` pose, base at the origin facing +x) follows a straight line 3 m
-ahead at constant height and orientation at 0.2 m/s (beyond the arm's reach: the base must
-drive), then 1 m sideways to the base's heading (the base must turn), each segment rest to rest
-with 1 s smooth ramps (:class:`wbc.planning.cartesian.GripperPath`). Every controller runs
+The path (:mod:`wbc.bench.drive_and_reach`): Fetch's gripper 3 m ahead, then 1 m sideways to the
+base's heading, at 0.2 m/s with quintic speed ramps, 200 Hz, from :data:`START_POSITIONS`.
+Every solver tracks it from the same start, kinematically (each tick's solution integrated over
+1/200 s) unless said otherwise, and :func:`wbc.bench.tracking.summarize` measures every run the
+same way: tick time (median, 95th percentile), the gripper's RMS position and rotation errors
+against the path, and the largest sideways speed of the axle.
 
-* kinematically at 200 Hz: the QP's output integrated exactly (velocity level: q (+) S nu dt;
-  torque level: nu += nu_dot dt, then q), no dynamics;
-* closed loop in the simulator at 1 kHz (velocity level: QP at 200 Hz driving the wheel PI and
-  computed torque; torque level: QP every simulation step, its torques applied).
+Rows:
 
-Figures per controller: the tick time (median, 95th percentile) of the QP update (FK, targets,
-build, solve), the gripper's RMS position and rotation errors against the path, and the largest
-lateral velocity of the base at the axle. PlaCo and the Robotics Toolbox's holistic QP, asked
-for by issue 11 for the same run, are not wired in yet: their entries say so.
+* ``wbc_velocity``, ``wbc_torque``: wbc's own WholeBodyController (:mod:`wbc.wholebody`) at
+  each level, kinematically (its top-level figures, nested as ``kinematic`` too) and closed loop
+  in the simulator at 1 kHz (``closed_loop``; the velocity level's QP at 200 Hz driving the wheel
+  PI and computed torque, the torque level's QP every step), through the adapter
+  (:mod:`wbc.bench.wbc_rows`)
+
+      run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str,
+              closed_loop: bool = False) -> TrackedRun
+
+  (``level`` "velocity" | "torque"; a :class:`~wbc.bench.tracking.TrackedRun` holds the tick
+  times and the gripper's and base_link's poses at t_0 .. t_N; the tick is the controller's
+  ``update`` / ``update_torque``: its QP built and solved). A row is left out, with a note,
+  while ``wbc.wholebody`` has no controller of its level.
+* ``placo``: PlaCo 0.10.2 in its own environment (:mod:`wbc.bench.placo_peer`), one hard wheel
+  and one hard omniwheel.
+* ``rtb_holistic``: the Robotics Toolbox for Python's holistic mobile-manipulation QP
+  (Haviland et al. 2022) on a model built from our URDF (:mod:`wbc.bench.rtb_peer`).
+
+Exit codes: 0 when every solver that ran finished the path, 1 when one failed part-way, 2 on bad
+arguments.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import sys
-import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 
 from wbc.bench.common import machine_info, write_json
-from wbc.configuration import Configuration
+from wbc.bench.drive_and_reach import (
+    START_POSITIONS,
+    GripperPath,
+    axle_point,
+    drive_and_reach_path,
+    start_configuration,
+)
+from wbc.bench.tracking import TrackedRun, summarize
 from wbc.errors import WbcError
-from wbc.kinematics import lateral_velocity
-from wbc.planning.cartesian import GripperPath, Segment
-from wbc.references import BaseReference, JointReference
-from wbc.robot import load_robot
-from wbc.sim.simulator import SimOptions, Simulator
-from wbc.state import State
-from wbc.wholebody.controller import WholeBodyController
-from wbc.wholebody.options import WholeBodyOptions
+from wbc.robot import Robot, load_robot
 
-_PACKAGES = ("numpy", "pinocchio", "proxsuite", "placo", "roboticstoolbox")
-PATH = {"ahead_m": 3.0, "sideways_m": 1.0, "speed_mps": 0.2, "ramp_s": 1.0, "rate_hz": 200.0,
-        "sim_dt_s": 0.001}
+__all__ = ["SOLVERS", "PeerUnavailable", "main", "run", "run_wbc"]
+
+SOLVERS = ("wbc_velocity", "wbc_torque", "placo", "rtb_holistic")
+_PACKAGES = ("numpy", "pinocchio", "proxsuite", "qpsolvers", "roboticstoolbox")
+#: Figures the issue measured on this path elsewhere, printed beside ours for comparison.
+ISSUE_FIGURES = ("issue 11's figures: placo 0.010-0.020 ms per tick, EE RMS 0.31 mm / 3e-4 rad; "
+                 "the toolbox's QP 0.196 ms per tick, EE RMS 0.96 mm")
 
 
-def drive_and_reach(robot, q0: np.ndarray, t0: float = 0.5) -> GripperPath:
-    """The bench's gripper path from the gripper's pose at q0 (module docstring)."""
-    T0 = Configuration(robot, q0).frame_placement(robot.end_effector)
-    x, y, yaw = robot.base_pose(q0)
-    ahead = np.array([np.cos(yaw), np.sin(yaw), 0.0])
-    left = np.array([-np.sin(yaw), np.cos(yaw), 0.0])
-    p1 = T0.translation + PATH["ahead_m"] * ahead
-    p2 = p1 + PATH["sideways_m"] * left
-    return GripperPath(T0, [Segment(end=tuple(p1)), Segment(end=tuple(p2))],
-                       speed=PATH["speed_mps"], ramp=PATH["ramp_s"], t0=t0)
+class PeerUnavailable(WbcError):
+    """A solver cannot run here (not installed, or not built yet): its row is left out."""
 
 
-def _controller(robot, q0, level: str, rate_hz: float) -> WholeBodyController:
-    joints = robot.tracked_joints
-    arm_ref = JointReference(joints, np.array([robot.get_joint(q0, j) for j in joints]))
-    base_ref = BaseReference(robot.base_pose(q0))
-    return WholeBodyController(robot, arm_ref, base_ref,
-                               WholeBodyOptions(level=level, rate_hz=rate_hz))
+def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str,
+            closed_loop: bool = False) -> TrackedRun:
+    """Track the path with wbc's WholeBodyController (:mod:`wbc.bench.wbc_rows`).
+
+    Raises:
+        PeerUnavailable: The controller of ``level`` is not on this branch yet.
+    """
+    from wbc.bench.wbc_rows import controller_class
+    from wbc.bench.wbc_rows import run_wbc as run
+
+    if controller_class(level) is None:
+        raise PeerUnavailable(f"wbc.wholebody has no {level}-level controller on this branch "
+                              "yet")
+    return run(robot, path, q0, level, closed_loop)
 
 
-def _ee_error(robot, q, path, t) -> tuple[float, float]:
-    T = Configuration(robot, q).frame_placement(robot.end_effector)
-    e = pin.log6(path.sample(t)[0].actInv(T)).vector
-    return float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
+def _run_placo(robot: Robot, path: GripperPath, q0: np.ndarray, wheel_mode: str) -> TrackedRun:
+    from wbc.bench.placo_peer import PlacoUnavailable, run_placo
+
+    try:
+        return run_placo(robot, path, q0, wheel_mode=wheel_mode)
+    except PlacoUnavailable as exc:
+        raise PeerUnavailable(str(exc)) from None
 
 
-def _figures(ticks, pos, rot, lateral) -> dict:
-    ticks_ms = 1e3 * np.asarray(ticks)
-    return {"tick_median_ms": float(np.median(ticks_ms)),
-            "tick_p95_ms": float(np.percentile(ticks_ms, 95)),
-            "ee_rms_pos_err_m": float(np.sqrt(np.mean(np.square(pos)))),
-            "ee_rms_rot_err_rad": float(np.sqrt(np.mean(np.square(rot)))),
-            "ee_max_pos_err_m": float(np.max(pos)),
-            "max_lateral_velocity_mps": float(np.max(lateral))}
+def _run_rtb(robot: Robot, path: GripperPath, q0: np.ndarray) -> TrackedRun:
+    if importlib.util.find_spec("roboticstoolbox") is None:
+        raise PeerUnavailable("roboticstoolbox-python is not installed (the bench extra)")
+    from wbc.bench.rtb_peer import run_rtb_holistic
+
+    return run_rtb_holistic(robot, path, q0)
 
 
-def run_kinematic(robot, level: str) -> dict:
-    """Integrate the QP's output at 200 Hz along the path (module docstring)."""
-    q0 = robot.with_base_pose(robot.pose("ready"), 0.0, 0.0, 0.0)
-    path = drive_and_reach(robot, q0)
-    dt = 1.0 / PATH["rate_hz"]
-    ctrl = _controller(robot, q0, level, PATH["rate_hz"])
-    ctrl.set_ee_reference(path)
-    q, v = q0.copy(), np.zeros(robot.nv)
-    S = ctrl.conf.S
-    ticks, pos, rot, lateral = [], [], [], []
-    n = int(np.ceil((path.t_end + 1.0) / dt))
-    for k in range(n):
-        t = k * dt
-        t_start = time.perf_counter()
-        if level == "velocity":
-            nu = ctrl.update(t, State(t, q, v))
-        else:
-            ctrl.update_torque(t, State(t, q, v))
-            nu = ctrl.conf.nu + dt * ctrl.nu_dot
-        ticks.append(time.perf_counter() - t_start)
-        v = S @ nu
-        q = pin.integrate(robot.model, q, v * dt)
-        p, r = _ee_error(robot, q, path, t + dt)
-        pos.append(p)
-        rot.append(r)
-        lateral.append(abs(lateral_velocity(robot, v)))
-    return _figures(ticks, pos, rot, lateral)
+def run(solvers: tuple[str, ...] = SOLVERS, *, robot: Robot | None = None,
+        path: GripperPath | None = None, wheel_mode: str = "hard_wheel_hard_omniwheel",
+        closed_loop: bool = True, progress: bool = False) -> dict:
+    """Run the solvers on the path.
 
+    Returns:
+        ``{"solvers": {name: figures (+ "notes")}, "skipped": {name: why},
+        "failed": {name: why}}``. A wbc row's top-level figures are its kinematic run's (the
+        comparison with the peers, who run kinematically), nested as ``"kinematic"`` too, and
+        with ``closed_loop`` its simulator run's under ``"closed_loop"``. A solver that stopped
+        part-way or raised is in "failed" only, with its error; the others still run.
+    """
+    robot = load_robot("fetch") if robot is None else robot
+    q0 = start_configuration(robot)
+    path = drive_and_reach_path(robot, q0) if path is None else path
+    p_axle = axle_point(robot)
 
-def run_closed_loop(robot, level: str) -> dict:
-    """The controller on the simulator at 1 kHz along the path (module docstring)."""
-    q0 = robot.with_base_pose(robot.pose("ready"), 0.0, 0.0, 0.0)
-    path = drive_and_reach(robot, q0)
-    sim_dt = PATH["sim_dt_s"]
-    rate = PATH["rate_hz"] if level == "velocity" else 1.0 / sim_dt
-    ctrl = _controller(robot, q0, level, rate)
-    ctrl.set_ee_reference(path)
-    sim = Simulator(robot, q0, options=SimOptions(dt=sim_dt))
-    update = ctrl.update if level == "velocity" else ctrl.update_torque
-    timed: list[float] = []
+    def figures(tracked: TrackedRun) -> dict:
+        if "error" in tracked.notes:
+            raise WbcError(tracked.notes["error"])
+        return {**summarize(tracked, path, p_axle), "notes": dict(tracked.notes)}
 
-    def timed_update(t, state):  # time the QP ticks only, not the low-level loops
-        t_start = time.perf_counter()
-        out = update(t, state)
-        timed.append(time.perf_counter() - t_start)
-        return out
-
-    if level == "velocity":
-        ctrl.update = timed_update  # type: ignore[method-assign]
-    else:
-        ctrl.update_torque = timed_update  # type: ignore[method-assign]
-    state = sim.state
-    pos, rot, lateral = [], [], []
-    n = int(np.ceil((path.t_end + 1.0) / sim_dt))
-    for k in range(n):
-        state = sim.step(ctrl.command(state.t, state))
-        lateral.append(abs(lateral_velocity(robot, state.v)))
-        if k % 5 == 4:
-            p, r = _ee_error(robot, state.q, path, state.t)
-            pos.append(p)
-            rot.append(r)
-    return _figures(timed, pos, rot, lateral)
-
-
-def run(levels=("velocity", "torque"), closed_loop: bool = True) -> dict:
-    """Every controller's figures, keyed as issue 11's JSON (module docstring)."""
-    robot = load_robot("fetch")
-    solvers: dict[str, dict] = {}
-    for level in levels:
-        entry = {"kinematic": run_kinematic(robot, level)}
+    def wbc_row(level: str) -> dict:
+        kinematic = figures(run_wbc(robot, path, q0, level))
+        entry = {**kinematic, "kinematic": kinematic}
         if closed_loop:
-            entry["closed_loop"] = run_closed_loop(robot, level)
-        # the top-level figures are the kinematic run's (the comparison with PlaCo and the
-        # toolbox is kinematic); the closed loop is nested
-        solvers[f"wbc_{level}"] = {**entry["kinematic"], **entry}
-    not_wired = "not run: this benchmark does not drive it yet (issue 11, step 5)"
-    solvers["placo"] = {"status": not_wired}
-    solvers["rtb_holistic"] = {"status": not_wired}
-    return {"machine": machine_info(_PACKAGES), "path": dict(PATH), "solvers": solvers}
+            entry["closed_loop"] = figures(run_wbc(robot, path, q0, level, closed_loop=True))
+        return entry
+
+    runners: dict[str, Callable[[], dict]] = {
+        "wbc_velocity": lambda: wbc_row("velocity"),
+        "wbc_torque": lambda: wbc_row("torque"),
+        "placo": lambda: figures(_run_placo(robot, path, q0, wheel_mode)),
+        "rtb_holistic": lambda: figures(_run_rtb(robot, path, q0)),
+    }
+    out: dict = {"solvers": {}, "skipped": {}, "failed": {}}
+    for name in solvers:
+        if name not in runners:
+            raise WbcError(f"unknown solver {name!r}; valid solvers: {', '.join(SOLVERS)}")
+        if progress:
+            print(f"  {name} ...", file=sys.stderr, flush=True)
+        try:
+            out["solvers"][name] = runners[name]()
+        except PeerUnavailable as exc:
+            out["skipped"][name] = str(exc)
+        except Exception as exc:  # noqa: BLE001 - one peer's failure must not hide the others'
+            out["failed"][name] = f"{type(exc).__name__}: {exc}"
+    return out
 
 
 def _table(result: dict) -> str:
-    head = (f"{'solver':<14} {'run':<12} {'tick med ms':>11} {'tick p95 ms':>11} "
-            f"{'EE RMS mm':>9} {'EE max mm':>9} {'EE RMS rad':>10} {'lateral m/s':>11}")
+    head = (f"{'solver':<14} {'run':<17} {'tick median ms':>14} {'tick p95 ms':>11}"
+            f" {'QP median ms':>12} {'EE RMS mm':>9} {'EE RMS rad':>10} {'max lateral m/s':>15}")
     lines = [head, "-" * len(head)]
-    for name, s in result["solvers"].items():
-        if "status" in s:
-            lines.append(f"{name:<14} {s['status']}")
-            continue
-        for run_name in ("kinematic", "closed_loop"):
-            if run_name not in s:
-                continue
-            f = s[run_name]
-            lines.append(f"{name:<14} {run_name:<12} {f['tick_median_ms']:>11.3f} "
-                         f"{f['tick_p95_ms']:>11.3f} {1e3 * f['ee_rms_pos_err_m']:>9.3f} "
-                         f"{1e3 * f['ee_max_pos_err_m']:>9.3f} {f['ee_rms_rot_err_rad']:>10.2e} "
-                         f"{f['max_lateral_velocity_mps']:>11.1e}")
+    for name, entry in result["solvers"].items():
+        runs = [("kinematic", entry)]
+        if "closed_loop" in entry:
+            runs.append(("closed loop 1 kHz", entry["closed_loop"]))
+        for run_name, s in runs:
+            qp = s["notes"].get("qp_solve_median_ms")
+            qp = f"{qp:>12.4f}" if qp is not None else f"{'-':>12}"
+            lines.append(
+                f"{name:<14} {run_name:<17} {s['tick_median_ms']:>14.4f} {s['tick_p95_ms']:>11.4f}"
+                f" {qp} {s['ee_rms_pos_err_m'] * 1e3:>9.4f} {s['ee_rms_rot_err_rad']:>10.2e}"
+                f" {s['max_lateral_velocity_mps']:>15.2e}")
+    for name, why in result["skipped"].items():
+        lines.append(f"{name:<14} (not run: {why})")
+    for name, why in result["failed"].items():
+        lines.append(f"{name:<14} (FAILED: {why})")
+    lines.append("tick: the solver's whole control step (kinematics, QP set-up and solve); "
+                 "QP: the QP solver's call alone, where it is separate")
+    lines.append(ISSUE_FIGURES)
     return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the benchmark; print the table, optionally write JSON. Exit 0, or 2 on bad input."""
+    """Run the benchmark; print the table, optionally write JSON (module docstring)."""
     parser = argparse.ArgumentParser(
         prog="wbc bench wbc",
-        description="Whole-body controllers on the drive-and-reach path (3 m ahead, then 1 m "
-                    "sideways, 0.2 m/s): kinematic at 200 Hz and closed loop at 1 kHz.")
-    parser.add_argument("--levels", default="velocity,torque",
-                        help="comma-separated subset of velocity,torque (default both)")
+        description="Whole-body controllers on the drive-and-reach path (3 m ahead, 1 m "
+                    "sideways, 0.2 m/s, 200 Hz): wbc, PlaCo and the Robotics Toolbox's holistic "
+                    "QP side by side.")
+    parser.add_argument("--solvers", default=",".join(SOLVERS),
+                        help=f"comma-separated subset of {','.join(SOLVERS)} (default: all)")
+    parser.add_argument("--placo-wheels", default="hard_wheel_hard_omniwheel",
+                        choices=["hard_wheel_hard_omniwheel", "soft_wheels", "hard_wheels"],
+                        help="PlaCo's wheel tasks (default: one hard wheel + one hard omniwheel)")
     parser.add_argument("--no-closed-loop", action="store_true",
-                        help="skip the simulator runs (kinematic only)")
-    parser.add_argument("--json", type=Path, default=None, help="write the results to this file")
+                        help="skip wbc's simulator runs (kinematic only)")
+    parser.add_argument("--json", type=Path, default=None, metavar="FILE",
+                        help="write the results to this file")
     args = parser.parse_args(argv)
-    levels = tuple(s.strip() for s in args.levels.split(",") if s.strip())
-    bad = [lv for lv in levels if lv not in ("velocity", "torque")]
-    if bad or not levels:
-        print(f"error: --levels: expected velocity and/or torque, got {args.levels!r}",
-              file=sys.stderr)
+    solvers = tuple(s.strip() for s in args.solvers.split(",") if s.strip())
+    bad = [s for s in solvers if s not in SOLVERS]
+    if bad or not solvers:
+        print(f"error: --solvers: expected names from {','.join(SOLVERS)}, got "
+              f"{args.solvers!r}", file=sys.stderr)
         return 2
+    robot = load_robot("fetch")
+    path = drive_and_reach_path(robot)
+    print(f"drive-and-reach: {path.duration:g} s, {path.times().size - 1} ticks at "
+          f"{path.rate_hz:g} Hz", file=sys.stderr)
     try:
-        result = run(levels, closed_loop=not args.no_closed_loop)
+        result = run(solvers, robot=robot, path=path, wheel_mode=args.placo_wheels,
+                     closed_loop=not args.no_closed_loop, progress=True)
     except WbcError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     print(_table(result))
     if args.json is not None:
-        write_json(args.json, result)
-    return 0
+        write_json(args.json, {
+            "machine": machine_info(_PACKAGES),
+            "path": {**path.to_dict(), "start_configuration": START_POSITIONS},
+            **result,
+        })
+    return 1 if result["failed"] else 0
 
 
 if __name__ == "__main__":

@@ -7,12 +7,14 @@ twist)``), ``update(t, state) -> nu`` (one velocity-level tick: the QP built and
 ``update_torque(t, state) -> tau`` (one torque-level tick, ``level: torque``) and
 ``command(t, state) -> tau`` (the ticks at their rate, the low-level loops on top).
 
-* Kinematic (``closed_loop=False``, velocity level only): every tick t_k,
-  ``nu = controller.update(t_k, State(t_k, q, v))`` (timed), then q <- q (+) S nu dt
+* Kinematic (``closed_loop=False``): every tick t_k (timed), velocity level
+  ``nu = controller.update(t_k, State(t_k, q, v))``, torque level
+  ``controller.update_torque(...)`` then ``nu = nu(q, v) + dt nu_dot``; then q <- q (+) S nu dt
   (Pinocchio's integrate on the planar base: an exact unicycle arc) and v = S nu.
 * Closed loop (``closed_loop=True``): the simulator (:class:`wbc.sim.simulator.Simulator`) at
-  1 kHz, ``tau = controller.command(t, state)`` every step, the control tick at the path's rate;
-  the time of each ``update`` call (the QP tick) is recorded, the poses at the control ticks.
+  1 kHz, ``tau = controller.command(t, state)`` every step; the velocity level's QP at the path's
+  rate (200 Hz), the torque level's every step (1 kHz); the time of each ``update`` /
+  ``update_torque`` call (the QP tick) is recorded, the poses at the path's ticks.
 
 Both also time the controller's ``qp.solve`` call alone (``qp_solve_median_ms`` in the notes).
 
@@ -52,13 +54,13 @@ def controller_class(level: str):
     return WholeBodyController
 
 
-def _controller(robot: Robot, path: GripperPath, q0: np.ndarray, level: str):
+def _controller(robot: Robot, path: GripperPath, q0: np.ndarray, level: str, rate_hz: float):
     cls = controller_class(level)
     conf = Configuration(robot, q0)
     joints = robot.tracked_joints
     arm_ref = JointReference(joints, conf.joint_positions(joints))
     base_ref = BaseReference(conf.base_pose())
-    ctrl = cls(robot, arm_ref, base_ref, {"level": level, "rate_hz": path.rate_hz},
+    ctrl = cls(robot, arm_ref, base_ref, {"level": level, "rate_hz": rate_hz},
                ee_frame=GRIPPER_FRAME)
     ctrl.set_ee_reference(path)
     return ctrl
@@ -82,13 +84,12 @@ def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str = "veloc
 
     Raises:
         ImportError: The controller of ``level`` is not on this branch.
-        ValueError: A kinematic run at the torque level (it needs the dynamics).
     """
     if controller_class(level) is None:
         raise ImportError(f"no {level}-level whole-body controller in wbc.wholebody")
-    if level == "torque" and not closed_loop:
-        raise ValueError("the torque level runs closed loop only")
-    ctrl = _controller(robot, path, q0, level)
+    # Closed loop, the torque level's QP runs every simulator step (its torques held no longer).
+    rate_hz = 1.0 / SIM_DT if closed_loop and level == "torque" else path.rate_hz
+    ctrl = _controller(robot, path, q0, level, rate_hz)
     t = path.times()
     n, dt = t.size - 1, 1.0 / path.rate_hz
     rec = _Recorder(n + 1)
@@ -110,7 +111,11 @@ def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str = "veloc
         for k in range(n):
             state = State(t[k], q, v)
             t0 = time.perf_counter()
-            nu = ctrl.update(t[k], state)
+            if level == "velocity":
+                nu = ctrl.update(t[k], state)
+            else:
+                ctrl.update_torque(t[k], state)
+                nu = ctrl.conf.nu + dt * ctrl.nu_dot
             tick.append(time.perf_counter() - t0)
             v = conf.S @ nu
             q = pin.integrate(robot.model, q, v * dt)
@@ -142,4 +147,4 @@ def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str = "veloc
              "qp_solve_p95_ms": float(np.percentile(solve, 95) * 1e3)}
     if closed_loop:
         notes["sim_dt_s"] = SIM_DT
-    return TrackedRun.from_arrays(np.array(tick[:n]), *rec.conf_p, notes)
+    return TrackedRun.from_arrays(np.array(tick), *rec.conf_p, notes)
