@@ -60,3 +60,27 @@ def test_navigation_arrives_within_tolerance_after_the_trajectory():
     pose = np.array([1.01, 2.0, 0.52])
     ctx = Ctx(base_ref=ref, base_pose=lambda: pose, notes=[])
     assert pp.Navigate("n", {}).update(ctx, 0.0) == "arrived"
+
+
+def test_a_blocked_approach_tries_other_base_placements_then_fails_naming_the_part():
+    ctx = Ctx(targets={}, notes=[], placement_shift=0.0, placement_tries=0,
+              robot=SimpleNamespace(end_effector="gripper_link"),
+              T_world=lambda frame: pin.SE3.Identity())
+    blocked = ("no collision-free straight motion at s = 0.50: shelf_a board@0.82 blocks the "
+               "gripper_link")
+    ctx.cartesian_path = lambda T_a, T_b: blocked
+    state = pp.MoveStraight("pick/approach", {"replace": "pick/plan_base"},
+                            lambda ctx: pin.SE3.Identity(), "grasp", replace_base=True)
+    events, shifts = [], []
+    for _ in range(len(pp.PLACEMENT_SHIFTS) + 1):
+        state.enter(ctx, 0.0)
+        events.append(state.update(ctx, 0.0))
+        shifts.append(ctx.placement_shift)
+    assert events == ["replace"] * len(pp.PLACEMENT_SHIFTS) + ["fail"]
+    assert shifts[:-1] == list(pp.PLACEMENT_SHIFTS)
+    assert "shelf_a board@0.82 blocks the gripper_link" in ctx.reason
+    # an unreachable (not blocked) target is not re-placed
+    ctx.placement_tries = 0
+    ctx.cartesian_path = lambda T_a, T_b: "no IK solution along the straight line at s = 0.50"
+    state.enter(ctx, 0.0)
+    assert state.update(ctx, 0.0) == "fail"

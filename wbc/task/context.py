@@ -143,6 +143,8 @@ class TaskContext:
     targets: dict = field(default_factory=dict)
     events: list = field(default_factory=list)
     inflation_extra: float = 0.0
+    placement_shift: float = 0.0  # [m] of a pick's base along the shelf's face (replacements)
+    placement_tries: int = 0
     _grid_inflated: OccupancyGrid | None = None
     _inflated_for: float | None = None
 

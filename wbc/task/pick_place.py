@@ -19,6 +19,9 @@ their own rates. Failures go to a recovery where one makes sense:
 * the base left its path (or stopped far from its goal) -> plan the base again with a larger
   inflation (2 tries);
 * the fingers closed on nothing -> open, back to the pre-grasp and grasp again (1 try);
+* a part of the world blocks a pick's pre-grasp or approach (every IK answer collides, or the
+  straight motion does) -> another base placement, shifted along the shelf's face
+  (``PLACEMENT_SHIFTS``), then FAILED naming the blocking part;
 
 and otherwise to FAILED with the reason (an unreachable object, a slip, no path...).
 
@@ -55,6 +58,8 @@ IK_TRIES = 3
 REPLAN_TRIES = 2
 REGRASP_TRIES = 1
 INFLATION_STEP = 0.05  # [m] extra inflation per replan
+PLACEMENT_SHIFTS = (0.10, -0.10)  # [m] along a shelf's face: other base placements of a pick
+# whose approach a part of the world blocks (the extended arm stays outside the shelf)
 
 
 # ==================================================================== states
@@ -158,10 +163,11 @@ class ArmMotion(TaskState):
 
     retry_ik = False
 
-    def __init__(self, name, transitions, timeout=None):
+    def __init__(self, name, transitions, timeout=None, replace_base: bool = False):
         super().__init__(name, transitions, timeout)
         self.tries = 0
         self.problem: str | None = None
+        self.replace_base = replace_base
 
     def plan(self, ctx: TaskContext, t: float) -> str | None:
         """Set the arm reference starting at time t [s]; None, or why no motion was found."""
@@ -173,12 +179,21 @@ class ArmMotion(TaskState):
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
         """Event ``"done"`` once the reference ended and the arm is within MOTION_TOLERANCE
-        [rad]; ``"retry"`` (a new IK seed) or ``"fail"`` if planning failed."""
+        [rad]; if planning failed: ``"retry"`` (a new IK seed), ``"replace"`` (a part of the
+        world blocks the motion: another base placement, ``PLACEMENT_SHIFTS``) or ``"fail"``."""
         if self.problem is not None:
             if self.retry_ik and self.tries < IK_TRIES:
                 self.tries += 1
                 ctx.note(t, f"{self.name}: {self.problem}; retrying with a new IK seed")
                 return "retry"
+            if (self.replace_base and "blocks the" in self.problem
+                    and ctx.placement_tries < len(PLACEMENT_SHIFTS)):
+                ctx.placement_shift = PLACEMENT_SHIFTS[ctx.placement_tries]
+                ctx.placement_tries += 1
+                self.tries = 0
+                ctx.note(t, f"{self.name}: {self.problem}; moving the base "
+                            f"{ctx.placement_shift:+.2f} m along the shelf")
+                return "replace"
             return ctx.fail(f"{self.name}: {self.problem}")
         if t < ctx.arm_ref.t_end + SETTLE_TIME:
             return None
@@ -195,8 +210,9 @@ class MoveToPose(ArmMotion):
 
     retry_ik = True
 
-    def __init__(self, name, transitions, target_fn, label: str, gripper_open: bool = False):
-        super().__init__(name, transitions)
+    def __init__(self, name, transitions, target_fn, label: str, gripper_open: bool = False,
+                 replace_base: bool = False):
+        super().__init__(name, transitions, replace_base=replace_base)
         self.target_fn, self.label, self.gripper_open = target_fn, label, gripper_open
 
     def plan(self, ctx: TaskContext, t: float) -> str | None:
@@ -220,8 +236,8 @@ class MoveToPose(ArmMotion):
 class MoveStraight(ArmMotion):
     """Straight-line gripper motion from its current target to ``target_fn`` (IK waypoints)."""
 
-    def __init__(self, name, transitions, target_fn, label: str):
-        super().__init__(name, transitions)
+    def __init__(self, name, transitions, target_fn, label: str, replace_base: bool = False):
+        super().__init__(name, transitions, replace_base=replace_base)
         self.target_fn, self.label = target_fn, label
 
     def plan(self, ctx: TaskContext, t: float) -> str | None:
@@ -288,6 +304,7 @@ class Grasp(TaskState):
         if not check.holds:
             return ctx.fail(check.reason)
         ctx.env.attach(self.obj_name)
+        ctx.placement_shift, ctx.placement_tries = 0.0, 0  # the next pick starts in line
         ctx.note(t, f"grasped {self.obj_name!r}: friction {check.friction_force:.1f} N for "
                     f"{check.required_force:.1f} N needed")
         return "grasped"
@@ -378,7 +395,10 @@ def _pick_states(step: Step, p: str, ctx: TaskContext) -> list[TaskState]:
         shelf = shelf_of(ctx)
         clearance = ctx.inflation + STANDOFF_CLEARANCE
         if shelf is not None:
-            return targets.shelf_standoff(shelf, obj, ctx.manipulation.reach_distance, clearance)
+            pose = targets.shelf_standoff(shelf, obj, ctx.manipulation.reach_distance, clearance)
+            along = np.array([-np.sin(shelf.yaw), np.cos(shelf.yaw)])  # the shelf's local +y
+            pose[:2] += ctx.placement_shift * along
+            return pose
         n = -approach_dir(ctx)
         p = obj.T_world_object.translation[:2] + n * ctx.manipulation.reach_distance
         return np.array([p[0], p[1], np.arctan2(-n[1], -n[0])])
@@ -418,9 +438,10 @@ def _pick_states(step: Step, p: str, ctx: TaskContext) -> list[TaskState]:
         PlanBase(f"{p}/plan_base", {}, standoff),
         Navigate(f"{p}/navigate", {"replan": f"{p}/plan_base"}),
         MoveJoints(f"{p}/raise_torso", {}, torso_height),
-        MoveToPose(f"{p}/pre_grasp", {"retry": f"{p}/pre_grasp"}, T_pre, "pre_grasp",
-                   gripper_open=True),
-        MoveStraight(f"{p}/approach", {}, T_grasp, "grasp"),
+        MoveToPose(f"{p}/pre_grasp", {"retry": f"{p}/pre_grasp", "replace": f"{p}/plan_base"},
+                   T_pre, "pre_grasp", gripper_open=True, replace_base=True),
+        MoveStraight(f"{p}/approach", {"replace": f"{p}/plan_base"}, T_grasp, "grasp",
+                     replace_base=True),
         Grasp(f"{p}/grasp", {"regrasp": f"{p}/pre_grasp"}, name, effort),
         MoveStraight(f"{p}/lift", {}, T_lift, "lift"),
         MoveStraight(f"{p}/retreat", {}, T_retreat, "retreat"),
