@@ -237,7 +237,8 @@ class Robot:
         manipulation: How it picks and places (:class:`ManipulationSpec`), if it can.
         allowed_collisions: Link pairs the self-collision check skips (robot.yaml
             ``collision.allowed_pairs``: adjacent links and pairs that can never meet), each a
-            sorted (link_a, link_b).
+            sorted (link_a, link_b); None when robot.yaml has no reviewed ``collision:`` block
+            (the robot is then not checked against itself).
     """
 
     name: str
@@ -252,7 +253,7 @@ class Robot:
     gains: dict[str, Any]
     gripper: GripperSpec | None
     manipulation: ManipulationSpec | None = None
-    allowed_collisions: frozenset[tuple[str, str]] = frozenset()
+    allowed_collisions: frozenset[tuple[str, str]] | None = None
 
     # ----------------------------------------------------------------- sizes and names
     @cached_property
@@ -706,11 +707,11 @@ def _support_polygon(spec: Any, yaml_path: Path) -> tuple[tuple[float, float], .
 
 
 def _allowed_collisions(spec: Any, model: pin.Model, yaml_path: Path
-                        ) -> frozenset[tuple[str, str]]:
+                        ) -> frozenset[tuple[str, str]] | None:
     """``collision: {allowed_pairs: [[link_a, link_b, reason], ...]}`` of a robot.yaml (reason:
     ``adjacent`` or ``never``, as written by ``wbc collision-pairs``)."""
     if spec is None:
-        return frozenset()
+        return None
     where = f"{yaml_path}: collision.allowed_pairs"
     if not isinstance(spec, Mapping) or not isinstance(spec.get("allowed_pairs"), list):
         raise RobotDescriptionError(f"{where}: expected a list of [link_a, link_b, reason]")

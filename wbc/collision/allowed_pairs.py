@@ -21,10 +21,11 @@ import pinocchio as pin
 
 from wbc.robot import Robot
 
-__all__ = ["generate_allowed_pairs", "yaml_block"]
+__all__ = ["adjacent", "generate_allowed_pairs", "yaml_block"]
 
 
-def _adjacent(model: pin.Model, ja: int, jb: int) -> bool:
+def adjacent(model: pin.Model, ja: int, jb: int) -> bool:
+    """Are shapes on joints ja and jb adjacent (the same joint, or one the other's parent)?"""
     return ja == jb or model.parents[ja] == jb or model.parents[jb] == ja
 
 
@@ -44,7 +45,7 @@ def generate_allowed_pairs(robot: Robot, samples: int = 10000, seed: int = 0
     joint_of = {link[i]: objs[i].parentJoint for i in range(len(objs))}
     pairs = sorted({tuple(sorted((link[i], link[j])))
                     for i, j in itertools.combinations(range(len(objs)), 2) if link[i] != link[j]})
-    adjacent = {p for p in pairs if _adjacent(model, joint_of[p[0]], joint_of[p[1]])}
+    adjacent = {p for p in pairs if adjacent(model, joint_of[p[0]], joint_of[p[1]])}
     rest = [p for p in pairs if p not in adjacent]
     geo_pairs = [(i, j) for i, j in itertools.combinations(range(len(objs)), 2)
                  if tuple(sorted((link[i], link[j]))) in set(rest)]

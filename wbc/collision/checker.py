@@ -9,8 +9,9 @@ Three pin.GeometryModel s, one per kind of pair, each answered by Pinocchio + co
 * ``"held"``: the held object, attached to the end effector at the pose it had when grasped,
   against the world (minus itself) and against the robot's links but the end effector's and the
   fingers' (they hold it);
-* ``"self"``: the robot's shapes pairwise, minus the ``allowed_collisions`` of robot.yaml
-  (adjacent links, pairs that can never meet).
+* ``"self"``: the robot's shapes pairwise, minus adjacent links and the
+  ``allowed_collisions`` of robot.yaml (pairs that can never meet); a robot whose robot.yaml has
+  no reviewed ``collision:`` block is not checked against itself.
 
 A distance is signed: > 0 the separation, < 0 the penetration depth [m] (coal's GJK/EPA).
 
@@ -42,6 +43,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
+from wbc.collision.allowed_pairs import adjacent
 from wbc.collision.world_parts import WorldPart, object_shape, world_parts
 from wbc.configuration import Configuration
 from wbc.robot import Robot
@@ -242,8 +244,11 @@ class CollisionChecker:
         for g in self._robot_objects():
             geom.addGeometryObject(g)
         allowed = self.robot.allowed_collisions
-        pairs = [(i, j) for i, j in itertools.combinations(range(n_r), 2)
+        model, objs = self.robot.model, self._robot_geom.geometryObjects
+        pairs = [] if allowed is None else [
+                 (i, j) for i, j in itertools.combinations(range(n_r), 2)
                  if self._link_of[i] != self._link_of[j]
+                 and not adjacent(model, objs[i].parentJoint, objs[j].parentJoint)
                  and tuple(sorted((self._link_of[i], self._link_of[j]))) not in allowed]
         names = list(self._link_of)
         held_obj = self._held_object()
