@@ -1,6 +1,6 @@
 # wbc — every target bootstraps .venv from nothing, with only what it needs:
 #   make demo   the package alone (no test tools, no benchmark peers)
-#   make test   + the test extra (pytest, hypothesis, ruff, playwright, yourdfpy, rosbags)
+#   make test   + the test extra (pytest, hypothesis, ruff, mypy, playwright, yourdfpy, rosbags)
 #   make setup  the full development environment (.[dev]: tests, docs, benchmarks and their peers)
 PY      ?= python3
 VENV    := .venv
@@ -67,6 +67,7 @@ bench-wbc: $(STAMP) $(PLACO_STAMP)
 
 lint: $(VENV)/.test
 	$(BIN)/ruff check wbc viz tests examples
+	$(BIN)/mypy wbc viz
 
 # Every public module (wbc's and wbc.viz's __all__ name objects, so the modules are listed here).
 DOC_MODULES = $(BIN)/python -c "import pkgutil, wbc, wbc.viz; print(' '.join(['wbc', \

@@ -58,7 +58,8 @@ def _floor_around(robot: Robot, qs: np.ndarray) -> World:
     xy = np.array([robot.base_pose(q)[:2] for q in np.atleast_2d(qs)])
     lo = np.floor(xy.min(axis=0) - FLOOR_MARGIN)
     hi = np.ceil(xy.max(axis=0) + FLOOR_MARGIN)
-    return World(size_xy=tuple(float(v) for v in hi - lo), origin_xy=tuple(float(v) for v in lo))
+    return World(size_xy=(float(hi[0] - lo[0]), float(hi[1] - lo[1])),
+                 origin_xy=(float(lo[0]), float(lo[1])))
 
 
 def _open(page: Path, open_browser: bool | None) -> Path:

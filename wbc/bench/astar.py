@@ -34,6 +34,7 @@ import re
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -194,7 +195,7 @@ def run_map(
     finally:
         if gc_was:
             gc.enable()
-    entry = {
+    entry: dict[str, Any] = {
         "queries": len(problems),
         "optimal_match_pct": 100.0 * float(np.mean(ours_ok)),
         "mean_ms": 1e3 * float(np.mean(ours_t)),

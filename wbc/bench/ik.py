@@ -50,7 +50,7 @@ def _panda_urdf() -> Path:
     dist = importlib.metadata.distribution("example-robot-data")
     for f in dist.files or ():
         if str(f).endswith("panda_description/urdf/panda.urdf"):
-            return Path(dist.locate_file(f))
+            return Path(str(dist.locate_file(f)))
     raise WbcError("example-robot-data has no panda.urdf")
 
 
@@ -156,8 +156,8 @@ def run(model: pin.Model, base: str, tip: str, *, n: int = 10_000, seed: int = 0
 
     times = {k: np.empty(n) for k in runners}
     ok = {k: np.zeros(n, dtype=bool) for k in runners}
-    pos_err = {k: [] for k in runners}
-    rot_err = {k: [] for k in runners}
+    pos_err: dict[str, list[float]] = {k: [] for k in runners}  # [m]
+    rot_err: dict[str, list[float]] = {k: [] for k in runners}  # [rad]
     in_limits = {k: 0 for k in runners}
     step = max(1, n // 10)
     order = list(runners)

@@ -72,8 +72,9 @@ def _request(robot: Robot, path: GripperPath, q0: np.ndarray, urdf: Path, wheel_
     T_world_base = conf.frame_placement("base_link")
     m = robot.model
     # The wheel centres sit at the joint origins; the floor is one radius below them.
-    r = robot.base.wheel_radius
-    z_hub = m.jointPlacements[m.getJointId(robot.base.right_wheel)].translation[2]
+    base = robot.mobile_base()
+    r = base.wheel_radius
+    z_hub = m.jointPlacements[m.getJointId(base.right_wheel)].translation[2]
     T_world_surface = np.eye(4)
     T_world_surface[2, 3] = T_world_base.translation[2] + z_hub - r
     t = path.times()
@@ -83,7 +84,7 @@ def _request(robot: Robot, path: GripperPath, q0: np.ndarray, urdf: Path, wheel_
         "gripper_frame": GRIPPER_FRAME,
         "T_world_base": T_world_base.homogeneous.tolist(),
         "joints": joints,
-        "wheels": {"right": robot.base.right_wheel, "left": robot.base.left_wheel, "radius": r,
+        "wheels": {"right": base.right_wheel, "left": base.left_wheel, "radius": r,
                    "T_world_surface": T_world_surface.tolist()},
         "wheel_mode": wheel_mode,
         "dt": 1.0 / path.rate_hz,

@@ -70,12 +70,12 @@ def rtb_urdf(robot: Robot, out: str | Path) -> Path:
     tree = ET.parse(str(robot.urdf_path))
     root = tree.getroot()
     keep = set(_chain_joints(robot))
-    for joint in root.iter("joint"):
-        if joint.get("type") != "fixed" and joint.get("name") not in keep:
-            joint.set("type", "fixed")
+    for elem in root.iter("joint"):
+        if elem.get("type") != "fixed" and elem.get("name") not in keep:
+            elem.set("type", "fixed")
             for tag in ("axis", "limit"):
-                for e in joint.findall(tag):
-                    joint.remove(e)
+                for e in elem.findall(tag):
+                    elem.remove(e)
     lim = robot.base.limits
     x_axle, y_axle, _ = axle_point(robot)
 
@@ -83,7 +83,7 @@ def rtb_urdf(robot: Robot, out: str | Path) -> Path:
         ET.SubElement(root, "link", name=name)
 
     def joint(name: str, kind: str, parent: str, child: str, xyz: str = "0 0 0",
-              axis: str | None = None, limit: dict | None = None) -> None:
+              axis: str | None = None, limit: dict[str, float] | None = None) -> None:
         j = ET.SubElement(root, "joint", name=name, type=kind)
         ET.SubElement(j, "parent", link=parent)
         ET.SubElement(j, "child", link=child)
@@ -91,7 +91,7 @@ def rtb_urdf(robot: Robot, out: str | Path) -> Path:
         if axis is not None:
             ET.SubElement(j, "axis", xyz=axis)
         if limit is not None:
-            ET.SubElement(j, "limit", **{k: f"{v:g}" for k, v in limit.items()})
+            ET.SubElement(j, "limit", attrib={k: f"{v:g}" for k, v in limit.items()})
 
     for name in (_ROOT, _YAW_LINK, _AXLE_LINK):
         link(name)
@@ -185,7 +185,7 @@ def run_rtb_holistic(robot: Robot, path: GripperPath, q0: np.ndarray) -> Tracked
     names = [lk._joint_name for lk in model.links if lk.isjoint]
     conf = Configuration(robot, q0)
     q = np.array([0.0, 0.0] + [conf.joint(j) for j in names[2:]])
-    lim = robot.base.limits
+    lim = robot.mobile_base().limits
     vel = robot.velocity_limit
     qd_max = np.array([lim.omega_max, lim.v_max]
                       + [float(vel[robot.joint_v(j)][0]) for j in names[2:]])

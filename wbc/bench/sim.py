@@ -109,10 +109,11 @@ def base_route(robot: Robot):
 
     grid = OccupancyGrid.empty((9.0, 6.0), 0.05)
     grid = grid.with_rectangle((2.0, 4.0), (4.0, 4.0)).with_rectangle((7.4, 1.25), (3.2, 2.5))
-    inflated = grid.inflate(robot.base.footprint_radius)
+    base = robot.mobile_base()
+    inflated = grid.inflate(base.footprint_radius)
     start, goal = (1.0, 1.0, 0.0), (8.0, 4.3, 0.0)
     route = plan_world(inflated, start[:2], goal[:2])
-    traj = plan_base_trajectory(inflated, start, goal, route, robot.base.limits,
+    traj = plan_base_trajectory(inflated, start, goal, route, base.limits,
                                 PathOptions(turn_in_place_threshold_rad=math.radians(100.0)))
     return traj, grid, route
 
@@ -129,6 +130,7 @@ def run_arm_reach(robot: Robot, controller: str = "computed_torque", dt: float =
     """The arm reach under ``"computed_torque"`` or ``"pid"``; metrics over the whole run."""
     traj, joints, q_start = arm_reach_trajectory(robot)
     sim = Simulator(robot, q_start, options=SimOptions(dt=dt))
+    arm: ComputedTorque | JointPID
     if controller == "computed_torque":
         arm = ComputedTorque(robot, joints, traj, **controller_options)
     elif controller == "pid":
@@ -143,7 +145,10 @@ def run_arm_reach(robot: Robot, controller: str = "computed_torque", dt: float =
     def channels(state):
         # the reference the controller tracks (its 200 Hz stream); rows fall on the ticks
         # (every 10 ms), where it is the trajectory's own value, at no extra cost
-        q_ref, v_ref, a_ref = arm.reference.sample(state.t)
+        reference = arm.reference
+        if reference is None:  # a JointPID holding still: nothing to log
+            return {}
+        q_ref, v_ref, a_ref = reference.sample(state.t)
         return {"q_ref": q_ref, "v_ref": v_ref, "a_ref": a_ref}
 
     duration = traj.duration + hold_s
@@ -178,8 +183,9 @@ def run_base_route(robot: Robot, law: str = "kanayama", dt: float = 1e-3, settle
     m["path_length_m"] = float(traj.path.length)
     m["duration_s"] = duration
     m["max_speed_mps"] = float(np.max(np.abs(log.v[:, 0])))
-    m["saturation_s"] = metrics.saturation(robot, log, [robot.base.right_wheel,
-                                                        robot.base.left_wheel])["time_s"]
+    drive = robot.mobile_base()
+    m["saturation_s"] = metrics.saturation(robot, log, [drive.right_wheel,
+                                                        drive.left_wheel])["time_s"]
     return RunResult(m, steps, wall, log)
 
 
@@ -233,7 +239,8 @@ def run_mujoco(robot: Robot, seconds: float = 5.0, dt: float = 1e-3) -> dict:
     pd_ref = np.array([robot.get_joint(q_start, j) for j in pd])
     pd_kp = np.array([float(robot.gains["pid"][j]["kp"]) for j in pd])
     pd_kd = np.array([float(robot.gains["pid"][j]["kd"]) for j in pd])
-    wheels = np.array([dof(robot.base.right_wheel), dof(robot.base.left_wheel)])
+    base = robot.mobile_base()
+    wheels = np.array([dof(base.right_wheel), dof(base.left_wheel)])
     gains = robot.gains["computed_torque"]
     kp, kd = float(gains["kp"]), float(gains["kd"])
     n = int(round(seconds / dt))

@@ -62,7 +62,7 @@ def joints_about_z(urdf: str | Path, joints: tuple[str, ...], out: str | Path) -
     """
     tree = ET.parse(str(urdf))
     root = tree.getroot()
-    by_name = {j.get("name"): j for j in root.iter("joint")}
+    by_name = {j.get("name", ""): j for j in root.iter("joint")}
     links = {ln.get("name"): ln for ln in root.iter("link")}
     for name in joints:
         joint = by_name.get(name)
@@ -72,7 +72,8 @@ def joints_about_z(urdf: str | Path, joints: tuple[str, ...], out: str | Path) -
             raise InvalidInputError(f"{urdf}: joint {name!r}: expected a revolute or continuous "
                                     f"joint, got type {joint.get('type')!r}")
         ax = joint.find("axis")
-        a = np.array([float(x) for x in (ax.get("xyz") if ax is not None else "1 0 0").split()])
+        xyz = ax.get("xyz", "1 0 0") if ax is not None else "1 0 0"  # URDF's default axis
+        a = np.array([float(x) for x in xyz.split()])
         if not np.linalg.norm(a) > 0:
             raise InvalidInputError(f"{urdf}: joint {name!r}: axis must be nonzero, got {a}")
         R = pin.SE3(_z_to(a / np.linalg.norm(a)), np.zeros(3))
@@ -80,9 +81,13 @@ def joints_about_z(urdf: str | Path, joints: tuple[str, ...], out: str | Path) -
         if ax is None:
             ax = ET.SubElement(joint, "axis")
         ax.set("xyz", "0 0 1")
-        child = joint.find("child").get("link")
+        child_elem = joint.find("child")
+        if child_elem is None:
+            raise InvalidInputError(f"{urdf}: joint {name!r}: no <child> element")
+        child = child_elem.get("link")
         hung = [e for tag in ("inertial", "visual", "collision") for e in links[child].iter(tag)]
-        hung += [j for j in by_name.values() if j.find("parent").get("link") == child]
+        hung += [j for j in by_name.values()
+                 if (parent := j.find("parent")) is not None and parent.get("link") == child]
         for elem in hung:
             _set_origin(elem, R.inverse() * _origin(elem))
     out = Path(out)

@@ -101,28 +101,30 @@ def clearance_trace(robot: Robot, world: World, t: np.ndarray, q: np.ndarray,
 
     def check(k: int, todo: tuple[str, ...]) -> None:
         conf.update(q[k])
+        held_k = held[k]
         for name, poses in object_poses.items():
-            if name != held[k]:
+            if name != held_k:
                 world.set_object_pose(name, _se3(poses[k]))
-        if held[k] != checker.held:
+        if held_k != checker.held:
             if checker.held is not None:
                 world.set_object_pose(checker.held, _se3(object_poses[checker.held][k]))
                 checker.detach()
-            if held[k] is not None:
-                world.set_object_pose(held[k], _se3(object_poses[held[k]][k]))
+            if held_k is not None:
+                world.set_object_pose(held_k, _se3(object_poses[held_k][k]))
                 checker.sync()
-                checker.attach_at(held[k], conf)
+                checker.attach_at(held_k, conf)
         checker.sync()
         found = checker.clearances(conf, todo)
         for kind in todo:
             c = found.get(kind)
             dist[kind][k], exact[kind][k] = (np.inf if c is None else c.distance), True
-            if c is not None and (best[kind] is None or c.distance < best[kind].distance):
+            b = best[kind]
+            if c is not None and (b is None or c.distance < b.distance):
                 best[kind], t_min[kind] = c, float(t[k])
 
     for k in range(0, n, COARSE):  # first guess of each minimum
         check(k, kinds)
-    floor = {kind: np.inf if best[kind] is None else best[kind].distance for kind in kinds}
+    floor = {kind: np.inf if (b := best[kind]) is None else b.distance for kind in kinds}
     bound = {kind: -np.inf for kind in kinds}  # lower bound of the distance at this frame
     for k in range(n):
         if k == 0 or held[k] != held[k - 1]:

@@ -157,7 +157,7 @@ class _SQPAttempt(Attempt):
         self._reset()
 
     def _reset(self) -> None:
-        self.q_acc = None
+        self.q_acc: np.ndarray | None = None  # the accepted iterate (None: just restarted)
         self.E_acc = math.inf
         self.delta = self.o.trust_radius
         self.pred = 0.0
@@ -233,14 +233,16 @@ class _SQPAttempt(Attempt):
             self.cand, self.acc = self.acc, self.cand
             self.q_acc = q.copy()
             self.E_acc = E
+        q_acc = self.q_acc
+        assert q_acc is not None  # the first candidate after a restart is always accepted
         self.count += 1
         if self.count >= o.stall_window:
             if self.E_acc > o.rho * self.ref:
-                self.problem.note(self.q_acc, self.E_acc, self.name)
+                self.problem.note(q_acc, self.E_acc, self.name)
                 return True
             self.ref = self.E_acc
             self.count = 0
         if self.delta < o.min_trust_radius:
-            self.problem.note(self.q_acc, self.E_acc, self.name)
+            self.problem.note(q_acc, self.E_acc, self.name)
             return True
         return False

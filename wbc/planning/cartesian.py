@@ -79,7 +79,7 @@ class GripperPath:
                                     f"{ramp!r}")
         self.T_start = T_start.copy()
         self.t0 = float(t0)
-        self._segs = []
+        self._segs: list[tuple[float, _Profile, tuple]] = []  # (t start [s], profile, kind)
         p = np.array(T_start.translation, dtype=float)
         t = self.t0
         for k, seg in enumerate(segments):
@@ -92,7 +92,7 @@ class GripperPath:
                                             "the path")
                 length = radius * abs(seg.angle)
                 p_end = c + _rot_z(seg.angle) @ r_vec
-                kind = ("arc", c, r_vec, radius, math.copysign(1.0, seg.angle))
+                kind: tuple = ("arc", c, r_vec, radius, math.copysign(1.0, seg.angle))
             elif seg.end is not None:
                 p_end = np.array(seg.end, dtype=float)
                 length = float(np.linalg.norm(p_end - p))

@@ -129,7 +129,7 @@ class TorqueQP(PayloadMixin):
             a = -self.kp * task.error(conf) - self.kd * rate \
                 - (r_eps - rate) / _EPS
             w = task.weight
-            Jw = (w[:, None] * J if np.ndim(w) else w * J)[:, cols]
+            Jw = (w[:, None] * J if isinstance(w, np.ndarray) and w.ndim else w * J)[:, cols]
             aw = w * a
             H[:n_a, :n_a] += Jw.T @ Jw
             g[:n_a] -= Jw.T @ aw
@@ -142,7 +142,9 @@ class TorqueQP(PayloadMixin):
         A_eq = np.hstack([SA.T @ M @ SA, -S[self.actuated][:, cols].T])
         b_eq = -SA.T @ h
         # Limits at the next tick, torque limits, extra rows.
-        Cs, us, names = [], [], []
+        Cs: list[np.ndarray] = []
+        us: list[np.ndarray] = []
+        names: list[str] = []
         for limit in self.limits:
             G, hl = limit.inequalities(conf, dt)
             keep, rows = self._rows.of(limit, G)
