@@ -30,6 +30,7 @@ import functools
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -72,7 +73,7 @@ def bench_queries(n: int = 2000, seed: int = 0) -> dict:
     world = load(DEMO).world()
     checker = CollisionChecker(robot, world)
     confs = _configurations(robot, world, n, seed)
-    out = {"pairs": checker.n_pairs, "queries": {}}
+    out: dict[str, Any] = {"pairs": checker.n_pairs, "queries": {}}
     clear = [c for c in confs if checker.is_clear(c, 0.0)]
     hit = [c for c in confs if not checker.is_clear(c, 0.0)]
     out["colliding_fraction"] = len(hit) / n

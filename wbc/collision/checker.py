@@ -113,10 +113,10 @@ class _Group:
         that close, every pair (``pin.computeDistances``, which returns the closest)."""
         if not self.pair_names:
             return NO_PAIR
-        self._margin_to(BROAD_PHASE_REACH)
-        self._broad_phase.update(False)
+        manager = self._margin_to(BROAD_PHASE_REACH)
+        manager.update(False)
         collect = pin.CollisionCallBackCollect(self.geom, self.data, len(self.pair_names))
-        pin.computeCollisions(self._broad_phase, collect)
+        pin.computeCollisions(manager, collect)
         best, k = np.inf, -1
         for i in collect.pair_indexes:  # a superset of the pairs within the reach
             d = pin.computeDistance(self.geom, self.data, i).min_distance
@@ -129,9 +129,12 @@ class _Group:
                          np.array(r.getNearestPoint1()), np.array(r.getNearestPoint2()),
                          np.array(r.normal))
 
-    def _margin_to(self, margin: float) -> None:
-        if self._broad_phase is None:
-            self._broad_phase = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(
+    def _margin_to(self, margin: float) -> pin.BroadPhaseManager_DynamicAABBTreeCollisionManager:
+        """Set every pair's security margin [m]; returns the broad-phase manager (built on
+        first use)."""
+        manager = self._broad_phase
+        if manager is None:
+            manager = self._broad_phase = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(
                 self._model, self.geom, self.data)
             # Grow every shape's bounding boxes by half the reach: two shapes closer than the
             # reach then have overlapping boxes (their midpoint is in both), so the tree finds
@@ -142,11 +145,12 @@ class _Group:
                 box = shape.aabb_local
                 shape.aabb_local = coal.AABB(np.asarray(box.min_) - r, np.asarray(box.max_) + r)
                 shape.aabb_radius = shape.aabb_radius + r
-            self._broad_phase.update(False)
+            manager.update(False)
         if margin != self.margin:
             n = len(self.geom.geometryObjects)
             self.data.setSecurityMargins(self.geom, np.full((n, n), margin))
             self.margin = margin
+        return manager
 
     def colliding(self, margin: float) -> bool:
         """Is a pair closer than ``margin``? (after :meth:`place`). A dynamic AABB tree (coal's,
@@ -157,9 +161,9 @@ class _Group:
         if margin > BROAD_PHASE_REACH:
             self._margin_to(margin)
             return bool(pin.computeCollisions(self.geom, self.data, True))
-        self._margin_to(margin)
-        self._broad_phase.update(False)
-        return bool(pin.computeCollisions(self._broad_phase, True))
+        manager = self._margin_to(margin)
+        manager.update(False)
+        return bool(pin.computeCollisions(manager, True))
 
 
 class CollisionChecker:
