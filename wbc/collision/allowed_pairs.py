@@ -45,8 +45,8 @@ def generate_allowed_pairs(robot: Robot, samples: int = 10000, seed: int = 0
     joint_of = {link[i]: objs[i].parentJoint for i in range(len(objs))}
     pairs = sorted({tuple(sorted((link[i], link[j])))
                     for i, j in itertools.combinations(range(len(objs)), 2) if link[i] != link[j]})
-    adjacent = {p for p in pairs if adjacent(model, joint_of[p[0]], joint_of[p[1]])}
-    rest = [p for p in pairs if p not in adjacent]
+    joined = {p for p in pairs if adjacent(model, joint_of[p[0]], joint_of[p[1]])}
+    rest = [p for p in pairs if p not in joined]
     geo_pairs = [(i, j) for i, j in itertools.combinations(range(len(objs)), 2)
                  if tuple(sorted((link[i], link[j]))) in set(rest)]
     for i, j in geo_pairs:
@@ -62,7 +62,7 @@ def generate_allowed_pairs(robot: Robot, samples: int = 10000, seed: int = 0
             if result.isCollision():
                 i, j = geo_pairs[k]
                 met.add(tuple(sorted((link[i], link[j]))))
-    out = [(a, b, "adjacent") for a, b in sorted(adjacent)]
+    out = [(a, b, "adjacent") for a, b in sorted(joined)]
     out += [(a, b, "never") for a, b in rest if (a, b) not in met]
     return sorted(out)
 
