@@ -59,7 +59,10 @@ task:                           # <= 100 steps, executed in order by the pick-an
   - pick: {object: box_1}       # optional: effort (0, gripper max_effort] N per finger
   # also: go_to: {pose: {x, y, yaw}} (inside the map, the robot's footprint clear of obstacles,
   # shelves and zones) and reach: {pose: [x, y, z, roll, pitch, yaw]} (not inside a solid) or
-  # reach: {named: tuck}, with an optional torso: [0, 1] m
+  # reach: {named: tuck}, with an optional torso: [0, 1] m, and (control.arm: whole_body only)
+  # gripper_path: {segments: [{line: [dx, dy, dz]} | {arc: {center: [dx, dy], angle: a}}],
+  # speed: (0, 1] m/s (0.2), ramp: [0.05, 10] s (1.0)}: the gripper along lines and arcs at
+  # constant orientation, in the base frame at the step's start, relative to the gripper
   - place: {zone: bin_1}
 
 planner:

@@ -113,6 +113,23 @@ def test_a_whole_body_section_selects_the_whole_body_controller(tmp_path):
         scenario.load(write(tmp_path, doc))
 
 
+def test_a_gripper_path_step_is_validated_and_needs_whole_body_control(tmp_path):
+    doc = base_doc()
+    doc["task"] = [{"gripper_path": {"segments": [{"line": [1.0, 0.0, 0.0]},
+                                                  {"arc": {"center": [0.0, 0.5], "angle": 1.0}}],
+                                     "speed": 0.2}}]
+    doc["control"]["arm"] = "whole_body"
+    sc = scenario.load(write(tmp_path, doc))
+    assert sc.task[0].args["segments"][1]["arc"]["angle"] == 1.0
+    doc["control"]["arm"] = "computed_torque"
+    with pytest.raises(ScenarioError, match=r"task\[0\]\.gripper_path: .*control\.arm: whole_body"):
+        scenario.load(write(tmp_path, doc))
+    doc["control"]["arm"] = "whole_body"
+    doc["task"][0]["gripper_path"]["segments"] = [{"line": [1.0, 0.0]}]
+    with pytest.raises(ScenarioError, match=r"task\[0\]\.gripper_path\.segments\[0\]\.line"):
+        scenario.load(write(tmp_path, doc))
+
+
 def test_typos_in_keys_are_rejected_with_a_suggestion(tmp_path):
     doc = base_doc()
     doc["world"]["objects"][0]["frction"] = doc["world"]["objects"][0].pop("friction")

@@ -115,6 +115,34 @@ class BaseReference:
         return (np.full(n, x), np.full(n, y), np.full(n, yaw), np.zeros(n), np.zeros(n))
 
 
+class FrameReference:
+    """Task-space reference of the gripper for the whole-body controller: a path, or none.
+
+    ``sample(t)`` returns ``(T_world_frame, twist)`` while a path is set (held at its end after
+    it) and None when cleared: the controller then tracks the joint and base references.
+    """
+
+    def __init__(self):
+        self.path = None
+        self.version = 0
+
+    def set(self, path) -> None:
+        """Follow ``path`` (``sample(t) -> (T_world_frame, twist)``, e.g. a GripperPath)."""
+        if not hasattr(path, "sample"):
+            raise InvalidInputError(f"FrameReference.set: {path!r} has no sample(t)")
+        self.path = path
+        self.version += 1
+
+    def clear(self) -> None:
+        """No task-space reference: the joint and base references rule again."""
+        self.path = None
+        self.version += 1
+
+    def sample(self, t):
+        """``(T_world_frame, twist (6,))`` at time t, or None without a path."""
+        return None if self.path is None else self.path.sample(t)
+
+
 class Hold:
     """A constant reference: ``sample(t) = (q, 0, 0)``.
 

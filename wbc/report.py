@@ -154,9 +154,12 @@ def task_metrics(ctx, log) -> dict[str, Any]:
 
     ``tracking`` uses the same keys as ``wbc bench sim``: ``<law>_rms_rad`` for the arm
     (torso + arm + head joints, over the whole run), the base's RMS cross-track error, final
-    position and heading errors, and the largest lateral velocity (0 for a diff drive).
+    position and heading errors, and the largest lateral velocity (0 for a diff drive). The
+    whole-body keys (``ee_rms_pos_err_m``, ``limit_violations``, ``min_stability_margin_m``...)
+    are :func:`wbc.wholebody.run_metrics.whole_body_metrics`'s.
     """
     from wbc import metrics
+    from wbc.wholebody.run_metrics import whole_body_metrics
 
     if len(log) < 2:
         return {}
@@ -176,6 +179,8 @@ def task_metrics(ctx, log) -> dict[str, Any]:
         "saturation": metrics.saturation(robot, log),
         "base_route_m": float(sum(r.cost_m for r in ctx.astar_results)),
         "min_clearance_m": metrics.clearance(robot, ctx.scenario.world(), log).to_json(),
+        **whole_body_metrics(robot, log, ctx.gripper_errors,
+                             [t for t, text in ctx.events if text.startswith("grasped")]),
     }
 
 

@@ -28,7 +28,7 @@ from wbc.errors import SimulationDiverged
 from wbc.grasp import grasp_check
 from wbc.log import RunLog
 from wbc.planning.world_grid import grid_from_world
-from wbc.references import BaseReference, JointReference
+from wbc.references import BaseReference, FrameReference, JointReference
 from wbc.report import RunReport, task_metrics, write_json, write_markdown, write_plots
 from wbc.robot import Robot, load_robot
 from wbc.scenario import Scenario
@@ -83,16 +83,18 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
     if robot.gripper is not None:
         gripper = GripperController(robot)
         gripper.set_command(gripper.gap(q0), gripper.limit)
+    ee_ref = FrameReference()  # the gripper's task-space reference (whole-body control)
     controller = build_controller(robot, arm_ref, base_ref, gripper, arm=scenario.control.arm,
                                   base=scenario.control.base, gains=scenario.control.gains,
                                   rate_hz=scenario.control.rate_hz,
-                                  whole_body=scenario.control.whole_body)
+                                  whole_body=scenario.control.whole_body, ee_ref=ee_ref)
     conf = Configuration(robot, q0)  # the robot's FK at the latest state, shared below
     env = SimulatedWorld(world, sim, conf, payload_listeners=[controller.arm])
     ctx = TaskContext(robot=robot, scenario=scenario, env=env, grid=grid,
                       arm_joints=arm_joints, arm_ref=arm_ref, base_ref=base_ref,
                       gripper=gripper, rng=np.random.default_rng(scenario.sim.seed),
-                      conf=conf, state=sim.state, collision=CollisionChecker(robot, world))
+                      conf=conf, state=sim.state, collision=CollisionChecker(robot, world),
+                      ee_ref=ee_ref)
     fsm = build_task(ctx)
     ctx.fsm = fsm
     log = RunLog(decimation=max(1, int(round(1.0 / (scenario.sim.log_rate_hz * sim_dt)))),

@@ -236,6 +236,10 @@ def parse(raw: Any, path: str = "<scenario>", base_dir: Path | None = None) -> S
         planner=_planner(r, top.get("planner")), control=_control(r, top.get("control")),
         sim=_sim(r, top.get("sim")), output=_output(r, top.get("output")), raw=top)
     _check_budget(r, scenario)
+    for i, step in enumerate(steps):
+        if step.kind == "gripper_path" and scenario.control.arm != "whole_body":
+            raise r.fail(f"task[{i}].gripper_path", "a task-space path needs the whole-body "
+                         f"controller (control.arm: whole_body), got {scenario.control.arm!r}")
     facts = _robot_facts(r, robot.name)
     _check_references(r, scenario, facts)
     _check_gains(r, scenario, facts)
@@ -400,6 +404,7 @@ _STEP_FIELDS: dict[str, tuple[set[str], set[str]]] = {
     "place": ({"zone"}, {"zone"}),
     "go_to": ({"pose"}, {"pose"}),
     "reach": ({"pose", "named", "torso"}, set()),
+    "gripper_path": ({"segments", "speed", "ramp"}, {"segments"}),
 }
 
 
@@ -421,6 +426,8 @@ def _step(r: FieldReader, raw: Any, where: str) -> Step:
         r.string(args["zone"], f"{w}.zone", max_len=MAX_NAME_CHARS)
     elif kind == "go_to":
         args["pose"] = _pose2d(r, args["pose"], f"{w}.pose")
+    elif kind == "gripper_path":
+        args.update(_gripper_path(r, args, w))
     else:
         if ("pose" in args) == ("named" in args):
             raise r.fail(w, "expected exactly one of pose (x, y, z, roll, pitch, yaw in the "
@@ -438,6 +445,35 @@ def _step(r: FieldReader, raw: Any, where: str) -> Step:
         if "torso" in args:
             args["torso"] = r.number(args["torso"], f"{w}.torso", 0.0, 1.0)
     return Step(kind=kind, args=args)
+
+
+def _gripper_path(r: FieldReader, args: Mapping[str, Any], w: str) -> dict[str, Any]:
+    """``gripper_path: {segments: [{line: [dx, dy, dz]} | {arc: {center: [dx, dy], angle}}],
+    speed, ramp}`` (base frame at the step's start, see :mod:`wbc.task.gripper_path`)."""
+    segs = args["segments"]
+    if not isinstance(segs, list) or not 1 <= len(segs) <= 100:
+        raise r.fail(f"{w}.segments", f"expected a list of 1 to 100 segments, got {show(segs)}")
+    out = []
+    for k, seg in enumerate(segs):
+        ws = f"{w}.segments[{k}]"
+        d = r.mapping(seg, ws, {"line", "arc"})
+        if len(d) != 1:
+            raise r.fail(ws, "expected exactly one of line, arc")
+        if "line" in d:
+            out.append({"line": tuple(r.vector(d["line"], f"{ws}.line", 3, bound=MAX_COORD))})
+        else:
+            a = r.mapping(d["arc"], f"{ws}.arc", {"center", "angle"}, {"center", "angle"})
+            center = tuple(r.vector(a["center"], f"{ws}.arc.center", 2, bound=MAX_COORD))
+            angle = r.number(a["angle"], f"{ws}.arc.angle", -2 * math.pi, 2 * math.pi)
+            if math.hypot(*center) < 1e-6:
+                raise r.fail(f"{ws}.arc.center", "the centre is the arc's start point")
+            out.append({"arc": {"center": center, "angle": angle}})
+    res: dict[str, Any] = {"segments": out}
+    if "speed" in args:
+        res["speed"] = r.number(args["speed"], f"{w}.speed", 0.0, 1.0, lo_open=True)
+    if "ramp" in args:
+        res["ramp"] = r.number(args["ramp"], f"{w}.ramp", 0.05, 10.0)
+    return res
 
 
 def _section(r: FieldReader, raw: Any, where: str, spec: dict[str, Callable[[Any, str], Any]],

@@ -79,7 +79,8 @@ def build_controller(robot: Robot, arm_ref, base_ref, gripper: GripperController
                      arm: str = "computed_torque", base: str = "kanayama",
                      gains: Mapping[str, Any] | None = None,
                      rate_hz: float = 200.0,
-                     whole_body: WholeBodyOptions | None = None) -> RobotController:
+                     whole_body: WholeBodyOptions | None = None,
+                     ee_ref=None) -> RobotController:
     """The robot's controllers over its references.
 
     Args:
@@ -94,6 +95,8 @@ def build_controller(robot: Robot, arm_ref, base_ref, gripper: GripperController
         rate_hz: The rate at which references stream to the controllers [Hz] (the
             whole-body QP's rate too).
         whole_body: Options of ``arm="whole_body"`` (:class:`WholeBodyOptions`).
+        ee_ref: The gripper's task-space reference under ``arm="whole_body"`` (a
+            :class:`~wbc.references.FrameReference`); ignored by the other laws.
 
     Raises:
         InvalidInputError: An unknown law.
@@ -108,6 +111,7 @@ def build_controller(robot: Robot, arm_ref, base_ref, gripper: GripperController
     elif arm == "whole_body":
         options = dataclasses.replace(whole_body or WholeBodyOptions(), rate_hz=rate_hz)
         wb = WholeBodyController(robot, arm_ref, base_ref, options, gains=gains)
+        wb.set_ee_reference(ee_ref)
         return RobotController(wb, None, gripper)
     elif arm == "pid":
         pid = {**robot.gains.get("pid", {}), **gains.get("pid", {})}

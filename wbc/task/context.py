@@ -24,7 +24,7 @@ from wbc.errors import InvalidInputError
 from wbc.ik import solve as ik_solve
 from wbc.planning.grid import OccupancyGrid
 from wbc.planning.quintic import JointTrajectory
-from wbc.references import BaseReference, JointReference
+from wbc.references import BaseReference, FrameReference, JointReference
 from wbc.robot import ManipulationSpec, Robot
 from wbc.scenario import Scenario
 from wbc.state import State
@@ -117,12 +117,16 @@ class TaskContext:
         state: The latest observed state.
         collision: The collision checker every IK answer and every arm motion is checked with
             (None: no checks, e.g. a robot without collision shapes).
+        ee_ref: The gripper's task-space reference the whole-body controller follows (None
+            without one).
 
     Attributes:
         fsm: The machine (for ``fail``), set once built.
         base_plans: Every planned base trajectory (for plots and playback).
         targets: Gripper target frames (name -> T_world_target), for playback.
         events: Notable moments (t, text), for the report.
+        gripper_errors: (t [s], position error [m], rotation error [rad]) of the gripper
+            against its task-space reference at every control tick that had one.
     """
 
     robot: Robot
@@ -137,11 +141,13 @@ class TaskContext:
     conf: Configuration
     state: State
     collision: CollisionChecker | None = None
+    ee_ref: FrameReference | None = None
     fsm: StateMachine | None = None
     base_plans: list = field(default_factory=list)
     astar_results: list = field(default_factory=list)
     targets: dict = field(default_factory=dict)
     events: list = field(default_factory=list)
+    gripper_errors: list = field(default_factory=list)
     inflation_extra: float = 0.0
     placement_shift: float = 0.0  # [m] of a pick's base along the shelf's face (replacements)
     placement_tries: int = 0

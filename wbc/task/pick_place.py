@@ -44,6 +44,7 @@ from wbc.scenario import Step
 from wbc.task import targets
 from wbc.task.context import TaskContext
 from wbc.task.fsm import DONE, StateMachine, TaskState
+from wbc.task.gripper_path import FollowGripperPath
 
 STANDOFF_CLEARANCE = 0.08  # [m] on top of the inflated footprint, base to shelf face
 PLACE_CLEARANCE = 0.05  # [m] object bottom above a bin's walls when released
@@ -357,6 +358,10 @@ def _states_of(step: Step, p: str, ctx: TaskContext) -> list[TaskState]:
         return _pick_states(step, p, ctx)
     if step.kind == "place":
         return _place_states(step, p)
+    if step.kind == "gripper_path":
+        a = step.args
+        return [FollowGripperPath(f"{p}/follow", {}, a["segments"], a.get("speed", 0.2),
+                                  a.get("ramp", 1.0))]
     if step.kind == "go_to":
         pose = np.array(step.args["pose"])
         return [PlanBase(f"{p}/plan_base", {}, lambda ctx: pose),

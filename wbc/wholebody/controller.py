@@ -159,17 +159,20 @@ class WholeBodyController:
     # ----------------------------------------------------------------- references
     def set_ee_reference(self, reference) -> None:
         """Track ``reference.sample(t) -> (T_world_gripper, twist (6,))`` with the gripper
-        (twist in world axes at the gripper, linear first); None returns to joint tracking."""
+        (twist in world axes at the gripper, linear first); a sample of None (a cleared
+        :class:`~wbc.references.FrameReference`), or no reference, returns to joint tracking."""
         if reference is not None and not hasattr(reference, "sample"):
             raise InvalidInputError(f"WholeBodyController: reference {reference!r} has no "
                                     "sample(t)")
         self.ee_reference = reference
+
+    def _use_gripper_task(self, on: bool) -> None:
         o = self.options
-        tasks = self._tasks_tracking if reference is None else self._tasks_ee
+        tasks = self._tasks_ee if on else self._tasks_tracking
         self.qp.tasks = tasks
         if self.torque_qp is not None:
             self.torque_qp.tasks = tasks
-        self.posture_task.weight = o.tracking_weight if reference is None else o.posture_weight
+        self.posture_task.weight = o.posture_weight if on else o.tracking_weight
 
     def reset(self) -> None:
         """Forget the integrated references and the loops' state (the next tick starts over)."""
@@ -271,6 +274,7 @@ class WholeBodyController:
         self.base_path_task.set_reference(base)
         q_r, v_r, _ = self.arm_ref.sample(t)
         self.posture_task.set_target(q_r, v_r)
-        if self.ee_reference is not None:
-            T, twist = self.ee_reference.sample(t)
-            self.ee_task.set_target(T, twist)
+        sample = None if self.ee_reference is None else self.ee_reference.sample(t)
+        self._use_gripper_task(sample is not None)
+        if sample is not None:
+            self.ee_task.set_target(*sample)
