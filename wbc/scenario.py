@@ -453,7 +453,7 @@ def _gripper_path(r: FieldReader, args: Mapping[str, Any], w: str) -> dict[str, 
     segs = args["segments"]
     if not isinstance(segs, list) or not 1 <= len(segs) <= 100:
         raise r.fail(f"{w}.segments", f"expected a list of 1 to 100 segments, got {show(segs)}")
-    out = []
+    out: list[dict[str, Any]] = []
     for k, seg in enumerate(segs):
         ws = f"{w}.segments[{k}]"
         d = r.mapping(seg, ws, {"line", "arc"})
