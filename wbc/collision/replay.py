@@ -35,7 +35,7 @@ from wbc.configuration import Configuration
 from wbc.robot import Robot
 from wbc.world import World
 
-__all__ = ["ClearanceTrace", "clearance_trace"]
+__all__ = ["ClearanceTrace", "clearance_trace", "joint_reach"]
 
 HELD_REACH = 0.3  # [m] bound on a held object's farthest point from the end effector
 COARSE = 25  # frames between the exact checks of the first pass
@@ -149,7 +149,7 @@ def clearance_trace(robot: Robot, world: World, t: np.ndarray, q: np.ndarray,
                           {k: v for k, v in t_min.items() if k in minimum})
 
 
-def _joint_reach(robot: Robot) -> dict[int, float]:
+def joint_reach(robot: Robot) -> dict[int, float]:
     """Joint id -> bound on the distance of any point of its subtree's shapes (and of a held
     object) from the joint's origin [m] (triangle inequality down the tree)."""
     model = robot.model
@@ -177,7 +177,7 @@ def _motion_bounds(robot: Robot, q: np.ndarray, object_poses: Mapping[str, np.nd
     n = q.shape[0]
     if n < 2:
         return np.zeros(n), np.zeros(n)
-    reach = _joint_reach(robot)
+    reach = joint_reach(robot)
     base = np.array([robot.base_pose(qk) for qk in q])
     d_base = np.hypot(*np.diff(base[:, :2], axis=0).T)
     d_yaw = np.abs(np.angle(np.exp(1j * np.diff(base[:, 2]))))

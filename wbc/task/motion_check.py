@@ -3,9 +3,10 @@
 A motion is a :class:`~wbc.planning.quintic.JointTrajectory` of the tracked joints with the base
 held at its final pose. :func:`first_collision` samples it so that between two checked samples
 no joint moves more than ``STEP_RAD`` (1 deg) and no point of the robot moves more than
-``STEP_M`` (1 cm): a point at most ``LEVER`` from every joint axis moves at most
-``LEVER * sum |dq_revolute| + sum |dq_prismatic|``. Each sample is checked by the collision
-checker (robot and held object vs the world, robot vs itself) with a margin.
+``STEP_M`` (1 cm): a point of the robot (or of a held object) moves at most
+``sum_j L_j |dq_j|`` with L_j the reach of joint j (:func:`wbc.collision.replay.joint_reach`,
+a bound by the triangle inequality; 1 for a prismatic joint). Each sample is checked by the
+collision checker (robot and held object vs the world, robot vs itself) with a margin.
 
 :func:`plan_around` is the avoidance of a free motion whose direct path collides: RRT-Connect in
 the joints that move (:func:`wbc.planning.joint_space.plan_joint_path`), then a trajectory
@@ -19,17 +20,17 @@ from collections.abc import Callable
 import numpy as np
 
 from wbc.collision import Clearance, CollisionChecker
+from wbc.collision.replay import joint_reach
 from wbc.configuration import Configuration
 from wbc.planning.joint_space import plan_joint_path
 from wbc.planning.quintic import JointTrajectory
 from wbc.robot import Robot
 
-__all__ = ["LEVER", "PENETRATION_TOLERANCE", "STEP_M", "STEP_RAD", "first_collision",
+__all__ = ["PENETRATION_TOLERANCE", "STEP_M", "STEP_RAD", "first_collision",
            "plan_around"]
 
 STEP_RAD = np.deg2rad(1.0)  # largest joint step between two checked samples
 STEP_M = 0.01  # [m] largest displacement of any point of the robot between two samples
-LEVER = 1.3  # [m] bound on any robot point's (or the held object's) distance from an arm axis
 PENETRATION_TOLERANCE = 0.001  # [m] contact deeper than this is a collision
 PLAN_MARGIN = 0.01  # [m] clearance the planner keeps when start and goal allow it
 DENSE = 400  # samples per trajectory second before the 1 deg / 1 cm resampling
@@ -40,11 +41,12 @@ def _step_metric(robot: Robot, joints: tuple[str, ...], dq: np.ndarray) -> np.nd
     """Per step: how many 1 deg / 1 cm steps it spans (>= the finer of the two bounds)."""
     prismatic = np.array([robot.model.joints[robot.joint_id(j)].shortname()
                           .removeprefix("JointModel").startswith("P") for j in joints])
+    reach = joint_reach(robot)
+    lever = np.array([1.0 if p else reach[robot.joint_id(j)]
+                      for j, p in zip(joints, prismatic, strict=True)])
     a = np.abs(dq)
-    rot = np.where(prismatic, 0.0, a)
-    lin = np.where(prismatic, a, 0.0)
     per_joint = np.max(np.where(prismatic, a / STEP_M, a / STEP_RAD), axis=1)
-    sweep = (LEVER * rot.sum(axis=1) + lin.sum(axis=1)) / STEP_M
+    sweep = (a @ lever) / STEP_M
     return np.maximum(per_joint, sweep)
 
 
