@@ -4,7 +4,9 @@ the nonholonomic base map; TIAGo; the Robot API's names and index maps.
 The reference URDF (``../shared/reference/fetch.urdf``, next to the repository) is read only
 here, for comparison; those tests skip where it is absent. It models ``bellows_joint`` (a cosmetic
 cover hanging from the torso) as a prismatic DOF, ours makes it fixed: joints are mapped by name
-and the reference's bellows is held at 0, where the two agree.
+and the reference's bellows is held at 0, where the two agree. Our base_link stands on the floor
+where the wheels touch it, the reference's 5.975 mm higher (its axle is 0.055325 m above its
+base_link, the wheels' radius 0.0613 m): every frame is the reference's raised by that height.
 """
 
 from __future__ import annotations
@@ -91,10 +93,26 @@ OTHER_LINKS = ("torso_lift_link", "head_pan_link", "head_tilt_link",
 
 
 # --------------------------------------------------------------------------- FK vs reference
+def _base_link_height(reference: pin.Model, robot) -> float:
+    """How far the reference's base_link stands above the floor its wheels touch [m]."""
+    z_axle = reference.jointPlacements[reference.getJointId(robot.base.right_wheel)].translation[2]
+    return robot.base.wheel_radius - z_axle
+
+
+@needs_reference
+def test_our_base_link_is_the_reference_lowered_onto_the_floor(robot, reference):
+    assert _base_link_height(reference, robot) == pytest.approx(0.0613 - 0.055325, abs=1e-12)
+    for wheel in (robot.base.right_wheel, robot.base.left_wheel):
+        p = robot.model.jointPlacements[robot.model.getJointId(wheel)].translation
+        assert p[2] == pytest.approx(robot.base.wheel_radius, abs=1e-12)  # the wheel on z = 0
+    assert robot.base.axle_offset == pytest.approx(0.0012914, abs=1e-12)
+
+
 @needs_reference
 def test_fk_of_every_link_equals_the_reference_urdf(robot, reference):
+    T_ours_ref = pin.SE3(np.eye(3), np.array([0.0, 0.0, _base_link_height(reference, robot)]))
     frames = sorted({f.name for f in robot.model.frames} & {f.name for f in reference.frames}
-                    - {"universe"})
+                    - {"universe", "base_link"})
     assert set(ARM_LINKS + OTHER_LINKS) <= set(frames)
     ours, ref = robot.model.createData(), reference.createData()
     rng = np.random.default_rng(11)
@@ -105,7 +123,7 @@ def test_fk_of_every_link_equals_the_reference_urdf(robot, reference):
         a = _placements_in(robot.model, ours, q, "base_link", frames)
         b = _placements_in(reference, ref, q_ref, "base_link", frames)
         for f in frames:
-            err = np.abs(a[f] - b[f]).max()
+            err = np.abs(a[f] - T_ours_ref.homogeneous @ b[f]).max()
             if err > worst:
                 worst, where = err, f
     assert worst < TOL, f"worst difference {worst:.2e} at {where}"
@@ -185,11 +203,34 @@ def test_admissible_velocities_never_slip_sideways(robot, reduced, nu_values):
     nu = np.array(nu_values[:reduced.n])
     v = reduced.v_from_nu(nu)
     assert lateral_velocity(robot, v) == 0.0
-    assert v[robot.joint_v(BASE_JOINT).start + 1] == 0.0
+    # base_link, d behind the contact line, slides sideways at -d omega while the base turns
+    assert v[robot.joint_v(BASE_JOINT).start + 1] == -robot.base.axle_offset * nu[1]
     base = robot.base
     w = v[[robot.joint_v(base.right_wheel).start, robot.joint_v(base.left_wheel).start]]
     np.testing.assert_allclose(w, base.wheel_speeds(nu[0], nu[1]), rtol=1e-15, atol=1e-12)
     np.testing.assert_array_equal(reduced.nu_from_v(v), nu)
+
+
+def test_wheels_touch_the_floor_and_do_not_slip_where_they_touch(robot, reduced):
+    """Independent of S's construction: the material points of the wheels at their lowest
+    point (one radius below each axle, on z = 0) have zero velocity, from Pinocchio's frame
+    Jacobians, for any admissible velocity and any wheel angle."""
+    rng = np.random.default_rng(5)
+    r = robot.base.wheel_radius
+    data = robot.model.createData()
+    for _ in range(20):
+        q = random_q(robot.model, rng)
+        v = reduced.v_from_nu(rng.normal(size=reduced.n))
+        pin.computeJointJacobians(robot.model, data, q)
+        pin.framesForwardKinematics(robot.model, data, q)
+        for wheel in (robot.base.right_wheel, robot.base.left_wheel):
+            jid = robot.model.getJointId(wheel)
+            p_axle = data.oMi[jid].translation
+            assert p_axle[2] == pytest.approx(r, abs=1e-12)
+            J = pin.getJointJacobian(robot.model, data, jid, pin.LOCAL_WORLD_ALIGNED)
+            twist = J @ v
+            v_contact = twist[:3] + np.cross(twist[3:], [0.0, 0.0, -r])
+            np.testing.assert_allclose(v_contact, 0.0, atol=1e-12)
 
 
 @settings(max_examples=200, deadline=None)
@@ -214,9 +255,10 @@ def test_wheel_speeds_roll_the_wheels_without_slip(robot):
        speed=st.floats(-1.0, 1.0), omega=st.floats(-1.5, 1.5), dt=st.floats(1e-3, 1.0))
 def test_integrating_an_admissible_velocity_moves_along_the_heading(robot, reduced, x, y, yaw,
                                                                     speed, omega, dt):
-    """Constant (v, omega) from (x, y, yaw) for dt: the base follows a circular arc tangent to
-    its heading, so its chord points at yaw + omega dt / 2 and has length
-    2 |v / omega| sin(|omega| dt / 2) (v dt when omega = 0); the yaw advances by omega dt.
+    """Constant (v, omega) from (x, y, yaw) for dt: the axle's midpoint (the unicycle point, d
+    ahead of base_link) follows a circular arc tangent to its heading, so its chord points at
+    yaw + omega dt / 2 and has length 2 |v / omega| sin(|omega| dt / 2) (v dt when omega = 0);
+    the yaw advances by omega dt.
 
     Tolerance: Pinocchio's planar exp (pin 4.1) evaluates (1 - cos theta) / theta without a
     series for 1e-8 < |theta| < 1e-5 and drops it to 0 below, an error of at most ~5e-9 m per
@@ -225,7 +267,8 @@ def test_integrating_an_admissible_velocity_moves_along_the_heading(robot, reduc
     nu = np.zeros(reduced.n)
     nu[:2] = speed, omega
     q1 = pin.integrate(robot.model, q0, reduced.v_from_nu(nu) * dt)
-    x1, y1, yaw1 = robot.base_pose(q1)
+    x, y, yaw = robot.base.axle_pose(robot.base_pose(q0))
+    x1, y1, yaw1 = robot.base.axle_pose(robot.base_pose(q1))
     theta = omega * dt
     chord = speed * dt * (np.sinc(theta / (2 * np.pi)))  # 2 (v/omega) sin(theta/2)
     heading = yaw + theta / 2
@@ -339,7 +382,7 @@ def test_world_base_map_and_frame_jacobian_agree_with_finite_differences(robot):
     dt = 1e-7
     q2 = pin.integrate(robot.model, q, rc.v_from_nu(nu) * dt)
     rates = (robot.base_pose(q2) - robot.base_pose(q)) / dt
-    assert np.allclose(rates, base_velocity_map(0.8) @ nu[:2], atol=1e-5)
+    assert np.allclose(rates, base_velocity_map(0.8, robot.base.axle_offset) @ nu[:2], atol=1e-6)
     conf = Configuration(robot, q)
     J = conf.frame_jacobian("gripper_link")
     p0 = conf.frame_placement("gripper_link").translation

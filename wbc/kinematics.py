@@ -5,16 +5,26 @@ wheels, the URDF's links above it. ``T_a_b`` is the pose of frame b in frame a (
 ``aMb``). Frame poses and Jacobians at a configuration are answered by
 :class:`wbc.configuration.Configuration`; this module holds the maps that do not depend on q.
 
-A differential drive moves with a forward speed v [m/s] and a yaw rate omega [rad/s] only: it
-cannot slip sideways. In world coordinates
+A differential drive moves with a forward speed v [m/s] and a yaw rate omega [rad/s] only: its
+wheels cannot slip sideways where they touch the floor. That constraint holds on the wheels'
+contact line, below the axle's midpoint A, which for Fetch lies d = 1.2914 mm ahead of base_link's
+origin B along base_link's x (``robot.base.axle_offset``). The axle's midpoint is the unicycle:
+its velocity is v along the heading. base_link, a rigid point d behind it, moves with
 
-    (x_dot, y_dot, yaw_dot) = S(yaw) @ (v, omega),   S(yaw) = [[cos yaw, 0], [sin yaw, 0], [0, 1]],
+    v_B = v_A + omega z x (-d x_b) = v x_b - d omega y_b,   i.e.  (v_x, v_y) = (v, -d omega)
 
-and its wheels roll without slipping, w_r = (v + omega b/2) / r, w_l = (v - omega b/2) / r.
-Pinocchio's planar joint expresses the base velocity in the base frame, (v_x, v_y, omega), so in
-the model's tangent space the constraint is v_y = 0 and the wheel rates follow (v, omega): the
-map from the reduced velocities nu = (v, omega, the other joints' rates) to the model's
-velocity v = S nu is a constant matrix (:class:`ReducedCoordinates`), and S_dot = 0.
+in the base frame: base_link slips sideways by -d omega whenever the base turns (a turn in place
+sweeps base_link around a circle of radius d). In world coordinates
+
+    (x_dot, y_dot, yaw_dot) = S(yaw) @ (v, omega),
+    S(yaw) = [[cos yaw,  d sin yaw], [sin yaw, -d cos yaw], [0, 1]],
+
+and the wheels roll without slipping, w_r = (v + omega b/2) / r, w_l = (v - omega b/2) / r (v is
+the forward speed of every point of the base's x axis, the axle's included). Pinocchio's planar
+joint expresses the base velocity in the base frame, (v_x, v_y, omega), so in the model's tangent
+space the constraints are v_y = -d omega and the wheel rates from (v, omega): the map from the
+reduced velocities nu = (v, omega, the other joints' rates) to the model's velocity v = S nu is a
+constant matrix (:class:`ReducedCoordinates`), and S_dot = 0.
 """
 
 from __future__ import annotations
@@ -30,11 +40,14 @@ from wbc.robot import BASE_JOINT, Robot
 __all__ = ["ReducedCoordinates", "base_velocity_map", "lateral_velocity"]
 
 
-def base_velocity_map(yaw: float) -> np.ndarray:
-    """S(yaw): world-frame base rates (x_dot, y_dot, yaw_dot) = S @ (v, omega). Shape (3, 2)."""
+def base_velocity_map(yaw: float, axle_offset: float = 0.0) -> np.ndarray:
+    """S(yaw): world-frame rates of base_link (x_dot, y_dot, yaw_dot) = S @ (v, omega), with
+    base_link ``axle_offset`` d [m] behind the wheels' contact line (module docstring).
+    Shape (3, 2)."""
     yaw = finite_scalar("base_velocity_map: yaw [rad]", yaw)
     c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, 0.0], [s, 0.0], [0.0, 1.0]])
+    d = axle_offset
+    return np.array([[c, d * s], [s, -d * c], [0.0, 1.0]])
 
 
 @dataclass(frozen=True)
@@ -43,9 +56,10 @@ class ReducedCoordinates:
 
     For a differential-drive robot nu = (v [m/s], omega [rad/s], then the rate of every joint
     that is neither the base nor a wheel, in model order). The rows of S for the base are
-    (v_x, v_y, omega) = (v, 0, omega); for the wheels, each wheel's rate from (v, omega); for the
-    other joints, identity. A robot without a differential-drive base (fixed to the world) has
-    S = I and nu = v.
+    (v_x, v_y, omega) = (v, -d omega, omega), d = ``robot.base.axle_offset`` (no sideways slip
+    at the wheels' contact line, module docstring); for the wheels, each wheel's rate from
+    (v, omega); for the other joints, identity. A robot without a differential-drive base (fixed
+    to the world) has S = I and nu = v.
 
     Attributes:
         S: (nv, n_nu) constant matrix, read-only.
@@ -73,6 +87,7 @@ class ReducedCoordinates:
         idx = np.array([robot.joint_v(j).start for j in others], dtype=int)
         S = np.zeros((robot.nv, 2 + len(others)))
         S[sl_base.start, 0] = 1.0  # v_x = v
+        S[sl_base.start + 1, 1] = -base.axle_offset  # v_y = -d omega: no slip at the axle
         S[sl_base.start + 2, 1] = 1.0  # omega
         # Wheel rates are linear in (v, omega): take the columns from wheel_speeds.
         S[[v_r, v_l], 0] = base.wheel_speeds(1.0, 0.0)
@@ -124,6 +139,12 @@ class ReducedCoordinates:
         return rows, vals, cnt
 
 
-def lateral_velocity(robot: Robot, v: np.ndarray) -> float:
-    """Sideways speed of base_link, v_y in the base frame [m/s]; zero for admissible motion."""
-    return float(v[robot.joint_v(BASE_JOINT).start + 1])
+def lateral_velocity(robot: Robot, v: np.ndarray) -> np.ndarray | float:
+    """Sideways speed of the wheels' contact line, ``v_y + d omega`` in the base frame [m/s]
+    (v_y, omega of base_link; d = ``robot.base.axle_offset``); zero for admissible motion.
+    v may be one velocity (nv,) or rows of them (N, nv)."""
+    v = np.asarray(v, dtype=float)
+    i = robot.joint_v(BASE_JOINT).start
+    d = robot.base.axle_offset if robot.base is not None else 0.0
+    lateral = v[..., i + 1] + d * v[..., i + 2]
+    return float(lateral) if lateral.ndim == 0 else lateral

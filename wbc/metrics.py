@@ -8,7 +8,9 @@ Base tracking: the position error of base_link w.r.t. the reference, ``d = p - p
 expressed in the REFERENCE's heading frame: along-track ``e_a = cos(yaw_r) d_x + sin(yaw_r) d_y``
 (positive = ahead) and cross-track ``e_c = -sin(yaw_r) d_x + cos(yaw_r) d_y`` (positive = to the
 reference's left); the final pose error is against the last reference row (the goal once the
-trajectory has ended): ``|p - p_ref|`` [m] and ``wrap(yaw - yaw_r)`` [rad].
+trajectory has ended): ``|p - p_ref|`` [m] and ``wrap(yaw - yaw_r)`` [rad]. The lateral
+velocity is the sideways speed of the wheels' contact line, ``v_y + d omega`` (d the axle's
+offset ahead of base_link, :func:`wbc.kinematics.lateral_velocity`): 0 for a rolling drive.
 
 Clearance (:func:`clearance`): every logged frame checked by :mod:`wbc.collision.replay`: the
 minimum signed distance [m] of the robot's links to the world, of the held object to the world,
@@ -26,6 +28,7 @@ import numpy as np
 
 from wbc.angles import wrap_angle
 from wbc.errors import InvalidInputError
+from wbc.kinematics import lateral_velocity
 from wbc.log import RunLog
 from wbc.robot import BASE_JOINT, Robot
 
@@ -138,7 +141,7 @@ def base_tracking(robot: Robot, log: RunLog, ref_channel: str = "base_ref",
     c, s = np.cos(yawr), np.sin(yawr)
     along = c * dx + s * dy
     cross = -s * dx + c * dy
-    lateral = np.abs(log.v[:, robot.joint_v(BASE_JOINT).start + 1])
+    lateral = np.abs(lateral_velocity(robot, log.v))  # at the wheels' contact line
     return {
         "rms_cross_track_m": float(np.sqrt(np.mean(cross ** 2))),
         "max_cross_track_m": float(np.max(np.abs(cross))),

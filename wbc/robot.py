@@ -82,6 +82,21 @@ def wheel_speeds(v, omega, wheel_radius: float, wheel_separation: float) -> np.n
     return np.stack([w_r, w_l], axis=-1) if np.ndim(w_r) else np.array([w_r, w_l])
 
 
+def axle_pose(pose, axle_offset: float) -> np.ndarray:
+    """The pose (x, y, yaw) of the axle's midpoint on the floor from base_link's [m, rad]:
+    ``p_axle = p_base + d (cos yaw, sin yaw)``, d = axle_offset [m] (the axle ahead of base_link).
+    Arrays of poses broadcast (last axis)."""
+    pose = np.asarray(pose, dtype=float)
+    yaw = pose[..., 2]
+    return np.stack([pose[..., 0] + axle_offset * np.cos(yaw),
+                     pose[..., 1] + axle_offset * np.sin(yaw), yaw], axis=-1)
+
+
+def base_link_pose(pose_axle, axle_offset: float) -> np.ndarray:
+    """Inverse of :func:`axle_pose`: base_link's (x, y, yaw) from the axle midpoint's."""
+    return axle_pose(pose_axle, -axle_offset)
+
+
 @dataclass(frozen=True)
 class DiffDriveLimits:
     """Kinematic limits of a differential-drive base and the wheel geometry they depend on.
@@ -148,6 +163,10 @@ class DiffDriveBase:
         limits: The base's :class:`DiffDriveLimits` (with r and b).
         right_sign: +1 when a positive right-wheel joint rate drives the base forward, else -1.
         left_sign: The same for the left wheel.
+        axle_offset: d, how far the wheels' contact line (below the axle's midpoint) lies ahead
+            of base_link's origin along base_link's x [m] (Fetch: 1.2914 mm, the wheel joints'
+            x). The no-slip constraint holds on that line: base_link itself moves sideways at
+            v_y = -d omega (:mod:`wbc.kinematics`).
     """
 
     right_wheel: str
@@ -157,6 +176,7 @@ class DiffDriveBase:
     support_polygon: tuple[tuple[float, float], ...] = ()
     right_sign: float = 1.0
     left_sign: float = 1.0
+    axle_offset: float = 0.0
 
     @property
     def wheel_radius(self) -> float:
@@ -180,14 +200,31 @@ class DiffDriveBase:
         u_l = self.left_sign * np.asarray(w_left) * self.wheel_radius
         return 0.5 * (u_r + u_l), (u_r - u_l) / self.wheel_separation
 
+    def axle_pose(self, pose) -> np.ndarray:
+        """The axle midpoint's pose from base_link's (:func:`axle_pose`)."""
+        return axle_pose(pose, self.axle_offset)
+
+    def base_link_pose(self, pose_axle) -> np.ndarray:
+        """base_link's pose from the axle midpoint's (:func:`base_link_pose`)."""
+        return base_link_pose(pose_axle, self.axle_offset)
+
 
 @dataclass(frozen=True)
 class GripperSpec:
-    """Parallel gripper: finger joints and force limit."""
+    """Parallel gripper: finger joints, force limit, pad geometry.
+
+    Attributes:
+        fingers: The finger joints (right at +y of the gripper frame, left at -y).
+        max_effort: Force limit per finger [N].
+        finger_pad_offset: |y| of a pad's inner face at the finger's zero position [m].
+        pad_size: The inner face's (length along the gripper's x, height along z) [m], centred
+            on the gripper frame's x-z origin.
+    """
 
     fingers: tuple[str, ...]
     max_effort: float  # [N] per finger
     finger_pad_offset: float = 0.0  # [m] |y| of a finger's zero position in the gripper frame
+    pad_size: tuple[float, float] = (0.06, 0.03)  # [m]
 
 
 @dataclass(frozen=True)
@@ -633,7 +670,8 @@ def _robot_from_yaml(yaml_path: Path) -> Robot:
             limits=limits,
             support_polygon=_support_polygon(b.get("support_polygon"), yaml_path),
             right_sign=_wheel_sign(model, right),
-            left_sign=_wheel_sign(model, left))
+            left_sign=_wheel_sign(model, left),
+            axle_offset=_axle_offset(model, right, left, wheel_radius, yaml_path))
         groups["base"] = _make_group(model, "base", (right, left))
 
     group_desc = desc.get("groups") or {}
@@ -665,7 +703,8 @@ def _robot_from_yaml(yaml_path: Path) -> Robot:
 
     gripper = None
     if "gripper" in desc:
-        g = r.mapping(desc["gripper"], "gripper", {"fingers", "max_effort", "finger_pad_offset"},
+        g = r.mapping(desc["gripper"], "gripper",
+                      {"fingers", "max_effort", "finger_pad_offset", "pad_size"},
                       {"fingers", "max_effort"})
         fingers = tuple(check_joint(f, f"gripper.fingers[{k}]")
                         for k, f in enumerate(r.items(g["fingers"], "gripper.fingers", 8)))
@@ -674,7 +713,9 @@ def _robot_from_yaml(yaml_path: Path) -> Robot:
         gripper = GripperSpec(
             fingers=fingers, max_effort=r.positive(g["max_effort"], "gripper.max_effort", 1.0e4),
             finger_pad_offset=r.number(g.get("finger_pad_offset", 0.0),
-                                       "gripper.finger_pad_offset", 0.0, 1.0))
+                                       "gripper.finger_pad_offset", 0.0, 1.0),
+            pad_size=r.vector(g.get("pad_size", GripperSpec.pad_size), "gripper.pad_size", 2,
+                              positive=True, bound=1.0))
 
     manipulation = None
     if "manipulation" in desc:
@@ -770,6 +811,29 @@ def _make_group(model: pin.Model, name: str, joints: tuple[str, ...]) -> JointGr
         idx_q=np.array([model.joints[i].idx_q for i in ids], dtype=int),
         idx_v=np.array([model.joints[i].idx_v for i in ids], dtype=int),
         nq=int(sum(model.joints[i].nq for i in ids)))
+
+
+def _axle_offset(model: pin.Model, right: str, left: str, radius: float, yaml_path) -> float:
+    """The x of the wheel axle's midpoint in base_link [m] (the contact line lies below it).
+
+    Raises:
+        RobotDescriptionError: The two wheel joints are not coaxial (different x or z), or the
+            axle's height is not the wheel radius (the wheels would float above or sink into the
+            floor base_link stands on) by more than 0.1 mm.
+    """
+    p_r = model.jointPlacements[model.getJointId(right)].translation
+    p_l = model.jointPlacements[model.getJointId(left)].translation
+    if abs(p_r[0] - p_l[0]) > 1e-9 or abs(p_r[2] - p_l[2]) > 1e-9:
+        raise RobotDescriptionError(
+            f"{yaml_path}: wheel joints {right!r} at {p_r.round(6).tolist()} and {left!r} at "
+            f"{p_l.round(6).tolist()} are not on one axle (x and z must agree)")
+    z_axle = 0.5 * (p_r[2] + p_l[2])
+    if abs(z_axle - radius) > 1e-4:
+        raise RobotDescriptionError(
+            f"{yaml_path}: base.wheel_radius is {radius:g} m but the wheel axle stands "
+            f"{z_axle:g} m above base_link: base_link must be on the floor, the axle one wheel "
+            "radius above it")
+    return float(0.5 * (p_r[0] + p_l[0]))
 
 
 def _wheel_sign(model: pin.Model, wheel: str) -> float:

@@ -6,26 +6,26 @@
 <robot name="fetch">
   <link name="base_link">
     <inertial>
-      <origin xyz="-0.0036 0.0 0.0014" rpy="0 0 0"/>
+      <origin xyz="-0.0036 0.0 0.007375" rpy="0 0 0"/>
       <mass value="70.1294"/>
       <inertia ixx="1.225" ixy="0.0099" ixz="0.0062" iyy="1.2853" iyz="-0.0034" izz="0.987"/>
     </inertial>
     <visual name="base_link_body">
-      <origin xyz="0 0 0.19" rpy="0 0 0"/>
+      <origin xyz="0 0 0.195975" rpy="0 0 0"/>
       <geometry><cylinder radius="0.28" length="0.34"/></geometry>
       <material name="base_link_body_colour"><color rgba="0.356 0.361 0.376 1"/></material>
     </visual>
     <collision name="base_link_body">
-      <origin xyz="0 0 0.19" rpy="0 0 0"/>
+      <origin xyz="0 0 0.195975" rpy="0 0 0"/>
       <geometry><cylinder radius="0.28" length="0.34"/></geometry>
     </collision>
     <visual name="base_link_top_front">
-      <origin xyz="0.2 0 0.37" rpy="0 0 0"/>
+      <origin xyz="0.2 0 0.375975" rpy="0 0 0"/>
       <geometry><box size="0.1 0.3 0.04"/></geometry>
       <material name="base_link_top_front_colour"><color rgba="0.15 0.15 0.15 1"/></material>
     </visual>
     <collision name="base_link_top_front">
-      <origin xyz="0.2 0 0.37" rpy="0 0 0"/>
+      <origin xyz="0.2 0 0.375975" rpy="0 0 0"/>
       <geometry><box size="0.1 0.3 0.04"/></geometry>
     </collision>
   </link>
@@ -367,21 +367,21 @@
   <joint name="r_wheel_joint" type="continuous">
     <parent link="base_link"/>
     <child link="r_wheel_link"/>
-    <origin xyz="0.0012914 -0.18738 0.055325" rpy="0 0 0"/>
+    <origin xyz="0.0012914 -0.18738 0.0613" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit effort="8.85" velocity="17.4"/>
   </joint>
   <joint name="l_wheel_joint" type="continuous">
     <parent link="base_link"/>
     <child link="l_wheel_link"/>
-    <origin xyz="0.0012914 0.18738 0.055325" rpy="0 0 0"/>
+    <origin xyz="0.0012914 0.18738 0.0613" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit effort="8.85" velocity="17.4"/>
   </joint>
   <joint name="torso_lift_joint" type="prismatic">
     <parent link="base_link"/>
     <child link="torso_lift_link"/>
-    <origin xyz="-0.086875 0 0.37743" rpy="0 0 0"/>
+    <origin xyz="-0.086875 0 0.383405" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="0" upper="0.38615" effort="450.0" velocity="0.1"/>
     <dynamics damping="100.0"/>
@@ -490,17 +490,17 @@
   <joint name="estop_joint" type="fixed">
     <parent link="base_link"/>
     <child link="estop_link"/>
-    <origin xyz="-0.12465 0.23892 0.31127" rpy="1.5708 0 0"/>
+    <origin xyz="-0.12465 0.23892 0.317245" rpy="1.5708 0 0"/>
   </joint>
   <joint name="laser_joint" type="fixed">
     <parent link="base_link"/>
     <child link="laser_link"/>
-    <origin xyz="0.235 0 0.2878" rpy="3.14159265359 0 0"/>
+    <origin xyz="0.235 0 0.293775" rpy="3.14159265359 0 0"/>
   </joint>
   <joint name="torso_fixed_joint" type="fixed">
     <parent link="base_link"/>
     <child link="torso_fixed_link"/>
-    <origin xyz="-0.086875 0 0.377425" rpy="0 0 0"/>
+    <origin xyz="-0.086875 0 0.3834" rpy="0 0 0"/>
   </joint>
   <joint name="head_camera_joint" type="fixed">
     <parent link="head_tilt_link"/>

@@ -38,6 +38,7 @@ gripper:
   fingers: [r_gripper_finger_joint, l_gripper_finger_joint]
   max_effort: 60.0              # [N] per finger
   finger_pad_offset: 0.0        # [m] inner pad face at |y| = offset + q_finger in gripper_link
+  pad_size: [0.06, 0.03]        # [m] inner pad face: length along gripper x, height along z
 
 manipulation:                   # how this robot picks and places (wbc.task), lengths in [m]
   reach_distance: 0.72          # horizontal base_link -> object distance a pick's standoff aims for

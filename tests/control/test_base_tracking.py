@@ -12,6 +12,7 @@ from wbc.control.base_tracking import BaseTracker, KanayamaGains, tracking_error
 from wbc.control.compose import compose
 from wbc.control.pid import JointPID
 from wbc.errors import InvalidInputError, UnknownNameError
+from wbc.kinematics import lateral_velocity
 from wbc.sim.simulator import Simulator
 from wbc.state import State
 
@@ -49,7 +50,7 @@ def _drive(robot, tracker, q0, duration):
         x, y, yaw = tracker.trajectory.sample(state.t)[:3]
         bx, by, _ = robot.base_pose(state.q)
         cross.append(-math.sin(yaw) * (bx - x) + math.cos(yaw) * (by - y))
-        lateral.append(abs(state.v[1]))
+        lateral.append(abs(lateral_velocity(robot, state.v)))  # at the contact line
     return sim, np.array(cross), max(lateral)
 
 

@@ -10,6 +10,7 @@ from wbc.control.base_tracking import BaseTracker
 from wbc.control.compose import compose
 from wbc.control.pid import JointPID
 from wbc.errors import InvalidInputError, UnknownNameError
+from wbc.kinematics import lateral_velocity
 from wbc.planning.quintic import JointTrajectory
 from wbc.references import Hold
 from wbc.sim.simulator import Simulator
@@ -42,7 +43,7 @@ def test_holds_the_pose_it_starts_in_against_gravity(robot):
     pid = JointPID(robot, "torso+arm+head+gripper")  # reference None: hold the first state
     sim, state = _run(robot, pid, q0, 1.0)
     assert np.abs(pid.last_error).max() < 2e-3
-    assert abs(state.v[1]) == 0.0
+    assert lateral_velocity(robot, state.v) == 0.0
 
 
 def test_gravity_feedforward_matters(robot):

@@ -9,7 +9,7 @@ import pytest
 import wbc
 from wbc.configuration import Configuration
 from wbc.errors import InvalidInputError, SimulationDiverged
-from wbc.kinematics import ReducedCoordinates
+from wbc.kinematics import ReducedCoordinates, lateral_velocity
 from wbc.log import RunLog
 from wbc.robot import Robot
 from wbc.sim.simulator import SimOptions, Simulator
@@ -62,7 +62,7 @@ def test_no_lateral_slip_and_rolling_without_slip_while_driving_and_swinging(rob
         tau[i_r], tau[i_l] = 6.0, 2.0 + 4.0 * np.sin(3 * t)  # drive and turn
         tau[arm] = 20.0 * np.sin(5 * t + np.arange(len(arm)))  # swing the arm
         state = sim.step(tau)
-        lateral.append(abs(state.v[1]))
+        lateral.append(abs(lateral_velocity(robot, state.v)))  # at the contact line
         # wheel rates are exactly those of rolling without slip
         w = robot.base.wheel_speeds(state.v[0], state.v[2])
         np.testing.assert_allclose(state.v[[i_r, i_l]], w, atol=1e-12)
@@ -82,7 +82,7 @@ def test_arm_motion_pushes_the_base(robot):
         sim.step(tau)
     assert sim.v[i_pan] > 0.5
     assert sim.v[2] < -0.01  # reaction: base yaw rate opposite to the arm's
-    assert abs(sim.v[1]) <= 1e-12
+    assert abs(lateral_velocity(robot, sim.v)) <= 1e-12
 
 
 def test_reduced_dynamics_match_pinocchio_aba_with_a_workless_constraint_force(robot):
@@ -103,7 +103,7 @@ def test_reduced_dynamics_match_pinocchio_aba_with_a_workless_constraint_force(r
         f = pin.crba(sim.model, data, q) @ a + pin.nonLinearEffects(sim.model, data, q, v) - tau
         np.testing.assert_allclose(S.T @ f, 0.0, atol=1e-9)
         np.testing.assert_allclose(pin.aba(sim.model, data, q, v, tau + f), a, atol=1e-8)
-        assert abs(a[1]) < 1e-12  # no lateral acceleration
+        assert abs(lateral_velocity(robot, a)) < 1e-12  # no sideways acceleration at the axle
 
 
 def test_full_robot_matches_rk4_of_the_same_reduced_dynamics(robot):
@@ -324,7 +324,7 @@ def test_hard_stop_impact_only_loses_energy(robot):
     assert sim.q[robot.joint_q("elbow_flex_joint").start] == pytest.approx(2.251)
     ke1 = sim.energy()[0]
     assert ke1 < ke0  # the stop absorbed the elbow's velocity into it
-    assert abs(sim.v[1]) <= 1e-12
+    assert abs(lateral_velocity(robot, sim.v)) <= 1e-12
 
 
 # --------------------------------------------------------------------------- payload
@@ -409,7 +409,7 @@ def test_reset_validates_and_makes_v_admissible(robot):
     v = np.zeros(robot.nv)
     v[0], v[1], v[2] = 0.5, 0.3, 0.2
     state = sim.reset(robot.pose("tuck"), v)
-    assert state.v[1] == 0.0 and state.v[0] == 0.5 and state.v[2] == 0.2
+    assert state.v[1] == -robot.base.axle_offset * 0.2 and state.v[0] == 0.5 and state.v[2] == 0.2
     i_r, i_l = _v(robot, robot.base.right_wheel), _v(robot, robot.base.left_wheel)
     np.testing.assert_allclose(state.v[[i_r, i_l]], robot.base.wheel_speeds(0.5, 0.2))
     bad = robot.pose("tuck")

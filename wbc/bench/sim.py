@@ -114,7 +114,8 @@ def base_route(robot: Robot):
     start, goal = (1.0, 1.0, 0.0), (8.0, 4.3, 0.0)
     route = plan_world(inflated, start[:2], goal[:2])
     traj = plan_base_trajectory(inflated, start, goal, route, base.limits,
-                                PathOptions(turn_in_place_threshold_rad=math.radians(100.0)))
+                                PathOptions(turn_in_place_threshold_rad=math.radians(100.0)),
+                                axle_offset=base.axle_offset)
     return traj, grid, route
 
 

@@ -29,7 +29,7 @@ import numpy as np
 from wbc.cli.scenarios import load
 from wbc.errors import InvalidInputError
 from wbc.planning.astar import PlanResult, compare_heuristics, plan_world, plot_comparison
-from wbc.planning.base_path import BaseTrajectory, build_path, time_parameterise
+from wbc.planning.base_path import BaseTrajectory, plan_base_trajectory
 from wbc.planning.grid import OccupancyGrid
 from wbc.planning.world_grid import grid_from_world
 from wbc.robot import Robot, load_robot
@@ -102,6 +102,7 @@ def plan_legs(s: Scenario) -> tuple[list[Leg], OccupancyGrid, OccupancyGrid]:
     start = np.array(s.robot.start, dtype=float)
     q_rest = robot.pose(s.robot.pose)
     legs = []
+    base = robot.mobile_base()
     for name, goal_fn in goals:
         ctx.observe(State(0.0, robot.with_base_pose(q_rest, *start), np.zeros(robot.nv)))
         try:
@@ -110,9 +111,9 @@ def plan_legs(s: Scenario) -> tuple[list[Leg], OccupancyGrid, OccupancyGrid]:
             result = plan_world(inflated, start[:2], goal[:2], **options)
         except ValueError as exc:
             raise InvalidInputError(f"{s.path}: {name}: {exc}") from exc
-        path = build_path(inflated, tuple(start), tuple(goal), result.path_world)
         legs.append(Leg(name, start.copy(), goal, result,
-                        time_parameterise(path, robot.mobile_base().limits)))
+                        plan_base_trajectory(inflated, start, goal, result.path_world,
+                                             base.limits, axle_offset=base.axle_offset)))
         start = goal
     return legs, grid, inflated
 

@@ -11,6 +11,11 @@ Cascade, as on the robot (cmd_vel at 200 Hz, wheel velocity loops at 1 kHz):
 3. Inner loop every call: the wheel velocity PI
    (:class:`~wbc.control.wheel_velocity.WheelVelocityPI`), saturated at the effort limit.
 
+The laws act on the drive's unicycle point, the midpoint of the wheels' contact line (``d =
+robot.base.axle_offset`` ahead of base_link, :mod:`wbc.kinematics`): the measured and the
+reference base_link poses are both moved there (``robot.base.axle_pose``) before the errors are
+formed, so (v, omega) is a unicycle's command for the point that moves like one.
+
 Tracking laws (errors in the ROBOT frame)::
 
     e_x     =  cos(yaw) (x_r - x) + sin(yaw) (y_r - y)          [m]  along the robot's heading
@@ -47,8 +52,8 @@ from wbc.errors import InvalidInputError, UnknownNameError
 from wbc.robot import BASE_JOINT, Robot
 from wbc.state import State
 
-__all__ = ["BaseTracker", "HeadingPIDGains", "KanayamaGains", "WheelPIGains", "kanayama_twist",
-           "tracking_errors"]
+__all__ = ["BaseTracker", "HeadingPIDGains", "KanayamaGains", "WheelPIGains", "at_axle",
+           "kanayama_twist", "tracking_errors"]
 
 LAWS = ("kanayama", "pid")
 
@@ -113,6 +118,13 @@ def tracking_errors(pose, reference) -> tuple[float, float, float]:
     dx, dy = reference[0] - x, reference[1] - y
     c, s = math.cos(yaw), math.sin(yaw)
     return c * dx + s * dy, -s * dx + c * dy, wrap_angle(reference[2] - yaw)
+
+
+def at_axle(base, pose) -> tuple:
+    """A base_link pose or reference ``(x, y, yaw[, v, omega])`` moved to the axle's midpoint
+    (:meth:`wbc.robot.DiffDriveBase.axle_pose`), the point the laws steer."""
+    x, y, yaw = base.axle_pose(pose[:3])
+    return (float(x), float(y), float(yaw), *pose[3:])
 
 
 def kanayama_twist(pose, reference, gains: KanayamaGains) -> tuple[float, float]:
@@ -204,9 +216,11 @@ class BaseTracker:
         self.reference = None
 
     def pose(self, q: np.ndarray) -> tuple[float, float, float]:
-        """The base pose (x [m], y [m], yaw [rad]) in the world read from the full q."""
+        """The axle midpoint's (x, y, yaw) [m, rad] at q (the unicycle point, module docstring)."""
         i = self._iq
-        return q[i], q[i + 1], math.atan2(q[i + 3], q[i + 2])
+        c, s = q[i + 2], q[i + 3]
+        d = self.base.axle_offset
+        return q[i] + d * c, q[i + 1] + d * s, math.atan2(s, c)
 
     # ----------------------------------------------------------------- outer loop
     def twist(self, t: float, pose, reference) -> tuple[float, float]:
@@ -259,7 +273,8 @@ class BaseTracker:
         if outer:
             ref = self._sampler.sample(t)
             self.reference = ref
-            self.twist_command = self.saturate(*self.twist(t, self.pose(q), ref))
+            self.twist_command = self.saturate(*self.twist(t, self.pose(q),
+                                                           at_axle(self.base, ref)))
             self.wheel_speed_ref = tuple(self.base.wheel_speeds(*self.twist_command))
         return self._wheels.command(t, v, self.wheel_speed_ref)
 

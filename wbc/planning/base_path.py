@@ -69,7 +69,7 @@ from wbc.planning.grid import (
     _point_free,
     _segment_free,
 )
-from wbc.robot import DiffDriveLimits
+from wbc.robot import DiffDriveLimits, axle_pose, base_link_pose
 
 __all__ = [
     "BasePath",
@@ -694,11 +694,16 @@ class BaseTrajectory:
 
     Made by :func:`time_parameterise` (or :func:`plan_base_trajectory`); equality is identity.
 
+    The path is the one of the drive's unicycle point, the midpoint of the wheels' contact line;
+    :meth:`sample` answers for base_link, ``axle_offset`` d behind it along the heading
+    (``p_base = p_axle - d (cos yaw, sin yaw)``, :mod:`wbc.kinematics`), with the same (v, omega).
+
     Attributes:
-        path: The geometric :class:`BasePath`.
+        path: The geometric :class:`BasePath` (of the axle's midpoint).
         limits: The :class:`DiffDriveLimits` it was timed for.
         t0: Start time [s].
         duration: Total duration [s].
+        axle_offset: d [m] (0: base_link is the unicycle point).
     """
 
     path: BasePath
@@ -707,6 +712,7 @@ class BaseTrajectory:
     duration: float
     _profiles: tuple = field(repr=False)
     _starts: np.ndarray = field(repr=False)
+    axle_offset: float = 0.0
 
     @property
     def t_end(self) -> float:
@@ -746,10 +752,12 @@ class BaseTrajectory:
                 vals = self._profiles[j].sample(tau[m] - self._starts[j])
                 for o, val in zip(out, vals, strict=True):
                     o[m] = val
+        if self.axle_offset:  # the axle's midpoint -> base_link
+            out[0], out[1], _ = base_link_pose(np.stack(out[:3], axis=-1), self.axle_offset).T
         return tuple(float(o[0]) for o in out) if scalar else tuple(out)
 
     def sample(self, t):
-        """(x [m], y [m], yaw [rad], v [m/s], omega [rad/s]) at time(s) ``t`` [s].
+        """(x [m], y [m], yaw [rad], v [m/s], omega [rad/s]) of base_link at time(s) ``t`` [s].
 
         Vectorised: arrays of shape ``(len(t),)`` for an array ``t``, floats for a scalar.
         Before ``t0`` the start pose at rest, after the end the goal pose at rest (yaw
@@ -768,16 +776,19 @@ class BaseTrajectory:
 
 
 def time_parameterise(
-    path: BasePath, limits: DiffDriveLimits, t0: float = 0.0, ds: float = 0.005
+    path: BasePath, limits: DiffDriveLimits, t0: float = 0.0, ds: float = 0.005,
+    axle_offset: float = 0.0,
 ) -> BaseTrajectory:
     """Time the path under the diff-drive limits (see the module docstring).
 
     Args:
-        path: From :func:`build_path`.
+        path: From :func:`build_path`, for the axle's midpoint (its start and goal from
+            ``DiffDriveBase.axle_pose`` of base_link's).
         limits: :class:`DiffDriveLimits`.
         t0: Start time [s].
         ds: Largest arc-length step of the speed-profile grid [m] (each path piece gets at least
             one interval; finer is closer to time-optimal and slower to compute).
+        axle_offset: d [m], base_link behind the axle (``robot.base.axle_offset``).
 
     Returns:
         The :class:`BaseTrajectory`.
@@ -801,7 +812,8 @@ def time_parameterise(
     durations = np.array([p.duration for p in profiles])
     starts = np.concatenate([[0.0], np.cumsum(durations)])
     starts.setflags(write=False)
-    return BaseTrajectory(path, limits, t0, float(starts[-1]), tuple(profiles), starts[:-1])
+    return BaseTrajectory(path, limits, t0, float(starts[-1]), tuple(profiles), starts[:-1],
+                          float(axle_offset))
 
 
 def plan_base_trajectory(
@@ -813,18 +825,22 @@ def plan_base_trajectory(
     options: PathOptions | None = None,
     t0: float = 0.0,
     ds: float = 0.005,
+    axle_offset: float = 0.0,
 ) -> BaseTrajectory:
-    """:func:`build_path` then :func:`time_parameterise`.
+    """:func:`build_path` for the axle's midpoint then :func:`time_parameterise`.
 
     Args:
         grid_inflated: Occupancy grid inflated by the robot radius.
-        pose_start: Start pose of the base (x [m], y [m], yaw [rad]) in the world frame.
-        pose_goal: Goal pose of the base (x [m], y [m], yaw [rad]) in the world frame.
+        pose_start: Start pose of base_link (x [m], y [m], yaw [rad]) in the world frame.
+        pose_goal: Goal pose of base_link (x [m], y [m], yaw [rad]) in the world frame.
         route: A* ``PlanResult``, ``(N, 2)`` world polyline [m], or None.
         limits: :class:`DiffDriveLimits`.
         options: :class:`PathOptions`.
         t0: Start time [s].
         ds: Speed-profile grid step [m].
+        axle_offset: d [m], base_link behind the axle (``robot.base.axle_offset``).
     """
-    path = build_path(grid_inflated, pose_start, pose_goal, route, options)
-    return time_parameterise(path, limits, t0=t0, ds=ds)
+    start = tuple(axle_pose(_pose("pose_start", pose_start), axle_offset))
+    goal = tuple(axle_pose(_pose("pose_goal", pose_goal), axle_offset))
+    path = build_path(grid_inflated, start, goal, route, options)
+    return time_parameterise(path, limits, t0=t0, ds=ds, axle_offset=axle_offset)

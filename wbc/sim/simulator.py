@@ -5,10 +5,11 @@ Model and constraint
 The state is the full Pinocchio model's ``(q, v)`` (planar base, wheels, torso, arm, head,
 fingers). Its unconstrained dynamics are ``M(q) v_dot + h(q, v) = tau + A(q)^T lambda`` with
 ``h = C(q, v) v + g(q)`` (Pinocchio's nonLinearEffects) and ``lambda`` the contact forces of the
-floor on the wheels. A differential drive cannot slip sideways (the lateral velocity of base_link
-in the base frame, ``v_y``, is 0) and its wheels roll without slipping (each wheel's rate is
-fixed by the base's forward speed v and yaw rate omega). In Pinocchio's local tangent space both
-constraints are linear with CONSTANT coefficients, so every admissible velocity is
+floor on the wheels. A differential drive cannot slip sideways where its wheels touch the floor
+(the lateral velocity of the contact line's midpoint, ``v_y + d omega`` in the base frame with d
+the axle's offset ahead of base_link, is 0) and its wheels roll without slipping (each wheel's
+rate is fixed by the base's forward speed v and yaw rate omega). In Pinocchio's local tangent
+space both constraints are linear with CONSTANT coefficients, so every admissible velocity is
 ``v = S nu`` with ``nu = (v, omega, rates of the other joints)`` and a constant ``S`` (nv x n_nu,
 :class:`wbc.kinematics.ReducedCoordinates`), hence ``v_dot = S nu_dot`` (``S_dot = 0``).
 
@@ -20,13 +21,14 @@ dynamics onto the admissible directions removes lambda exactly:
     S^T M S nu_dot = S^T (tau - h)                                   (reduced dynamics)
 
 M_r = S^T M S is symmetric positive definite (S has full column rank), so nu_dot is unique.
-Integrating nu and mapping back with ``v = S nu`` keeps ``v_y = 0`` and the wheel rates equal to
-``(v +- omega b/2) / r`` at every step, to round-off: no lateral slip and rolling without
+Integrating nu and mapping back with ``v = S nu`` keeps ``v_y = -d omega`` and the wheel rates
+equal to ``(v +- omega b/2) / r`` at every step, to round-off: no lateral slip and rolling without
 slipping hold by construction, not by a penalty or a stabilisation. The wheel torques drive the
 base through ``S^T tau`` (their column entries in S are the wheel rates per unit v and omega), and
 the arm and the base push on each other through the off-diagonal blocks of M_r (e.g. a fast arm
-swing yaws the base). The constraint is imposed at base_link's origin, as in
-:mod:`wbc.kinematics` (the wheel axle of the Fetch model sits 1.3 mm ahead of it).
+swing yaws the base). The constraint is imposed on the wheels' contact line, as in
+:mod:`wbc.kinematics` (the Fetch model's axle sits 1.2914 mm ahead of base_link, so base_link
+itself moves sideways at -d omega while the base turns).
 
 A model without a differential-drive base (a bare URDF, fixed to the world) uses ``S = I``.
 
@@ -361,7 +363,7 @@ class Simulator(PayloadMixin):
     def reset(self, q: np.ndarray | None = None, v: np.ndarray | None = None,
               t: float = 0.0) -> State:
         """Set the state. v is made admissible: the base's (v_x, omega) and the joints' rates
-        are kept, v_y is dropped and the wheel rates follow from (v_x, omega).
+        are kept, v_y follows from omega (-d omega) and the wheel rates from (v_x, omega).
 
         Raises:
             InvalidInputError: Wrong sizes, non-finite values, or q beyond a joint limit by
