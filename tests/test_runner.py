@@ -5,9 +5,12 @@ from pathlib import Path
 
 import pytest
 import yaml
+from contact_check import check_zone_claims, pad_penetration
 
+import wbc
 from wbc import scenario
 from wbc.cli import main as wbc_main
+from wbc.log import RunLog
 from wbc.runner import run
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -21,6 +24,13 @@ PICK_PLACE_STATES = [
     "place/retreat", "place/tuck",
     "done",
 ]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def zone_claims():
+    """Every run in this module checks its report's in-zone claims against its log."""
+    with pytest.MonkeyPatch.context() as mp:
+        yield check_zone_claims(mp)
 
 
 @pytest.fixture(scope="module")
@@ -50,6 +60,31 @@ def test_demo_picks_the_box_and_places_it_in_the_bin(demo):
     times = [(row["t_start"], row["t_end"]) for row in report.fsm]
     assert all(a <= b for a, b in times)
     assert all(times[k][1] == pytest.approx(times[k + 1][0]) for k in range(len(times) - 1))
+
+
+def test_demo_pads_never_enter_the_box_in_any_logged_frame(demo):
+    """coal's signed distance between the finger links' collision boxes and the box, at every
+    frame of the saved log (100 Hz, the whole run)."""
+    result, out = demo
+    log = RunLog.load(out / "log.npz")
+    assert len(log) > 5000
+    worst = pad_penetration(wbc.load_robot("fetch"), log, scenario.load(DEMO).world())
+    assert worst["box_1"] <= 1e-3, worst
+    assert "grasp of 'box_1' missed" not in " ".join(t for _, t in result.report.events)
+
+
+def test_demo_with_pid_arm_control_completes(tmp_path):
+    def pid(doc):
+        doc["control"]["arm"] = "pid"
+    result = run(scenario.load(variant(tmp_path, pid)))
+    assert result.report.success, result.report.failure_reason
+    assert result.report.objects["box_1"]["in_zone"] == "bin_1"
+    worst = pad_penetration(result.context.robot, result.log, scenario.load(DEMO).world())
+    assert worst["box_1"] <= 1e-3, worst
+
+
+def test_in_zone_claims_were_checked_against_the_logs(zone_claims, demo):
+    assert len(zone_claims) >= 1 and zone_claims[0]["box_1"]["in_zone"] == "bin_1"
 
 
 def test_demo_tracks_well_and_never_slips_sideways(demo):
@@ -89,6 +124,7 @@ def test_too_little_effort_slips_and_fails_honestly(tmp_path):
     r = result.report
     assert not r.success
     assert "slipped" in r.failure_reason and "3.6 N" in r.failure_reason
+    assert "effort" in r.failure_reason  # what to change
     assert r.fsm[-1]["state"] == "failed"
     assert r.objects["box_1"]["in_zone"] is None
 
@@ -105,7 +141,7 @@ def test_unreachable_object_fails_with_a_reason_and_exit_code_1(tmp_path, capsys
     assert code == 1
     report = json.loads((tmp_path / "out" / "report.json").read_text())
     assert not report["success"]
-    assert "no IK solution" in report["failure_reason"]
+    assert "beyond the arm's reach" in report["failure_reason"]  # and says why
     assert report["fsm"][-1]["state"] == "failed"
     assert "FAILED" in capsys.readouterr().out
 

@@ -38,6 +38,8 @@ from wbc.task.context import TaskContext
 from wbc.task.fsm import FAILED, StateMachine
 from wbc.task.pick_place import build_task
 
+LEFT_PADS = 1e-3  # [m] a held object with a pad farther than this off its surface is lost
+
 
 @dataclass
 class RunResult:
@@ -165,17 +167,22 @@ def _state_fraction(fsm: StateMachine, state_index: dict[str, int]) -> float:
 
 
 def _monitor_grasp(ctx: TaskContext, fsm: StateMachine) -> None:
-    """While holding: the grasp must keep holding (the effort may be too small). A commanded
-    opening is a release, not a slip."""
+    """While holding, the grasp must keep holding: friction against the weight (the effort may
+    be too small), both pads on the object. A commanded opening is a release, not a loss."""
     gripper = ctx.gripper
     if ctx.held is None or gripper is None or fsm.finished or gripper.cmd.position > 0.0:
         return
     obj = ctx.world.objects[ctx.held]
     check = grasp_check(obj, gripper.squeeze_force())
-    if not check.holds:
-        name = ctx.env.detach()
-        ctx.note(ctx.state.t, f"{name!r} slipped out of the gripper")
-        fsm.abort(ctx, ctx.state.t, check.reason)
+    clearance = ctx.env.pad_clearance(ctx.held)
+    if check.holds and clearance is not None and clearance <= LEFT_PADS:
+        return
+    reason = (check.reason if not check.holds else
+              f"object {obj.name!r} left the pads (the farther pad "
+              f"{'misses it' if clearance is None else f'is {1e3 * clearance:.1f} mm off it'})")
+    name = ctx.env.detach()
+    ctx.note(ctx.state.t, f"lost {name!r}: {reason}")
+    fsm.abort(ctx, ctx.state.t, reason)
 
 
 def _meta(robot: Robot, scenario: Scenario, fsm, arm_joints) -> dict:
@@ -217,7 +224,7 @@ def _report(scenario: Scenario, ctx: TaskContext, fsm, log: RunLog, success: boo
         T = obj.T_world_object
         pose = np.concatenate([T.translation, pin.Quaternion(T.rotation).coeffs()])
         objects[name] = {"final_pose": [round(float(x), 6) for x in pose],
-                         "in_zone": ctx.world.zone_of(name)}
+                         "in_zone": ctx.env.in_zone(name)}
     fsm_rows = [{"state": tr.state, "t_start": round(tr.t_start, 4),
                  "t_end": None if tr.t_end is None else round(tr.t_end, 4),
                  "outcome": tr.outcome} for tr in fsm.log]

@@ -3,8 +3,9 @@
 All poses are in the world frame (REP-103, z up, the floor at z = 0). A shelf is a box-shaped
 frame open on one side (its local +x, the side the robot reaches in from) with horizontal boards
 at given heights. Objects are boxes or cylinders (axis along their local z) resting on a surface
-or held by the gripper. A drop zone is an axis-aligned region (a bin's inside) objects are placed
-into.
+or held by the gripper. A drop zone is an axis-aligned region (a bin's inside, walls of a given
+height and thickness around it) objects are placed into; an object is in it when its footprint
+is inside the walls and its bottom between the zone's floor and the rim.
 
 This module is below every layer (planning, control, task, sim read it); how objects move when
 grasped, carried and released is the simulator's business (:mod:`wbc.sim.objects`), which
@@ -126,13 +127,19 @@ class WorldObject:
         """Half its extent along local z [m] (the axis standing upright)."""
         return 0.5 * (self.size[2] if self.shape == "box" else self.size[1])
 
-    def width_across(self, axis_world: np.ndarray) -> float:
-        """Extent of the object along a horizontal world direction [m] (grasp width)."""
-        a = np.asarray(axis_world, dtype=float)
-        a_local = self.T_world_object.rotation.T @ (a / np.linalg.norm(a))
-        if self.shape == "cylinder":
-            return 2.0 * self.size[0]
-        return float(np.sum(np.abs(a_local) * np.asarray(self.size)))
+    def corners(self) -> np.ndarray:
+        """(k, 3) points of the object's hull in the world [m]: a box's 8 vertices, a cylinder's
+        two caps as 16-gons (circumscribed, so the hull covers the cylinder)."""
+        if self.shape == "box":
+            half = 0.5 * np.asarray(self.size, dtype=float)
+            local = np.array([(a, b, c) for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]) * half
+        else:
+            r, h = self.size
+            a = np.linspace(0.0, 2 * np.pi, 16, endpoint=False)
+            ring = np.stack([np.cos(a), np.sin(a)], axis=1) * r / np.cos(np.pi / 16)
+            local = np.vstack([np.column_stack([ring, np.full(16, z)]) for z in (-h / 2, h / 2)])
+        T = self.T_world_object
+        return local @ T.rotation.T + T.translation
 
     def inertia(self) -> pin.Inertia:
         """Spatial inertia about the object's centre, in the object frame."""
@@ -154,13 +161,20 @@ class DropZone:
     Attributes:
         name: Identifier.
         center: Centre of the zone's floor [m] (z = the surface objects rest on).
-        size: (x, y) extents [m]; ``wall_height`` [m] for a bin's walls (0: a marked area).
+        size: (x, y) extents of the inside [m]; ``wall_height`` [m] for a bin's walls (0: a
+            marked area), ``wall_thickness`` [m] the walls' thickness outside that.
     """
 
     name: str
     center: tuple[float, float, float]
     size: tuple[float, float]
     wall_height: float = 0.0
+    wall_thickness: float = 0.01
+
+    @property
+    def rim(self) -> float:
+        """Height of the walls' top [m] (the floor's for a marked area)."""
+        return self.center[2] + self.wall_height
 
     def boxes(self) -> list[tuple[str, np.ndarray, np.ndarray]]:
         """Solid parts as (part name, centre_world, size), axis-aligned: the stand under a
@@ -184,9 +198,27 @@ class DropZone:
         return parts
 
     def contains(self, p_world: npt.ArrayLike, tol: float = 1e-9) -> bool:
-        """True when the point's xy lies inside the zone."""
+        """True when the point's xy lies inside the zone (inside its walls)."""
         d = np.abs(np.asarray(p_world, dtype=float)[:2] - np.asarray(self.center[:2]))
         return bool(np.all(d <= 0.5 * np.asarray(self.size) + tol))
+
+    def on_wall(self, p_world: np.ndarray) -> bool:
+        """True when the point's xy lies over the walls (outside the inside, within the
+        walls' thickness of it); never for a marked area."""
+        if self.wall_height <= 0.0:
+            return False
+        d = np.abs(np.asarray(p_world, dtype=float)[:2] - np.asarray(self.center[:2]))
+        half = 0.5 * np.asarray(self.size)
+        return bool(np.all(d <= half + self.wall_thickness) and np.any(d > half))
+
+    def holds(self, obj: WorldObject, tol: float = 1e-3) -> bool:
+        """True when the object lies in the zone: its footprint (every hull point's xy) inside
+        the walls and its bottom between the zone's floor and the rim (tol [m] on each)."""
+        pts = obj.corners()
+        d = np.abs(pts[:, :2] - np.asarray(self.center[:2]))
+        inside = bool(np.all(d <= 0.5 * np.asarray(self.size) + tol))
+        bottom = float(np.min(pts[:, 2]))
+        return inside and self.center[2] - tol <= bottom <= self.rim + tol
 
 
 @dataclass
@@ -207,17 +239,40 @@ class World:
     zones: dict[str, DropZone] = field(default_factory=dict)
 
     def surface_below(self, p_world: np.ndarray) -> float:
-        """Height [m] of the highest supporting surface at or below the point (floor = 0)."""
+        """Height [m] of the highest supporting surface at or below the point (floor = 0): shelf
+        boards, zone floors, bin walls' rims, obstacles' tops."""
         x, y, z = np.asarray(p_world, dtype=float)
-        best = 0.0
+        return max((h for h in self._surfaces_at(x, y) if h <= z + 1e-6), default=0.0)
+
+    def _surfaces_at(self, x: float, y: float):
+        """Heights [m] of the surfaces over the point (x, y), the floor's included."""
+        yield 0.0
         for shelf in self.shelves.values():
             if shelf.contains_xy((x, y)):
-                for h in shelf.boards:
-                    if best < h <= z + 1e-6:
-                        best = h
+                yield from shelf.boards
         for zone in self.zones.values():
-            if zone.contains((x, y)) and best < zone.center[2] <= z + 1e-6:
-                best = zone.center[2]
+            if zone.contains((x, y)):
+                yield zone.center[2]
+            elif zone.on_wall((x, y)):
+                yield zone.rim
+        for obs in self.obstacles:
+            if _obstacle_contains(obs, x, y):
+                yield obs.height
+
+    def support_below(self, obj: WorldObject) -> float:
+        """Height [m] of the highest surface under the object's footprint at or below its
+        bottom: where it lands when it falls straight down. A footprint that straddles a bin's
+        wall (hull points inside and outside it) lands on the rim, not in the wall."""
+        pts = obj.corners()
+        bottom = float(np.min(pts[:, 2]))
+        centre = obj.T_world_object.translation
+        samples = np.vstack([pts[:, :2], centre[:2]])
+        best = max(self.surface_below(np.array([x, y, bottom])) for x, y in samples)
+        for zone in self.zones.values():
+            inside = [zone.contains(p) for p in samples]
+            if zone.wall_height > 0.0 and any(inside) and not all(inside) \
+                    and best < zone.rim <= bottom + 1e-6:
+                best = zone.rim
         return best
 
     def set_object_pose(self, name: str, T_world_object: pin.SE3) -> None:
@@ -227,9 +282,21 @@ class World:
         self.objects[name] = replace(self.objects[name], T_world_object=T_world_object)
 
     def zone_of(self, name: str) -> str | None:
-        """The drop zone the object's centre is in, or None."""
-        p = self.objects[name].T_world_object.translation
+        """The drop zone that holds the object (:meth:`DropZone.holds`: footprint inside the
+        walls, bottom between floor and rim), or None. Geometry only: whether the object is
+        held or still moving is the caller's to know (``WorldInterface.in_zone``)."""
+        obj = self.objects[name]
         for zone in self.zones.values():
-            if zone.contains(p):
+            if zone.holds(obj):
                 return zone.name
         return None
+
+
+def _obstacle_contains(obs: Obstacle, x: float, y: float) -> bool:
+    """True when (x, y) [m] lies over the obstacle's footprint."""
+    dx, dy = x - obs.center_xy[0], y - obs.center_xy[1]
+    if obs.shape == "circle":
+        return dx * dx + dy * dy <= obs.radius ** 2
+    c, s = np.cos(obs.yaw), np.sin(obs.yaw)
+    lx, ly = c * dx + s * dy, -s * dx + c * dy
+    return abs(lx) <= 0.5 * obs.size_xy[0] and abs(ly) <= 0.5 * obs.size_xy[1]

@@ -124,7 +124,7 @@ def test_summary_names_report_html_and_objects_outside_zones(tmp_path):
     r.playback = "playback.html"
     text = summary(r, tmp_path)
     assert f"report:   {tmp_path / 'report.html'}" in text
-    assert "box_1: not in any drop zone" in text and "can_1: in zone bin_1" in text
+    assert "box_1: in no drop zone" in text and "can_1: in zone bin_1" in text
     assert "None" not in text and "report.md" in text
 
 

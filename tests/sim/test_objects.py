@@ -5,7 +5,7 @@ import pinocchio as pin
 import pytest
 
 from wbc.sim.objects import ObjectMotion
-from wbc.world import DropZone, Shelf, World, WorldObject
+from wbc.world import DropZone, Obstacle, Shelf, World, WorldObject
 
 
 def make_world():
@@ -59,8 +59,55 @@ def test_released_object_falls_with_gravity_and_lands_in_the_bin():
 def test_object_geometry():
     box = make_world().objects["box"]
     assert box.half_height == pytest.approx(0.08)
-    assert box.width_across(np.array([0.0, 1.0, 0.0])) == pytest.approx(0.06)
-    assert box.width_across(np.array([1.0, 1.0, 0.0])) == pytest.approx(0.06 * np.sqrt(2))
     inertia = box.inertia()
     assert inertia.mass == pytest.approx(0.5)
     assert inertia.inertia[2, 2] == pytest.approx(0.5 * (0.06**2 + 0.06**2) / 12)
+
+
+def _box_at(w, x, y, z_bottom, yaw=0.0):
+    w.set_object_pose("box", pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, yaw),
+                                     np.array([x, y, z_bottom + 0.08])))
+    return w.objects["box"]
+
+
+def test_a_zone_holds_an_object_inside_its_walls_between_floor_and_rim():
+    """The bin: inside 0.4 x 0.4 m around (0, 2), floor 0.45 m, rim 0.60 m."""
+    w = make_world()
+    zone = w.zones["bin"]
+    assert zone.holds(_box_at(w, 0.0, 2.0, 0.45)) and w.zone_of("box") == "bin"
+    assert zone.holds(_box_at(w, 0.16, 1.84, 0.45, yaw=0.0))  # 1 cm from two walls
+    assert not zone.holds(_box_at(w, 0.165, 2.0, 0.45, yaw=0.5))  # turned: a corner in the wall
+    assert not zone.holds(_box_at(w, 0.19, 2.0, 0.45))  # straddles the wall
+    assert not zone.holds(_box_at(w, 0.0, 2.0, 0.65))  # above the rim (e.g. still held)
+    assert w.zone_of("box") is None
+    assert not zone.holds(_box_at(w, 0.0, 2.0, 0.40))  # below the floor
+
+
+def test_a_released_object_straddling_a_wall_lands_on_the_rim_not_in_the_wall():
+    w = make_world()
+    motion = ObjectMotion(w)
+    motion.attach("box", w.objects["box"].T_world_object)  # held at its centre
+    motion.carry(pin.SE3(np.eye(3), np.array([0.2, 2.0, 0.9])))  # over the +x wall
+    motion.release()
+    for _ in range(2000):
+        if not motion.falling:
+            break
+        motion.step(1e-3)
+    obj = w.objects["box"]
+    assert not motion.falling
+    assert obj.T_world_object.translation[2] - obj.half_height == pytest.approx(0.60)
+    assert w.zone_of("box") is None
+
+
+def test_a_released_object_lands_on_an_obstacle_top_and_beside_it_on_the_floor():
+    w = make_world()
+    w.obstacles.append(Obstacle("rectangle", (3.0, 3.0), size_xy=(1.0, 1.0), height=0.3))
+    motion = ObjectMotion(w)
+    for x, z in ((3.0, 0.3), (3.6, 0.0)):
+        motion.attach("box", w.objects["box"].T_world_object)
+        motion.carry(pin.SE3(np.eye(3), np.array([x, 3.0, 1.0])))
+        motion.release()
+        while motion.falling:
+            motion.step(1e-3)
+        bottom = w.objects["box"].T_world_object.translation[2] - 0.08
+        assert bottom == pytest.approx(z)

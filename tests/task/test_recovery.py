@@ -25,7 +25,11 @@ def test_no_ik_solution_retries_with_new_seeds_then_fails():
         calls.append(random_seed)
         return SimpleNamespace(success=False, error_pos_m=0.3, error_rot_rad=0.1)
 
-    ctx = Ctx(targets={}, solve_ik=solve_ik, notes=[], gripper=None)
+    def unreachable_reason(T, result, label):
+        return f"the {label} pose is beyond the arm's reach"
+
+    ctx = Ctx(targets={}, solve_ik=solve_ik, notes=[], gripper=None,
+              unreachable_reason=unreachable_reason)
     state = pp.MoveToPose("pick/pre_grasp", {"retry": "pick/pre_grasp"},
                           lambda ctx: pin.SE3.Identity(), "pre_grasp")
     events = []
@@ -34,7 +38,7 @@ def test_no_ik_solution_retries_with_new_seeds_then_fails():
         events.append(state.update(ctx, 0.0))
     assert events == ["retry"] * pp.IK_TRIES + ["fail"]
     assert calls == [False] + [True] * pp.IK_TRIES  # the first try uses the current seed
-    assert "no IK solution for the pre_grasp pose" in ctx.reason
+    assert ctx.reason == "pick/pre_grasp: the pre_grasp pose is beyond the arm's reach"
     assert len(ctx.notes) == pp.IK_TRIES
 
 

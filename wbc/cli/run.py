@@ -126,7 +126,7 @@ def summary(r: RunReport, run_dir: Path) -> str:
                      f"({c['pair'][0]} - {c['pair'][1]}, t = {c['t']:.2f} s)")
     for name, obj in r.objects.items():
         zone = obj.get("in_zone")
-        lines.append(f"  {name}: " + (f"in zone {zone}" if zone else "not in any drop zone"))
+        lines.append(f"  {name}: " + (f"in zone {zone}" if zone else "in no drop zone"))
     lines.append(f"  report:   {run_dir / 'report.html'}  (text: report.md)")
     if r.playback:
         lines.append(f"  playback: {run_dir / r.playback}")

@@ -4,8 +4,9 @@ A quasi-static object model ("kinematic attachment"): while a grasp holds, the h
 its pose relative to the gripper, ``T_world_object = T_world_gripper * T_gripper_object``; its
 inertia loads the arm through the simulator's payload (:mod:`wbc.payload`), not through contact
 dynamics. Released, it turns upright (keeping its yaw) and falls straight down under gravity,
-``v += g dt, z -= v dt``, until its bottom reaches the highest surface below it
-(:meth:`wbc.world.World.surface_below`), where it stops.
+``v += g dt, z -= v dt``, until its bottom reaches the highest surface under its footprint
+(:meth:`wbc.world.World.support_below`: shelf boards, a bin's floor, or the rim of a bin wall
+it straddles, obstacles' tops, the floor), where it stops: it never enters a wall or a solid.
 """
 
 from __future__ import annotations
@@ -77,7 +78,7 @@ class ObjectMotion:
             obj = world.objects[name]
             speed = self.falling[name] + GRAVITY * dt
             p = obj.T_world_object.translation.copy()
-            surface = world.surface_below(np.array([p[0], p[1], p[2] - obj.half_height]))
+            surface = world.support_below(obj)
             p[2] -= speed * dt
             if p[2] - obj.half_height <= surface:
                 p[2] = surface + obj.half_height

@@ -68,6 +68,16 @@ class WorldInterface(Protocol):
     def in_contact(self, name: str) -> bool:
         """Do both pads touch ``name``?"""
 
+    def in_zone(self, name: str) -> str | None:
+        """The drop zone ``name`` rests in (released, at rest, inside the walls), or None."""
+
+    def pad_clearance(self, name: str) -> float | None:
+        """How far the farther pad is from ``name``'s surface [m] (<= 0: both touch), or None
+        when the pads do not face it."""
+
+    def contact_problem(self, name: str) -> str:
+        """Why the pads do not both rest on ``name``, for the user."""
+
 
 class StaticWorld:
     """A :class:`WorldInterface` where nothing moves: for planning a task without running it
@@ -97,6 +107,18 @@ class StaticWorld:
     def in_contact(self, name: str) -> bool:
         """No contact in a static world."""
         return False
+
+    def in_zone(self, name: str) -> str | None:
+        """Nothing moves: the zone that holds the object where it stands."""
+        return self.world.zone_of(name)
+
+    def pad_clearance(self, name: str) -> float | None:
+        """The pads face nothing in a static world."""
+        return None
+
+    def contact_problem(self, name: str) -> str:
+        """A static world has no contact."""
+        return "a static world has no contact"
 
 
 @dataclass
@@ -390,6 +412,52 @@ class TaskContext:
         for j, value in zip(self.robot.groups["arm"].joints, result.q, strict=True):
             self.robot.set_joint(q, j, float(value))
         return self.collision.clearance(q)
+
+    def unreachable_reason(self, T_world_target: pin.SE3, result, label: str) -> str:
+        """Why IK found no solution for a target, in terms a user can act on: beyond the arm's
+        reach from where the base stands (distance shoulder -> target against the straight
+        arm's length), or within reach but the closest solution presses joints against their
+        limits (the orientation asks too much), or neither (numerical).
+
+        Args:
+            T_world_target: The target pose.
+            result: The failed :class:`wbc.ik.IKResult` (its best iterate).
+            label: The pose's name for the message (``"pre_grasp"``, ...).
+        """
+        robot = self.robot
+        arm = robot.groups["arm"].joints
+        conf = Configuration(robot, self._q_plan_base())
+        p_shoulder = conf.data.oMi[robot.joint_id(arm[1])].translation
+        straight = robot.with_base_pose(robot.neutral(), 0.0, 0.0, 0.0)
+        c0 = Configuration(robot, straight)
+        reach = float(np.linalg.norm(c0.frame_placement(robot.end_effector).translation
+                                     - c0.data.oMi[robot.joint_id(arm[1])].translation))
+        p = T_world_target.translation
+        dist = float(np.linalg.norm(p - p_shoulder))
+        x, y, yaw = self.base_ref.pose_final
+        at = (f"the {label} pose at ({p[0]:.2f}, {p[1]:.2f}, {p[2]:.2f}) m, with the base at "
+              f"({x:.2f}, {y:.2f}, {yaw:.2f} rad)")
+        if self.torso_joint is not None:
+            at += f" and the torso at {self._final_of(self.torso_joint):.3f} m"
+        if dist > reach:
+            horizontal = float(np.hypot(*(p[:2] - p_shoulder[:2])))
+            return (f"{at} is beyond the arm's reach: {dist:.3f} m from the shoulder "
+                    f"({horizontal:.3f} m out, {p[2] - p_shoulder[2]:+.3f} m up), the straight "
+                    f"arm reaches {reach:.3f} m; move the object or its support (or the "
+                    f"robot's manipulation.reach_distance / shoulder_above_object)")
+        lo, hi = robot.position_limits
+        at_limit = []
+        for k, joint in enumerate(arm):
+            iq = robot.joint_q(joint).start
+            if np.isfinite(lo[iq]) and min(result.q[k] - lo[iq], hi[iq] - result.q[k]) < 1e-3:
+                at_limit.append(f"{joint} {result.q[k]:.3f} rad in [{lo[iq]:.3f}, {hi[iq]:.3f}]")
+        if at_limit:
+            return (f"{at} is within reach ({dist:.3f} m of {reach:.3f} m) but beyond the "
+                    f"joint limits: the closest solution (off by {result.error_pos_m:.3f} m, "
+                    f"{result.error_rot_rad:.3f} rad) holds {', '.join(at_limit)}")
+        return (f"no IK solution for {at} (within reach: {dist:.3f} m of {reach:.3f} m; best "
+                f"position error {result.error_pos_m:.3f} m, rotation "
+                f"{result.error_rot_rad:.3f} rad)")
 
     def _final_of(self, joint: str) -> float:
         return float(self.arm_ref.q_final[self.arm_joints.index(joint)])

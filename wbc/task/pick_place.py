@@ -18,7 +18,8 @@ their own rates. Failures go to a recovery where one makes sense:
 * no IK solution -> the same state again with a new random IK seed (3 tries);
 * the base left its path (or stopped far from its goal) -> plan the base again with a larger
   inflation (2 tries);
-* the fingers closed on nothing -> open, back to the pre-grasp and grasp again (1 try);
+* the pads did not both come to rest on the object -> open, back to the pre-grasp and grasp
+  again (1 try); the reason says where the object was in the gripper;
 * a part of the world blocks a pick's pre-grasp or approach (every IK answer collides, or the
   straight motion does) -> another base placement, shifted along the shelf's face
   (``PLACEMENT_SHIFTS``), then FAILED naming the blocking part;
@@ -39,7 +40,7 @@ from wbc.angles import wrap_angle
 from wbc.configuration import Configuration
 from wbc.grasp import grasp_check
 from wbc.planning.astar import NoPathError, plan_world
-from wbc.planning.base_path import build_path, time_parameterise
+from wbc.planning.base_path import plan_base_trajectory
 from wbc.scenario import Step
 from wbc.task import targets
 from wbc.task.context import TaskContext
@@ -111,8 +112,9 @@ class PlanBase(TaskState):
                                 corner_cutting=planner.corner_cutting)
         except NoPathError as exc:
             return ctx.fail(f"{self.name}: {exc}")
-        path = build_path(grid, tuple(start), tuple(goal), result.path_world)
-        traj = time_parameterise(path, ctx.robot.mobile_base().limits, t0=t)
+        base = ctx.robot.mobile_base()
+        traj = plan_base_trajectory(grid, start, goal, result.path_world, base.limits, t0=t,
+                                    axle_offset=base.axle_offset)
         ctx.base_ref.set(traj)
         ctx.base_plans.append(traj)
         ctx.astar_results.append(result)
@@ -227,8 +229,7 @@ class MoveToPose(ArmMotion):
             if blocker is not None:
                 return (f"no collision-free {self.label} pose: {blocker.pair[1]} blocks the "
                         f"{blocker.pair[0]} ({blocker.describe()})")
-            return (f"no IK solution for the {self.label} pose (best position error "
-                    f"{result.error_pos_m:.3f} m, rotation {result.error_rot_rad:.3f} rad)")
+            return ctx.unreachable_reason(T, result, self.label)
         if self.gripper_open and ctx.gripper is not None:
             ctx.gripper.open()
         return ctx.move_joints(t, ctx.chain_goal(result.q), label=f"{self.label} pose")
@@ -284,26 +285,27 @@ class Grasp(TaskState):
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
         """Once the fingers stopped (or CLOSE_TIME [s] passed): event ``"grasped"`` (the object
-        is attached) if they touch it and friction holds it, ``"regrasp"`` or ``"fail"``."""
-        q, v = ctx.state.q, ctx.state.v
+        is attached) if both pads rest on it and friction holds it, ``"regrasp"`` or
+        ``"fail"`` (with where the object was in the gripper)."""
+        v = ctx.state.v
         gripper = ctx.require_gripper()
         finger_speed = float(np.max(np.abs(v[gripper.idx_v])))
         if t - self.t0 < 0.2 or (finger_speed > 1e-3 and t - self.t0 < self.CLOSE_TIME):
             return None
         obj = ctx.world.objects[self.obj_name]
-        width = obj.width_across(ctx.T_world(ctx.robot.end_effector).rotation[:, 1])
-        gap = gripper.gap(q)
-        if gap < width - 0.004 or not ctx.env.in_contact(self.obj_name):
+        if not ctx.env.in_contact(self.obj_name):
+            problem = ctx.env.contact_problem(self.obj_name)
             if self.regrasps < REGRASP_TRIES:
                 self.regrasps += 1
                 gripper.open()
-                ctx.note(t, f"grasp missed {self.obj_name!r} (gap {gap:.3f} m): re-grasping")
+                ctx.note(t, f"grasp of {self.obj_name!r} missed: {problem}; re-grasping")
                 return "regrasp"
-            return ctx.fail(f"{self.name}: the fingers closed on nothing (gap {gap:.3f} m, "
-                            f"object {width:.3f} m wide)")
+            return ctx.fail(f"{self.name}: the grasp of {self.obj_name!r} failed "
+                            f"{REGRASP_TRIES + 1} times: {problem}")
         check = grasp_check(obj, gripper.squeeze_force())
         if not check.holds:
-            return ctx.fail(check.reason)
+            return ctx.fail(f"{self.name}: {check.reason} (raise the step's effort or the "
+                            f"scenario's control.grasp_effort)")
         ctx.env.attach(self.obj_name)
         ctx.placement_shift, ctx.placement_tries = 0.0, 0  # the next pick starts in line
         ctx.note(t, f"grasped {self.obj_name!r}: friction {check.friction_force:.1f} N for "
@@ -312,7 +314,15 @@ class Grasp(TaskState):
 
 
 class Release(TaskState):
-    """Open the gripper; the object drops onto the surface below it."""
+    """Open the gripper; once both pads have left the object it drops onto the surface below;
+    done when it rests in the step's zone (:meth:`WorldInterface.in_zone`)."""
+
+    CLEARANCE = 0.005  # [m] pads off the object's surface at which it is let go
+
+    def __init__(self, name, transitions, zone: str):
+        super().__init__(name, transitions)
+        self.zone = zone
+        self.released: str | None = None
 
     def enter(self, ctx: TaskContext, t: float) -> None:
         """Start opening the gripper."""
@@ -320,16 +330,26 @@ class Release(TaskState):
         self.t0 = t
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
-        """Detach the object once the gap exceeds its width by 1 cm; event ``"released"`` when
-        it has settled, ``"fail"`` if the gripper has not opened within 3 s."""
+        """Detach the object once both pads are CLEARANCE [m] off it; event ``"released"`` when
+        it rests in the step's zone, ``"fail"`` when it rests elsewhere (where, and why not in
+        the zone) or the gripper has not opened within 3 s."""
         if ctx.held is not None:
-            obj = ctx.world.objects[ctx.held]
-            width = obj.width_across(ctx.T_world(ctx.robot.end_effector).rotation[:, 1])
-            if ctx.require_gripper().gap(ctx.state.q) > width + 0.01:
-                name = ctx.env.detach()
-                zone = ctx.world.zone_of(name) if name is not None else None
-                ctx.note(t, f"released {name!r} into zone {zone!r}")
+            clearance = ctx.env.pad_clearance(ctx.held)
+            if clearance is None or clearance > self.CLEARANCE:
+                self.released = ctx.env.detach()
+                ctx.note(t, f"released {self.released!r}")
         if ctx.held is None and not ctx.env.settling and t - self.t0 > 0.5:
+            if self.released is None:
+                return "released"
+            zone = ctx.env.in_zone(self.released)
+            p = ctx.world.objects[self.released].T_world_object.translation
+            where = f"({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m"
+            if zone != self.zone:
+                return ctx.fail(f"{self.name}: {self.released!r} came to rest at {where}, "
+                                f"{f'in zone {zone!r}' if zone else 'in no drop zone'}, not "
+                                f"in {self.zone!r} (its footprint must be inside the walls, "
+                                "its bottom on the zone's floor)")
+            ctx.note(t, f"{self.released!r} rests in zone {zone!r} at {where}")
             return "released"
         if t - self.t0 > 3.0:
             return ctx.fail(f"{self.name}: the gripper did not open")
@@ -497,7 +517,7 @@ def _place_states(step: Step, p: str) -> list[TaskState]:
         Navigate(f"{p}/navigate", {"replan": f"{p}/plan_base"}),
         MoveToPose(f"{p}/pre_place", {"retry": f"{p}/pre_place"}, T_above_pre, "pre_place"),
         MoveStraight(f"{p}/place", {}, T_place, "place"),
-        Release(f"{p}/release", {}),
+        Release(f"{p}/release", {}, zone_name),
         MoveStraight(f"{p}/retreat", {}, T_back, "retreat_place"),
         MoveJoints(f"{p}/tuck", {}, tuck),
     ]
