@@ -7,6 +7,9 @@ for the twist of a tracking law that provably converges instead
 
     J nu = f,    J = the (v, omega) rows of nu,    f = kanayama(pose, reference)
 
+with both poses taken at the axle's midpoint (:func:`wbc.control.base_tracking.at_axle`): the
+no-slip constraint holds there, so that is the point that moves like a unicycle.
+
 Its error is zero by definition (the feedback on the pose is inside f), so :meth:`error`
 returns zeros and the gain is unused; the weight says how strongly the QP follows the law.
 """
@@ -16,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from wbc.configuration import Configuration
-from wbc.control.base_tracking import KanayamaGains, kanayama_twist
+from wbc.control.base_tracking import KanayamaGains, at_axle, kanayama_twist
 from wbc.errors import InvalidInputError
 from wbc.kinematics import ReducedCoordinates
 from wbc.robot import Robot
@@ -75,4 +78,6 @@ class BaseTwistTask(Task):
         """The Kanayama twist ``(v, omega)`` at the configuration's base pose."""
         if self.reference is None:
             raise InvalidInputError("BaseTwistTask: no reference; call set_reference")
-        return np.array(kanayama_twist(conf.base_pose(), self.reference, self.gains))
+        base = conf.robot.mobile_base()  # the law steers the axle's midpoint, the unicycle point
+        return np.array(kanayama_twist(at_axle(base, conf.base_pose()),
+                                       at_axle(base, self.reference), self.gains))
