@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from rk4 import rk4
 
 import wbc
 from wbc.robot import BASE_JOINT
@@ -94,17 +95,7 @@ def _reference(robot, q0, v0, gravity: bool, damping: bool, h=H_REF, duration=DU
     def f(q, v):
         return _kkt_acceleration(robot, model, data, q, v, tau, D)
 
-    q, v = q0.copy(), v0.copy()
-    for _ in range(int(round(duration / h))):
-        k1v, k1q = f(q, v), v
-        k2q = v + 0.5 * h * k1v
-        k2v = f(pin.integrate(model, q, 0.5 * h * k1q), k2q)
-        k3q = v + 0.5 * h * k2v
-        k3v = f(pin.integrate(model, q, 0.5 * h * k2q), k3q)
-        k4q = v + h * k3v
-        k4v = f(pin.integrate(model, q, h * k3q), k4q)
-        q = pin.integrate(model, q, h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q))
-        v = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+    q, v = rk4(model, q0, v0, f, h, int(round(duration / h)))
     return q, v
 
 

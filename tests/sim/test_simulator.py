@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from rk4 import rk4
 
 import wbc
 from wbc.configuration import Configuration
@@ -149,17 +150,7 @@ def _aba_rk4(model, q0, tau_of_v, h, steps):
     def f(q, v):
         return pin.aba(model, data, q, v, tau_of_v(v))
 
-    q, v = q0.copy(), np.zeros(model.nv)
-    for _ in range(steps):
-        k1v, k1q = f(q, v), v
-        k2q = v + 0.5 * h * k1v
-        k2v = f(pin.integrate(model, q, 0.5 * h * k1q), k2q)
-        k3q = v + 0.5 * h * k2v
-        k3v = f(pin.integrate(model, q, 0.5 * h * k2q), k3q)
-        k4q = v + h * k3v
-        k4v = f(pin.integrate(model, q, h * k3q), k4q)
-        q = pin.integrate(model, q, h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q))
-        v = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+    q, _ = rk4(model, q0, np.zeros(model.nv), f, h, steps)
     return q
 
 
