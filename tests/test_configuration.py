@@ -39,12 +39,16 @@ def test_jacobian_in_nu_matches_finite_differences_of_the_pose(robot, frame):
         np.testing.assert_allclose(J_nu @ nu, np.r_[lin, ang], atol=2e-5)
 
 
-def test_base_columns_cannot_move_base_link_sideways(robot):
+def test_base_columns_cannot_move_the_wheels_contact_line_sideways(robot):
     rng = np.random.default_rng(5)
     conf = Configuration(robot, _random_q(robot, rng))
     J_base = conf.frame_jacobian_nu("base_link", pin.ReferenceFrame.LOCAL)
-    # Any nu: base_link's velocity along its own y is zero (rows: linear x, y, z).
-    assert np.abs(J_base[1]).max() < 1e-12
+    # Any nu: base_link's velocity along its own y is -d omega (rows: linear x, y, z), so the
+    # contact line d ahead of it does not slide.
+    d = robot.base.axle_offset
+    assert d > 1e-3
+    np.testing.assert_allclose(J_base[1, :2], [0.0, -d], atol=1e-12)
+    assert np.abs(J_base[1, 2:]).max() < 1e-12
     np.testing.assert_allclose(J_base[0, :2], [1.0, 0.0], atol=1e-12)
     np.testing.assert_allclose(J_base[5, :2], [0.0, 1.0], atol=1e-12)
 

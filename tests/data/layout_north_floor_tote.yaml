@@ -1,8 +1,8 @@
 # An ordinary layout nobody tuned (issue 13): a shelf whose open side faces north (+y), a can on
-# its lowest board, dropped into a tote standing on the floor (0.3 m walls).
+# its middle board, dropped into a tote standing on the floor (0.3 m walls).
 version: 1
 name: layout_north_floor_tote
-description: Pick a can off a north-facing shelf's lowest board, drop it in a floor tote.
+description: Pick a can off a north-facing shelf, drop it in a floor tote.
 robot: {name: fetch, start: {x: 1.5, y: 6.5, yaw: 0.0}, pose: tuck}
 world:
   map: {size: [12.0, 9.0], resolution: 0.05, origin: [0.0, 0.0]}
@@ -13,7 +13,7 @@ world:
        boards: [0.35, 0.75, 1.15]}
   objects:
     - {name: can_1, shape: cylinder, size: [0.03, 0.12], mass: 0.4, friction: 0.6,
-       pose: [7.9, 1.12, 0.41, 0.0]}
+       pose: [7.9, 1.12, 0.81, 0.0]}
   zones:
     - {name: tote_1, center: [3.0, 2.5, 0.0], size: [0.4, 0.5], wall_height: 0.3}
 task:

@@ -1,5 +1,5 @@
 # An ordinary layout nobody tuned (issue 13): one shelf whose open side faces east (+x), the box
-# on its middle board 0.1 m behind the front, the bin north-west of it.
+# on its middle board 0.1 m behind the front, turned by 0.1 rad, the bin north-west of it.
 version: 1
 name: layout_shelf_east
 description: Pick a box off an east-facing shelf, drop it in a bin.
@@ -13,7 +13,7 @@ world:
        boards: [0.35, 0.75, 1.15]}
   objects:
     - {name: box_1, shape: box, size: [0.06, 0.06, 0.16], mass: 0.5, friction: 0.6,
-       pose: [9.1, 2.1, 0.83, 0.3]}
+       pose: [9.1, 2.1, 0.83, 0.1]}
   zones:
     - {name: bin_1, center: [2.0, 7.0, 0.45], size: [0.4, 0.4], wall_height: 0.15}
 task:

@@ -15,7 +15,7 @@ from wbc.grasp import GRASP_REGION
 from wbc.sim.fingers import pad_grid, span_along_closing_axis
 from wbc.sim.simulator import SimOptions, Simulator
 from wbc.sim.world_sim import SimulatedWorld
-from wbc.world import World, WorldObject
+from wbc.world import DropZone, World, WorldObject
 
 
 @pytest.fixture(scope="module")
@@ -168,10 +168,20 @@ def test_the_grasp_holds_through_rotations_and_opening_lets_go(robot):
     bench.run(0.5, wrist_torque=2.0)  # roll the wrist with the object held
     assert abs(robot.get_joint(bench.sim.q, "wrist_roll_joint") - roll0) > 0.1
     assert bench.env.in_contact("o") and bench.worst <= 1e-3
+    # a zone around it: a held object is never in a zone, a released one at rest is
+    p = bench.world.objects["o"].T_world_object.translation
+    bench.world.zones["z"] = DropZone("z", (p[0], p[1], p[2] - 0.3), (0.5, 0.5), 0.5)
+    assert bench.world.zone_of("o") == "z"  # inside its walls, between its floor and rim
+    assert bench.env.in_zone("o") is None  # but held
     bench.gripper.open()
     bench.run(0.5)
     assert bench.env.pad_clearance("o") > 0.005
+    assert bench.env.in_zone("o") is None  # still held
     assert bench.env.detach() == "o"
+    assert bench.env.in_zone("o") is None and bench.env.settling  # released, falling
+    for _ in range(2000):
+        bench.env.step(1e-3)
+    assert not bench.env.settling and bench.env.in_zone("o") == "z"
 
 
 def test_a_missed_grasp_says_where_the_object_was(robot):
