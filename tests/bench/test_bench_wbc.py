@@ -231,8 +231,9 @@ def test_wbc_rows_track_a_short_path(robot):
         s = summarize(run, path, axle_point(robot))
         # Standing still would leave 5 cm of error at the end (and ~3 cm RMS).
         assert s["ee_rms_pos_err_m"] < 5e-3 and s["ee_rms_rot_err_rad"] < 1e-2, (level, s)
-        # nu cannot slide base_link sideways (the kinematic run integrates nu exactly).
-        assert s["max_lateral_velocity_base_link_mps"] < (1e-6 if closed_loop else 1e-8)
+        # nu cannot slide the wheels' contact line sideways (the kinematic run integrates nu
+        # exactly); base_link, 1.29 mm behind the axle, slides by -d omega while turning.
+        assert s["max_lateral_velocity_mps"] < (1e-6 if closed_loop else 1e-8)
         assert run.notes["qp_solve_median_ms"] > 0
 
 
