@@ -202,7 +202,7 @@ class DropZone:
         d = np.abs(np.asarray(p_world, dtype=float)[:2] - np.asarray(self.center[:2]))
         return bool(np.all(d <= 0.5 * np.asarray(self.size) + tol))
 
-    def on_wall(self, p_world: np.ndarray) -> bool:
+    def on_wall(self, p_world: npt.ArrayLike) -> bool:
         """True when the point's xy lies over the walls (outside the inside, within the
         walls' thickness of it); never for a marked area."""
         if self.wall_height <= 0.0:

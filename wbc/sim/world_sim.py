@@ -78,7 +78,8 @@ class SimulatedWorld:
         self.fingers = tuple(sorted(spec.fingers, key=lambda f: -model.jointPlacements[
             model.getJointId(f)].translation[1])) if spec is not None else ()
         self._offset = spec.finger_pad_offset if spec is not None else 0.0
-        self._lines = pad_grid(spec.pad_size) if spec is not None else np.zeros((0, 2))
+        self._pad_size = spec.pad_size if spec is not None else (0.0, 0.0)
+        self._lines = pad_grid(self._pad_size)
         self._iq = [self.robot.joint_q(f).start for f in self.fingers]
         self._iv = [self.robot.joint_v(f).start for f in self.fingers]
         self._stops: tuple[float, float] | None = None
@@ -152,7 +153,7 @@ class SimulatedWorld:
         span = self._span(name, T_world_gripper)
         gap = pad_gap(self.robot, self.conf.q)
         if span is None:
-            lx, lz = self.robot.gripper.pad_size
+            lx, lz = self._pad_size
             return (f"the pads' faces ({1e3 * lx:.0f} x {1e3 * lz:.0f} mm) miss {name!r}: {where} "
                     "(the grasp target or the arm's tracking is off)")
         if span.width > 2 * self._offset + 2 * max(self.robot.position_limits[1][self._iq]):
@@ -258,8 +259,9 @@ class SimulatedWorld:
         """The fingers' lower bounds [m] (None: their URDF limits)."""
         if lower is not None:
             lo, hi = self.robot.position_limits
-            lower = tuple(float(np.clip(b, lo[i], hi[i])) for b, i in zip(lower, self._iq,
-                                                                              strict=True))
+            i_r, i_l = self._iq
+            lower = (float(np.clip(lower[0], lo[i_r], hi[i_r])),
+                     float(np.clip(lower[1], lo[i_l], hi[i_l])))
         if lower == self._stops:
             return
         for k, finger in enumerate(self.fingers):
