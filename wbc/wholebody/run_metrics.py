@@ -2,8 +2,8 @@
 
 * ``ee_rms_pos_err_m``, ``ee_rms_rot_err_rad``: the gripper against its task-space reference,
   RMS over the control ticks that had one (``ctx.gripper_errors``).
-* ``max_lateral_velocity_mps``: the largest sideways speed of the base at its axle (v_y in the
-  base frame) over the log.
+* ``max_lateral_velocity_mps``: the largest sideways speed of the base at its axle
+  (:func:`wbc.kinematics.lateral_velocity`: v_y + d omega in the base frame) over the log.
 * ``limit_violations``: logged samples with any joint beyond its position limit (by more than
   1e-6 rad | m), its velocity limit or its effort limit (by more than 1e-6 relative), or a wheel
   beyond ``wheel_speed_max``.
