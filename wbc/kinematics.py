@@ -139,12 +139,9 @@ class ReducedCoordinates:
         return rows, vals, cnt
 
 
-def lateral_velocity(robot: Robot, v: np.ndarray) -> np.ndarray | float:
+def lateral_velocity(robot: Robot, v: np.ndarray) -> float:
     """Sideways speed of the wheels' contact line, ``v_y + d omega`` in the base frame [m/s]
-    (v_y, omega of base_link; d = ``robot.base.axle_offset``); zero for admissible motion.
-    v may be one velocity (nv,) or rows of them (N, nv)."""
-    v = np.asarray(v, dtype=float)
+    (v_y, omega of base_link; d = ``robot.base.axle_offset``); zero for admissible motion."""
     i = robot.joint_v(BASE_JOINT).start
     d = robot.base.axle_offset if robot.base is not None else 0.0
-    lateral = v[..., i + 1] + d * v[..., i + 2]
-    return float(lateral) if lateral.ndim == 0 else lateral
+    return float(v[i + 1] + d * v[i + 2])

@@ -141,7 +141,7 @@ def base_tracking(robot: Robot, log: RunLog, ref_channel: str = "base_ref",
     c, s = np.cos(yawr), np.sin(yawr)
     along = c * dx + s * dy
     cross = -s * dx + c * dy
-    lateral = np.abs(lateral_velocity(robot, log.v))  # at the wheels' contact line
+    lateral = np.abs([lateral_velocity(robot, v) for v in log.v])  # at the contact line
     return {
         "rms_cross_track_m": float(np.sqrt(np.mean(cross ** 2))),
         "max_cross_track_m": float(np.max(np.abs(cross))),
