@@ -105,3 +105,19 @@ output:
   camera: chase                 # the playback's first camera (its buttons switch it): chase
   #                               (follows and orbits to the side nothing blocks), follow
   #                               (slides with the base, fixed direction), fixed, top (from above)
+
+# faults:                       # optional, all off by default; every draw is seeded from the
+#                               # run's seed (a sweep's run i: from (sim.seed, i)), see wbc.sim.faults
+#   object_pose_sigma: [0.01, 0.02]  # perception error: std of each seen object position [m]
+#                               # (x, y, z) and yaw [rad], a fresh draw at every look; <= [0.1, 0.5].
+#                               # The task plans from what it sees, the world keeps the truth.
+#   mass_error: 0.10            # true mass = declared * (1 + U(-e, e)) per object, e in [0, 0.9];
+#                               # the simulator carries the true mass, the controllers the declared
+#   wheel_slip: 0.05            # each wheel loses a fraction U(0, s) of its commanded speed at
+#                               # every control tick, s in [0, 0.9]
+#   joint_noise: 0.001          # encoder noise: std [rad | m] of every measured joint position,
+#                               # <= 0.05, at every simulation step
+#   odometry_noise: 0.002       # std [m] of the measured base x and y (yaw: std / half the wheel
+#                               # separation), <= 0.1
+#   weak_motor: {joint: shoulder_lift_joint, effort_scale: 0.5}   # an actuated joint's effort
+#                               # limit times effort_scale in [0, 1]

@@ -201,7 +201,7 @@ def test_a_pick_needs_a_robot_with_a_gripper(tmp_path):
         scenario.load(variant(tmp_path, tiago))
 
 
-def test_an_interrupted_run_keeps_its_log(tmp_path, monkeypatch):
+def test_an_interrupted_run_keeps_its_log_and_report(tmp_path, monkeypatch):
     from wbc.log import RunLog
     from wbc.sim.simulator import Simulator
 
@@ -221,3 +221,7 @@ def test_an_interrupted_run_keeps_its_log(tmp_path, monkeypatch):
     log = RunLog.load(tmp_path / "out" / "log.npz")
     assert 295 <= len(log) <= 305 and log.t[-1] == pytest.approx(2.99, abs=0.02)  # 100 Hz
     assert "KeyboardInterrupt" in log.meta["error"]
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert report["success"] is False and "KeyboardInterrupt" in report["failure_reason"]
+    assert report["sim_time_s"] == pytest.approx(3.0, abs=0.01)
+    assert report["fsm"][0]["state"] == "check_status"  # the timeline up to the interruption

@@ -298,7 +298,7 @@ def test_an_alias_bomb_in_the_description_is_refused_fast(tmp_path):
     text = "\n".join(lines) + "\n" + DEMO.read_text().replace(
         "description: Fetch picks", "description: *a7  # 9**7 copies\nx_description: Fetch")
     path = write(tmp_path, text)
-    assert path.stat().st_size < 8_000
+    assert path.stat().st_size < 10_000  # a few KB: the demo with its comments and the bomb
     with pytest.raises(ScenarioError, match="holds more than 1,000,000 values once aliases"):
         scenario.load(path)
 

@@ -8,6 +8,8 @@
                                             "in_zone": "<zone or null>"}},
      "wall_time_s"}
 
+``objects`` holds the objects the task moves (the others never leave their scenario pose).
+
 ``report.md`` has the summary, the state machine's timeline, the metrics and the plots, and links
 the playback.
 """

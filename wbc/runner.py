@@ -32,6 +32,7 @@ from wbc.references import BaseReference, FrameReference, JointReference
 from wbc.report import RunReport, task_metrics, write_json, write_markdown, write_plots
 from wbc.robot import Robot, load_robot
 from wbc.scenario import Scenario
+from wbc.sim.faults import FaultInjector
 from wbc.sim.simulator import SimOptions, Simulator
 from wbc.sim.world_sim import SimulatedWorld
 from wbc.task.context import TaskContext
@@ -78,6 +79,10 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
 
     sim_dt = scenario.sim.dt
     sim = Simulator(robot, q0, options=SimOptions(dt=sim_dt))
+    faults = (FaultInjector(scenario.faults, robot, scenario.sim.seed)
+              if scenario.faults.any else None)
+    if faults is not None:
+        faults.effort_limits(sim.effort_limit)
     arm_joints = robot.tracked_joints
     arm_ref = JointReference(arm_joints, np.array([robot.get_joint(q0, j) for j in arm_joints]))
     base_ref = BaseReference(np.array([x0, y0, yaw0]))
@@ -90,13 +95,22 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
                                   base=scenario.control.base, gains=scenario.control.gains,
                                   rate_hz=scenario.control.rate_hz,
                                   whole_body=scenario.control.whole_body, ee_ref=ee_ref)
-    conf = Configuration(robot, q0)  # the robot's FK at the latest state, shared below
-    env = SimulatedWorld(world, sim, conf, payload_listeners=[controller.arm])
+    conf = Configuration(robot, q0)  # the robot's FK at the latest measured state
+    # The world's contacts see the true state: its own FK when the sensors are noisy.
+    noisy = faults is not None and faults.noisy_sensors
+    env_conf = Configuration(robot, q0) if noisy else conf
+    sensors = faults if noisy else None
+    env = SimulatedWorld(world, sim, env_conf, payload_listeners=[controller.arm],
+                         faults=faults)
+    # With perception error the task's collision checks see its belief (objects where it last
+    # saw them, TaskContext.sync_collision), not the world's truth.
+    perceives = faults is not None and any(faults.spec.object_pose_sigma)
+    checker_world = scenario.world() if perceives else world
     ctx = TaskContext(robot=robot, scenario=scenario, env=env, grid=grid,
                       arm_joints=arm_joints, arm_ref=arm_ref, base_ref=base_ref,
                       gripper=gripper, rng=np.random.default_rng(scenario.sim.seed),
-                      conf=conf, state=sim.state, collision=CollisionChecker(robot, world),
-                      ee_ref=ee_ref)
+                      conf=conf, state=sim.state,
+                      collision=CollisionChecker(robot, checker_world), ee_ref=ee_ref)
     fsm = build_task(ctx)
     ctx.fsm = fsm
     log = RunLog(decimation=max(1, int(round(1.0 / (scenario.sim.log_rate_hz * sim_dt)))),
@@ -108,24 +122,34 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
     error = None
     k = 0
     state = sim.state
+    measured = state
     try:
         fsm.start(ctx, state.t)
         for k in range(n_steps):
+            if sensors is not None:
+                measured = sensors.measure(state)
             if k % control_every == 0:  # the control tick: FK once, then the task
-                ctx.observe(state)
+                ctx.observe(measured)
+                if noisy:
+                    env_conf.update(state.q, state.v)
                 env.follow_gripper()
                 fsm.step(ctx, state.t)
-                _monitor_grasp(ctx, fsm)
+                _monitor_grasp(ctx, fsm, env)
                 if fsm.finished:
                     break
                 env.update_contacts()
-            tau = controller.command(state.t, state)
+                if faults is not None and controller.base is not None:
+                    controller.base.wheel_delivery = faults.wheel_speed_scale()
+            tau = controller.command(state.t, measured)
             if log.due():
                 if k % control_every:
-                    ctx.observe(state)
+                    ctx.observe(measured)
+                    if noisy:
+                        env_conf.update(state.q, state.v)
                     env.follow_gripper()
                 _record(log, ctx, fsm, state, sim.tau_applied, state_index)
             state = sim.step(tau)
+            measured = state
             env.step(sim_dt)
             if viewer is not None and k % 33 == 0:
                 viewer.update(state.t, state.q, world)
@@ -137,11 +161,14 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
                                       f"state {fsm.current!r}")
     except SimulationDiverged as exc:
         error = str(exc)
-    except BaseException as exc:  # a bug or Ctrl-C: keep what was logged, then re-raise
+    except BaseException as exc:  # a bug or Ctrl-C: keep the log and a report, then re-raise
         if run_dir is not None:
             run_dir.mkdir(parents=True, exist_ok=True)
-            log.meta["error"] = f"{type(exc).__name__}: {exc}"
+            crash = f"{type(exc).__name__}: {exc}"
+            log.meta["error"] = crash
             log.save(run_dir / "log.npz")
+            write_json(_report(scenario, ctx, fsm, log, False, crash,
+                               time.perf_counter() - wall0, state.t), run_dir)
         raise
     ctx.observe(state)
     env.follow_gripper()
@@ -166,13 +193,14 @@ def _state_fraction(fsm: StateMachine, state_index: dict[str, int]) -> float:
     return (state_index.get(current, 0) if current is not None else 0) / len(fsm.states)
 
 
-def _monitor_grasp(ctx: TaskContext, fsm: StateMachine) -> None:
+def _monitor_grasp(ctx: TaskContext, fsm: StateMachine, env: SimulatedWorld) -> None:
     """While holding, the grasp must keep holding: friction against the weight (the effort may
-    be too small), both pads on the object. A commanded opening is a release, not a loss."""
+    be too small; the true mass under a mass fault), both pads on the object. A commanded
+    opening is a release, not a loss."""
     gripper = ctx.gripper
     if ctx.held is None or gripper is None or fsm.finished or gripper.cmd.position > 0.0:
         return
-    obj = ctx.world.objects[ctx.held]
+    obj = env.true_object(ctx.held)
     check = grasp_check(obj, gripper.squeeze_force())
     clearance = ctx.env.pad_clearance(ctx.held)
     if check.holds and clearance is not None and clearance <= LEFT_PADS:
@@ -189,7 +217,7 @@ def _meta(robot: Robot, scenario: Scenario, fsm, arm_joints) -> dict:
     return {"robot": robot.name, "scenario": str(scenario.path), "seed": scenario.sim.seed,
             "dt": scenario.sim.dt, "joint_names": list(robot.joint_names), "nq": robot.nq,
             "nv": robot.nv, "arm_joints": list(arm_joints), "states": list(fsm.states),
-            "objects": sorted(scenario.world().objects)}
+            "objects": scenario.movable_objects()}
 
 
 def _record(log: RunLog, ctx: TaskContext, fsm: StateMachine, state, tau, state_index,
@@ -210,8 +238,8 @@ def _record(log: RunLog, ctx: TaskContext, fsm: StateMachine, state, tau, state_
                 "state_index": np.array([-1.0 if fsm.current is None
                                          else float(state_index.get(fsm.current, -1))]),
                 "gripper_force": np.array([ctx.gripper.squeeze_force() if ctx.gripper else 0.0])}
-    for name, obj in ctx.world.objects.items():
-        T = obj.T_world_object
+    for name in log.meta["objects"]:
+        T = ctx.world.objects[name].T_world_object
         channels[f"object/{name}"] = np.concatenate([T.translation,
                                                      pin.Quaternion(T.rotation).coeffs()])
     log.record(t, state.q, state.v, tau, **channels)
@@ -220,8 +248,8 @@ def _record(log: RunLog, ctx: TaskContext, fsm: StateMachine, state, tau, state_
 def _report(scenario: Scenario, ctx: TaskContext, fsm, log: RunLog, success: bool,
             reason: str | None, wall: float, t_end: float) -> RunReport:
     objects = {}
-    for name, obj in ctx.world.objects.items():
-        T = obj.T_world_object
+    for name in scenario.movable_objects():
+        T = ctx.world.objects[name].T_world_object
         pose = np.concatenate([T.translation, pin.Quaternion(T.rotation).coeffs()])
         objects[name] = {"final_pose": [round(float(x), 6) for x in pose],
                          "in_zone": ctx.env.in_zone(name)}

@@ -147,6 +147,31 @@ class OutputSpec:
 
 
 @dataclass(frozen=True)
+class WeakMotor:
+    """A joint whose motor delivers only ``effort_scale`` of its effort limit."""
+
+    joint: str  # a joint of the robot with an actuator
+    effort_scale: float  # its effort limit is multiplied by this (0..1)
+
+
+@dataclass(frozen=True)
+class FaultSpec:
+    """Injected faults (all off by default); see :mod:`wbc.sim.faults` for how each is drawn."""
+
+    object_pose_sigma: tuple[float, float] = (0.0, 0.0)  # perception error [m, rad]
+    mass_error: float = 0.0  # true mass = declared * (1 + U(-e, e))
+    wheel_slip: float = 0.0  # fraction U(0, s) of each commanded wheel speed lost per tick
+    joint_noise: float = 0.0  # [rad | m] encoder noise (std) on every measured joint position
+    odometry_noise: float = 0.0  # [m] std of the measured base position (yaw: / half track)
+    weak_motor: WeakMotor | None = None
+
+    @property
+    def any(self) -> bool:
+        """True when at least one fault is on."""
+        return self != FaultSpec()
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A validated scenario. ``world()`` builds a fresh mutable :class:`World` each call."""
 
@@ -164,6 +189,7 @@ class Scenario:
     control: ControlSpec
     sim: SimSpec
     output: OutputSpec
+    faults: FaultSpec = field(default_factory=FaultSpec)
     raw: Mapping[str, Any] = field(repr=False, default_factory=dict)
 
     def world(self) -> World:
@@ -174,6 +200,12 @@ class Scenario:
                      shelves={s.name: s for s in self.shelves},
                      objects={o.name: o for o in self.objects},
                      zones={z.name: z for z in self.zones})
+
+    def movable_objects(self) -> list[str]:
+        """The objects that can move: those the task picks (nothing else is ever grasped, so
+        the others stay where the scenario puts them). Only these are logged and reported, so
+        a world of many stored objects costs no more per tick than one with a few."""
+        return sorted({str(step.args["object"]) for step in self.task if step.kind == "pick"})
 
     def with_seed(self, seed: int) -> Scenario:
         """This scenario with ``sim.seed`` replaced by ``seed``."""
@@ -198,7 +230,7 @@ def parse(raw: Any, path: str = "<scenario>", base_dir: Path | None = None) -> S
     against ``base_dir`` (default: the working directory)."""
     r = FieldReader(lambda field_path, message: ScenarioError(path, field_path, message))
     top = r.mapping(raw, "", {"version", "name", "description", "robot", "world", "task",
-                              "planner", "control", "sim", "output"},
+                              "planner", "control", "sim", "output", "faults"},
                     {"version", "robot", "world", "task"})
     version = top["version"]
     if isinstance(version, bool) or version != 1 or not isinstance(version, int):
@@ -244,6 +276,10 @@ def parse(raw: Any, path: str = "<scenario>", base_dir: Path | None = None) -> S
     _check_references(r, scenario, facts)
     _check_gains(r, scenario, facts)
     _check_physics(r, scenario, facts, map_grid)
+    if top.get("faults") is not None:
+        from dataclasses import replace
+
+        scenario = replace(scenario, faults=_faults(r, top["faults"], scenario.robot.name))
     return scenario
 
 
@@ -564,10 +600,11 @@ def _check_budget(r: FieldReader, s: Scenario) -> None:
     if steps > MAX_SIM_STEPS:
         raise r.fail("sim.time_limit", f"{s.sim.time_limit:g} s at dt = {s.sim.dt:g} s is "
                                        f"{steps:,.0f} steps; at most {MAX_SIM_STEPS:,}")
-    values = s.sim.time_limit * s.sim.log_rate_hz * (100 + 7 * len(s.objects))
+    moving = len(s.movable_objects())  # the log keeps only the objects the task moves
+    values = s.sim.time_limit * s.sim.log_rate_hz * (100 + 7 * moving)
     if values > MAX_LOG_VALUES:
         raise r.fail("sim.log_rate_hz", f"the log of {s.sim.time_limit:g} s at "
-                                        f"{s.sim.log_rate_hz:g} Hz with {len(s.objects)} objects "
+                                        f"{s.sim.log_rate_hz:g} Hz with {moving} moving objects "
                                         f"would hold {values:,.0f} numbers; at most "
                                         f"{MAX_LOG_VALUES:,} (lower time_limit or log_rate_hz)")
 
@@ -905,3 +942,49 @@ def _disc_blocked(grid: Any, center_xy: tuple[float, float], radius: float) -> b
     ys = grid.origin_xy[1] + (np.arange(iy0, iy1) + 0.5) * grid.resolution
     near = (xs[None, :] - c[0]) ** 2 + (ys[:, None] - c[1]) ** 2 <= radius * radius
     return bool(np.any(grid.occupied[iy0:iy1, ix0:ix1] & near))
+def _disc_hits_obstacle(c: np.ndarray, radius: float, obs: Obstacle) -> bool:
+    d = c - np.asarray(obs.center_xy)
+    if obs.shape == "circle":
+        return float(np.linalg.norm(d)) < radius + obs.radius
+    cs, sn = math.cos(obs.yaw), math.sin(obs.yaw)
+    local = np.array([cs * d[0] + sn * d[1], -sn * d[0] + cs * d[1]])
+    nearest = np.clip(local, -0.5 * np.asarray(obs.size_xy), 0.5 * np.asarray(obs.size_xy))
+    return float(np.linalg.norm(local - nearest)) < radius
+
+
+# ------------------------------------------------------------------------------ faults
+FAULT_LIMITS = {"position_sigma": 0.1, "yaw_sigma": 0.5, "mass_error": 0.9, "wheel_slip": 0.9,
+                "joint_noise": 0.05, "odometry_noise": 0.1}  # what validation accepts
+
+
+def _faults(r: FieldReader, raw: Any, robot_name: str) -> FaultSpec:
+    """The ``faults`` section: every level a bounded non-negative number; a weak motor names an
+    actuated joint of the robot (see the demo scenario's comments)."""
+    d = r.mapping(raw, "faults", {"object_pose_sigma", "mass_error", "wheel_slip",
+                                  "joint_noise", "odometry_noise", "weak_motor"})
+    lim = FAULT_LIMITS
+    sigma = (0.0, 0.0)
+    if "object_pose_sigma" in d:
+        w = "faults.object_pose_sigma"
+        v = d["object_pose_sigma"]
+        if not (isinstance(v, (list, tuple)) and len(v) == 2):
+            raise r.fail(w, f"expected [position std (m), yaw std (rad)], got {show(v)}")
+        sigma = (r.number(v[0], f"{w}[0]", 0.0, lim["position_sigma"]),
+                 r.number(v[1], f"{w}[1]", 0.0, lim["yaw_sigma"]))
+    levels = {k: r.number(d[k], f"faults.{k}", 0.0, lim[k]) for k in
+              ("mass_error", "wheel_slip", "joint_noise", "odometry_noise") if k in d}
+    weak = None
+    if d.get("weak_motor") is not None:
+        w = "faults.weak_motor"
+        m = r.mapping(d["weak_motor"], w, {"joint", "effort_scale"}, {"joint", "effort_scale"})
+        joint = r.string(m["joint"], f"{w}.joint")
+        from wbc.robot import BASE_JOINT, load_robot
+
+        robot = load_robot(robot_name)
+        actuated = [j for j in robot.joint_names if j != BASE_JOINT
+                    and float(np.max(np.asarray(robot.effort_limit)[robot.joint_v(j)])) > 0]
+        if joint not in actuated:
+            raise r.fail(f"{w}.joint", f"expected an actuated joint of {robot.name!r} "
+                                       f"({', '.join(actuated)}), got {joint!r}")
+        weak = WeakMotor(joint, r.number(m["effort_scale"], f"{w}.effort_scale", 0.0, 1.0))
+    return FaultSpec(object_pose_sigma=sigma, weak_motor=weak, **levels)

@@ -14,6 +14,7 @@ updates the poses held here through :meth:`World.set_object_pose`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -25,6 +26,7 @@ from wbc.errors import InvalidInputError
 BOARD_THICKNESS = 0.02  # [m]
 BIN_WALL_THICKNESS = 0.01  # [m] a drop zone's walls, outside its size
 GRAVITY = 9.81  # [m/s^2], along -z of the world
+OBJECT_CELL = 0.5  # [m] side of the floor cells of the objects' spatial index
 
 
 @dataclass(frozen=True)
@@ -80,8 +82,11 @@ class Shelf:
 
     def contains_xy(self, p_world_xy, margin: float = 0.0) -> bool:
         """True when the point lies over the shelf's footprint (grown by margin)."""
-        lx, ly = self.to_local(np.asarray(p_world_xy, dtype=float)[:2])
-        return abs(lx) <= 0.5 * self.size[0] + margin and abs(ly) <= 0.5 * self.size[1] + margin
+        dx = float(p_world_xy[0]) - self.center_xy[0]  # floats: called per object and shelf
+        dy = float(p_world_xy[1]) - self.center_xy[1]
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return (abs(c * dx + s * dy) <= 0.5 * self.size[0] + margin
+                and abs(-s * dx + c * dy) <= 0.5 * self.size[1] + margin)
 
     def boxes(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
         """Solid parts as (centre_world, size, R_world_part): boards, two side panels, back."""
@@ -237,6 +242,37 @@ class World:
     shelves: dict[str, Shelf] = field(default_factory=dict)
     objects: dict[str, WorldObject] = field(default_factory=dict)
     zones: dict[str, DropZone] = field(default_factory=dict)
+    _cells: dict | None = field(default=None, init=False, repr=False, compare=False)
+
+    # ------------------------------------------------------------------ object index
+    def _cell(self, p_world: np.ndarray) -> tuple[int, int]:
+        return (math.floor(p_world[0] / OBJECT_CELL), math.floor(p_world[1] / OBJECT_CELL))
+
+    def _index(self) -> dict:
+        """Objects by floor cell (OBJECT_CELL [m] squares), built on first use."""
+        if self._cells is None:
+            self._cells = {}
+            for name, obj in self.objects.items():
+                self._cells.setdefault(self._cell(obj.T_world_object.translation),
+                                       set()).add(name)
+        return self._cells
+
+    def objects_near(self, p_world: np.ndarray, radius: float) -> list[str]:
+        """Names of the objects whose centre lies within ``radius`` [m] of the point
+        horizontally, nearest first. The cost depends on the objects nearby, not on how many
+        the world holds (a hash of floor cells, kept up to date by :meth:`set_object_pose`)."""
+        cells = self._index()
+        p = np.asarray(p_world, dtype=float)
+        (i0, j0), (i1, j1) = self._cell(p - radius), self._cell(p + radius)
+        found = []
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                for name in cells.get((i, j), ()):
+                    d = float(np.hypot(*(self.objects[name].T_world_object.translation[:2]
+                                         - p[:2])))
+                    if d <= radius:
+                        found.append((d, name))
+        return [name for _, name in sorted(found)]
 
     def surface_below(self, p_world: np.ndarray) -> float:
         """Height [m] of the highest supporting surface at or below the point (floor = 0): shelf
@@ -279,6 +315,12 @@ class World:
         """Move object ``name`` to a new pose."""
         if name not in self.objects:
             raise InvalidInputError(f"unknown object {name!r}; objects: {sorted(self.objects)}")
+        if self._cells is not None:
+            old = self._cell(self.objects[name].T_world_object.translation)
+            new = self._cell(T_world_object.translation)
+            if old != new:
+                self._cells[old].discard(name)
+                self._cells.setdefault(new, set()).add(name)
         self.objects[name] = replace(self.objects[name], T_world_object=T_world_object)
 
     def zone_of(self, name: str) -> str | None:

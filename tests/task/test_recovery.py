@@ -6,6 +6,7 @@ import numpy as np
 import pinocchio as pin
 
 from wbc.references import BaseReference
+from wbc.robot import load_robot
 from wbc.task import pick_place as pp
 
 
@@ -59,11 +60,71 @@ def test_leaving_the_path_replans_with_more_inflation_then_fails():
     assert "left its path" in ctx.reason
 
 
-def test_navigation_arrives_within_tolerance_after_the_trajectory():
-    ref = BaseReference(np.array([1.0, 2.0, 0.5]))
-    pose = np.array([1.01, 2.0, 0.52])
-    ctx = Ctx(base_ref=ref, base_pose=lambda: pose, notes=[])
-    assert pp.Navigate("n", {}).update(ctx, 0.0) == "arrived"
+class EndedAtZero(BaseReference):
+    """A base reference whose trajectory ended at t = 0 (at rest at its pose)."""
+
+    @property
+    def t_end(self):
+        return 0.0
+
+
+def test_navigation_arrives_at_rest_and_holds_the_mean_measured_pose():
+    robot = load_robot("fetch")
+    ref = EndedAtZero(np.array([1.0, 2.0, 0.5]))
+    rng = np.random.default_rng(0)
+    poses = [np.array([1.01, 2.0, 0.52]) + rng.normal(0, [0.002, 0.002, 0.01])
+             for _ in range(pp.ARRIVAL_SAMPLES)]
+    v = np.zeros(robot.nv)
+    ctx = Ctx(base_ref=ref, robot=robot, notes=[], state=SimpleNamespace(v=v))
+    state = pp.Navigate("n", {})
+    state.enter(ctx, 0.0)
+    events = []
+    dt = 0.01
+    for k, pose in enumerate(poses):
+        ctx.base_pose = lambda pose=pose: pose
+        events.append(state.update(ctx, dt * k))
+        if events[-1] is not None:
+            break
+    # after the settle time, with at least half the window of samples at rest
+    first = max(int(np.ceil(pp.SETTLE_TIME / dt - 1e-9)), pp.ARRIVAL_SAMPLES // 2 - 1)
+    assert events == [None] * first + ["arrived"]
+    held = ref.pose_final
+    mean = np.mean(poses[:first + 1], axis=0)
+    assert np.allclose(held, mean, atol=1e-12)  # the noise averaged, not one sample
+    moving = pp.Navigate("n", {})  # while the base still moves it never arrives
+    v[robot.joint_v("base").start] = 0.05
+    moving.enter(ctx, 0.0)
+    assert all(moving.update(ctx, dt * k) is None for k in range(pp.ARRIVAL_SAMPLES))
+
+
+def test_a_missed_grasp_looks_again_before_each_regrasp_then_fails():
+    obj = SimpleNamespace(width_across=lambda axis: 0.06)
+    gripper = SimpleNamespace(idx_v=np.array([0]), close=lambda effort: None,
+                              open=lambda: None, gap=lambda q: 0.0)
+    ctx = Ctx(state=SimpleNamespace(q=np.zeros(3), v=np.zeros(3)), gripper=gripper,
+              world=SimpleNamespace(objects={"box": obj}), notes=[],
+              robot=SimpleNamespace(end_effector="ee"), T_world=lambda f: pin.SE3.Identity(),
+              env=SimpleNamespace(in_contact=lambda name: False,
+                                  contact_problem=lambda name: "the pads closed on nothing"),
+              look_again=set(), require_gripper=lambda: gripper)
+    state = pp.Grasp("pick/grasp", {"regrasp": "pick/pre_grasp"}, "box", 60.0)
+    events = []
+    for _ in range(pp.REGRASP_TRIES + 1):
+        state.enter(ctx, 0.0)
+        events.append(state.update(ctx, 2.0))  # closed on nothing (gap 0)
+    assert events == ["regrasp"] * pp.REGRASP_TRIES + ["fail"]
+    assert ctx.look_again == {"box"}  # a fresh look before the next approach
+    assert f"failed {pp.REGRASP_TRIES + 1} times: the pads closed on nothing" in ctx.reason
+
+
+def test_an_arm_that_cannot_reach_its_goal_fails_naming_the_joint():
+    ctx = Ctx(arm_ref=SimpleNamespace(t_end=0.0), notes=[],
+              arm_error=lambda: (0.31, "shoulder_lift_joint"))
+    state = pp.MoveJoints("pick/raise_torso", {}, lambda ctx: {})
+    state.problem = None
+    assert state.update(ctx, 1.0) is None  # within the grace period: wait
+    assert state.update(ctx, pp.MOTION_GRACE + 0.1) == "fail"
+    assert "stayed 0.310 rad | m from its goal (worst: shoulder_lift_joint" in ctx.reason
 
 
 def test_a_blocked_approach_tries_other_base_placements_then_fails_naming_the_part():

@@ -1,6 +1,8 @@
 """The ``wbc`` command (also ``python -m wbc``).
 
     wbc run SCENARIO [--out DIR] [--force] [--seed N] [--viz]   simulate a scenario
+    wbc sweep SCENARIO --n N [--vary PATH=DIST] [--workers K] [--backend local|ray] [--resume]
+                                                 many seeded runs: success rate, failure reasons
     wbc validate SCENARIO                        check a scenario file, exit 0 or 2
     wbc scenarios                                list the shipped scenarios
     wbc view RUN_DIR [--camera MODE] [--no-browser]   open a run's playback.html
@@ -12,7 +14,7 @@
 
 A SCENARIO is a YAML file or the name of a shipped one (``wbc run warehouse_pick``). Exit codes:
 0 success, 1 the task failed, 2 invalid input. One module per command family: :mod:`.run`,
-:mod:`.plan`, :mod:`.view`, :mod:`.scenarios`, :mod:`.export`, :mod:`.tools`.
+:mod:`.sweep`, :mod:`.plan`, :mod:`.view`, :mod:`.scenarios`, :mod:`.export`, :mod:`.tools`.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ EXIT_OK, EXIT_TASK_FAILED, EXIT_INVALID = 0, 1, 2
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``wbc`` parser: one sub-parser per command, each registered by its module."""
-    from wbc.cli import export, plan, run, scenarios, tools, view
+    from wbc.cli import export, plan, run, scenarios, sweep, tools, view
 
     parser = argparse.ArgumentParser(
         prog="wbc", description="Whole-body control of differential-drive mobile manipulators.",
@@ -37,7 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
                "Exit codes: 0 success, 1 task failed, 2 invalid input.")
     parser.add_argument("--version", action="version", version=f"wbc {wbc.__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for module in (run, scenarios, view, plan, export, tools):
+    for module in (run, sweep, scenarios, view, plan, export, tools):
         module.add_parsers(sub)
     return parser
 

@@ -13,6 +13,7 @@ import argparse
 import shutil
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 from wbc.cli.scenarios import load
@@ -160,12 +161,14 @@ def serve_until_interrupted(viewer, poll_s: float = 0.5) -> None:
 
 def run_cli(path: str, out: str | None = None, seed: int | None = None, viz: bool = False,
             realtime_factor: float = 1.0, progress: bool = True, force: bool = False,
-            viz_wait: float = VIZ_WAIT_S) -> int:
+            viz_wait: float = VIZ_WAIT_S, overrides: Sequence[str] = ()) -> int:
     """``wbc run``: exit 0 on success, 1 when the task failed (bad input raises
-    :class:`InvalidInputError`, exit 2)."""
+    :class:`InvalidInputError`, exit 2). ``overrides`` are ``PATH=VALUE`` texts
+    (:mod:`wbc.overrides`)."""
+    from wbc.overrides import parse_assignment, with_overrides
     from wbc.runner import run
 
-    scenario = load(path)
+    scenario = with_overrides(load(path), [parse_assignment(o) for o in overrides])
     run_dir = Path(out) if out else Path("runs") / scenario.name
     prepare_run_dir(run_dir, force)
     viewer = _live_viewer(scenario, realtime_factor, viz_wait) if viz else None
@@ -197,7 +200,7 @@ def run_cli(path: str, out: str | None = None, seed: int | None = None, viz: boo
 def _run(args: argparse.Namespace) -> int:
     return run_cli(args.scenario, out=args.out, seed=args.seed, viz=args.viz,
                    realtime_factor=args.realtime_factor, progress=not args.quiet,
-                   force=args.force, viz_wait=args.viz_wait)
+                   force=args.force, viz_wait=args.viz_wait, overrides=args.set)
 
 
 def add_parsers(sub) -> None:
@@ -212,6 +215,9 @@ def add_parsers(sub) -> None:
     p.add_argument("--force", action="store_true",
                    help="clear a non-empty run directory first instead of refusing it")
     p.add_argument("--seed", type=int, default=None, help="override the scenario's sim.seed")
+    p.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                   help="override a scenario field before validation, e.g. "
+                        "world.objects.box_1.pose.0=9.02 or faults.wheel_slip=0.05 (repeatable)")
     p.add_argument("--viz", action="store_true",
                    help="live view in the browser (a Meshcat server on 127.0.0.1); keeps "
                         "serving after the run until Ctrl-C")

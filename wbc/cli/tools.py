@@ -68,11 +68,12 @@ def add_parsers(sub) -> None:
 
     p = sub.add_parser("bench", help="benchmarks (see `wbc bench ik --help`)",
                        description="Benchmarks: a table on stdout, JSON with --json.")
-    p.add_argument("what", choices=["ik", "astar", "sim", "collision", "wbc"],
+    p.add_argument("what", choices=["ik", "astar", "sim", "collision", "wbc", "storage"],
                    help="ik: IK solvers vs TRAC-IK; astar: A* vs libtcod on MovingAI maps; "
                         "sim: tracking errors and simulation speed; collision: distance "
                         "queries and the demo's collision checks; wbc: whole-body controllers "
-                        "vs PlaCo and the Robotics Toolbox on the drive-and-reach path")
+                        "vs PlaCo and the Robotics Toolbox on the drive-and-reach path; "
+                        "storage: the demo with 10,000 stored boxes against the demo")
     p.add_argument("rest", nargs=argparse.REMAINDER,
                    help="options of that benchmark (`wbc bench WHAT --help`)")
     p.set_defaults(func=_bench)

@@ -190,6 +190,9 @@ class BaseTracker:
         self._wheels = WheelVelocityPI(robot, self.wheel_gains.kp, self.wheel_gains.ki)
         self.idx_v = self._wheels.idx_v
         self._w_max = self.base.limits.wheel_speed_max
+        #: (right, left) fraction of the commanded wheel speeds the wheel loops track (a wheel
+        #: slip fault lowers it; 1 = no loss).
+        self.wheel_delivery = (1.0, 1.0)
         self.reset()
 
     def set_trajectory(self, trajectory) -> None:
@@ -276,5 +279,7 @@ class BaseTracker:
             self.twist_command = self.saturate(*self.twist(t, self.pose(q),
                                                            at_axle(self.base, ref)))
             self.wheel_speed_ref = tuple(self.base.wheel_speeds(*self.twist_command))
-        return self._wheels.command(t, v, self.wheel_speed_ref)
+        w_r, w_l = self.wheel_speed_ref
+        d_r, d_l = self.wheel_delivery
+        return self._wheels.command(t, v, (w_r * d_r, w_l * d_l))
 

@@ -131,18 +131,54 @@ class SimOptions:
 
 
 # --------------------------------------------------------------------------- numba kernel
+# Rows of the packed kernel arguments (numba's dispatch costs ~0.3 us per array argument, so
+# the step passes 14 arrays instead of 29: the same buffers, stacked).
+_NV_LIMIT, _NV_DAMP, _NV_TAU, _NV_STEP = range(4)  # rows of nv_buf (nv,)
+_N_RHS, _N_X = range(2)  # rows of n_buf (n,)
+_NN_MR, _NN_A, _NN_L = range(3)  # of nn_buf (n, n)
+_LIM_NU, _LIM_Q, _LIM_SIDE = range(3)  # rows of lim_idx (int64)
+_LIM_LO, _LIM_HI = range(2)  # rows of lim_val
+_P_DT, _P_MAX_SPEED, _P_HARD_STOPS = range(3)  # entries of params
+
+
 @numba.njit(cache=True)
-def _step_kernel(M, h, tau_cmd, v, nu, q, nu_out, v_out,
-                 tau_lim, damp, rows, vals, cnt, dt, max_speed, lim_nu, lim_q, lim_lo, lim_hi,
-                 hard_stops, Mr, A, L, rhs, x, tau_sat, v_step, hit, side):
+def _step_kernel(M, h, tau_cmd, prev, q, out, nv_buf, n_buf, nn_buf, rows, vals, cnt, lim_idx,
+                 lim_val, params):
     """One semi-implicit Euler step of the reduced dynamics (see the module docstring).
 
-    Returns (status, index): ``_STATUS_OK``; ``_STATUS_STOP_HIT`` (ok, ``hit`` flags the
-    stops); ``_STATUS_NONFINITE_TAU`` at a v-index; ``_STATUS_NOT_PD`` (M_r not positive
-    definite); ``_STATUS_NONFINITE`` or ``_STATUS_FAST`` (rate above max_speed) at a nu-index.
+    ``prev`` and ``out`` are (nu, v) stacked, the state before and after the step. The packed
+    buffers hold the effort limits, damping, applied effort and position step (``nv_buf``),
+    solve vectors (``n_buf``), M_r, its damped version and a Cholesky factor (``nn_buf``), the
+    stops' nu and q indices and sides (``lim_idx``) and bounds (``lim_val``), and
+    ``params = (dt, max_speed, hard_stops)``.
+
+    Returns (status, index): ``_STATUS_OK``; ``_STATUS_STOP_HIT`` (ok, ``lim_idx[_LIM_SIDE]``
+    flags the stops hit); ``_STATUS_NONFINITE_TAU`` at a v-index; ``_STATUS_NOT_PD`` (M_r not
+    positive definite); ``_STATUS_NONFINITE`` or ``_STATUS_FAST`` (rate above max_speed) at a
+    nu-index.
     """
     nv = M.shape[0]
-    n = nu.shape[0]
+    n = cnt.shape[0]
+    dt = params[_P_DT]
+    max_speed = params[_P_MAX_SPEED]
+    nu = prev[:n]
+    v = prev[n:]
+    nu_out = out[:n]
+    v_out = out[n:]
+    tau_lim = nv_buf[_NV_LIMIT]
+    damp = nv_buf[_NV_DAMP]
+    tau_sat = nv_buf[_NV_TAU]
+    v_step = nv_buf[_NV_STEP]
+    rhs = n_buf[_N_RHS]
+    x = n_buf[_N_X]
+    Mr = nn_buf[_NN_MR]
+    A = nn_buf[_NN_A]
+    L = nn_buf[_NN_L]
+    lim_nu = lim_idx[_LIM_NU]
+    lim_q = lim_idx[_LIM_Q]
+    side = lim_idx[_LIM_SIDE]
+    lim_lo = lim_val[_LIM_LO]
+    lim_hi = lim_val[_LIM_HI]
     f = np.empty(nv)
     for i in range(nv):
         t = tau_cmd[i]
@@ -192,15 +228,15 @@ def _step_kernel(M, h, tau_cmd, v, nu, q, nu_out, v_out,
         for a in range(cnt[i]):
             v_step[rows[i, a]] += vals[i, a] * nu_out[i] * dt
     any_hit = False
-    if hard_stops:
+    if params[_P_HARD_STOPS] != 0.0:
         # Projected Gauss-Seidel over the stops: an impulse at one stop changes the others'
         # rates, so sweep until no stop has a rate into it (restitution 0, no adhesion).
         factored = False
         for l in range(lim_nu.shape[0]):
             qp = q[lim_q[l]] + dt * nu_out[lim_nu[l]]
             side[l] = -1 if qp < lim_lo[l] else (1 if qp > lim_hi[l] else 0)
-            hit[l] = side[l] != 0  # the integrated position crosses: clamp it afterwards
-            any_hit = any_hit or hit[l]
+            # the integrated position crosses: clamp it afterwards
+            any_hit = any_hit or side[l] != 0
         for _ in range(20):
             changed = False
             for l in range(lim_nu.shape[0]):
@@ -231,11 +267,11 @@ def _step_kernel(M, h, tau_cmd, v, nu, q, nu_out, v_out,
 
 
 @numba.njit(cache=True)
-def _clamp_hits(q, lim_q, lim_lo, lim_hi, hit):
-    for l in range(lim_q.shape[0]):
-        if hit[l]:
-            iq = lim_q[l]
-            q[iq] = min(max(q[iq], lim_lo[l]), lim_hi[l])
+def _clamp_hits(q, lim_idx, lim_val):
+    for l in range(lim_idx.shape[1]):
+        if lim_idx[_LIM_SIDE, l] != 0:
+            iq = lim_idx[_LIM_Q, l]
+            q[iq] = min(max(q[iq], lim_val[_LIM_LO, l]), lim_val[_LIM_HI, l])
 
 
 # --------------------------------------------------------------------------- simulator
@@ -273,15 +309,24 @@ class Simulator(PayloadMixin):
         n = self.S.shape[1]
         # Sparse columns of S: at most 3 nonzeros each (v: v_x and both wheels).
         self._rows, self._vals, self._cnt = self.reduced.sparse_columns()
+        # Packed kernel buffers (see _step_kernel); the attributes below are views into them,
+        # so writing one in place (a weak motor, a moved stop) is what the kernel reads.
+        self._nv_buf = np.zeros((4, nv))
+        self._n_buf = np.zeros((2, n))
+        self._nn_buf = np.zeros((3, n, n))
         # Actuators: every v entry but the base's; limits.
-        lim = np.array(robot.effort_limit, dtype=float)
+        lim = self._nv_buf[_NV_LIMIT]
+        lim[:] = np.array(robot.effort_limit, dtype=float)
         if BASE_JOINT in robot.joint_names and robot.base is not None:
             lim[robot.joint_v(BASE_JOINT)] = 0.0
         if not self.options.effort_limits:
             lim[lim > 0] = np.inf
         self.effort_limit = lim
-        self._damp = (np.array(robot.damping, dtype=float) if self.options.damping
-                      else np.zeros(nv))
+        self._damp = self._nv_buf[_NV_DAMP]
+        if self.options.damping:
+            self._damp[:] = np.array(robot.damping, dtype=float)
+        self._tau_applied = self._nv_buf[_NV_TAU]
+        self._v_step = self._nv_buf[_NV_STEP]
         # Hard stops on joints with finite limits (revolute/prismatic, nq = nv = 1).
         lo, hi = robot.position_limits
         lim_q, lim_nu, lim_lo, lim_hi, self._lim_names = [], [], [], [], []
@@ -293,28 +338,17 @@ class Simulator(PayloadMixin):
                 lim_lo.append(lo[jm.idx_q])
                 lim_hi.append(hi[jm.idx_q])
                 self._lim_names.append(name)
-        self._lim_q = np.array(lim_q, dtype=np.int64)
-        self._lim_nu = np.array(lim_nu, dtype=np.int64)
-        self._lim_lo = np.array(lim_lo, dtype=float)
-        self._lim_hi = np.array(lim_hi, dtype=float)
+        self._lim_idx = np.zeros((3, len(lim_q)), dtype=np.int64)
+        self._lim_idx[_LIM_NU] = lim_nu
+        self._lim_idx[_LIM_Q] = lim_q
+        self._lim_val = np.array([lim_lo, lim_hi], dtype=float).reshape(2, len(lim_q))
+        self._lim_q = self._lim_idx[_LIM_Q]
+        self._lim_lo = self._lim_val[_LIM_LO]
+        self._lim_hi = self._lim_val[_LIM_HI]
         self._urdf_bounds = list(zip(lim_lo, lim_hi, strict=True))
-        self._hit = np.zeros(len(lim_q), dtype=np.bool_)
-        self._side = np.zeros(len(lim_q), dtype=np.int64)
-        # Work buffers.
-        self._Mr = np.zeros((n, n))
-        self._A = np.zeros((n, n))
-        self._L = np.zeros((n, n))
-        self._rhs = np.zeros(n)
-        self._x = np.zeros(n)
-        self._v_step = np.zeros(nv)
-        self._tau_applied = np.zeros(nv)
+        self._params = np.array([self.options.dt, self.options.max_speed,
+                                 float(self.options.hard_stops)])
         self._payload_original: dict[int, pin.Inertia] = {}
-        # constant arguments of the kernel (buffers it writes in place included)
-        self._kargs = (self.effort_limit, self._damp, self._rows, self._vals, self._cnt,
-                       self.options.dt, self.options.max_speed, self._lim_nu, self._lim_q,
-                       self._lim_lo, self._lim_hi, self.options.hard_stops, self._Mr, self._A,
-                       self._L, self._rhs, self._x, self._tau_applied, self._v_step, self._hit,
-                       self._side)
         self.reset(q, v, t)
 
     # ----------------------------------------------------------------- state
@@ -382,9 +416,8 @@ class Simulator(PayloadMixin):
                 raise InvalidInputError(f"Simulator.reset: joint {name!r} at {q[iq]:.6g} is "
                                         f"outside its limits [{lo:.6g}, {hi:.6g}]")
             q[iq] = min(max(q[iq], lo), hi)
-        self._nu = self.reduced.nu_from_v(v)
-        self._q = q
-        self._v = self.S @ self._nu
+        nu = self.reduced.nu_from_v(v)
+        self._set_state(q, np.concatenate([nu, self.S @ nu]))
         self._t0 = float(t)
         self._k = 0
         self._state = None
@@ -417,18 +450,25 @@ class Simulator(PayloadMixin):
                                     f"{tau.shape}")
         M = pin.crba(model, data, q)
         h = pin.nonLinearEffects(model, data, q, v)
-        nu_out = np.empty(self._nu.shape[0])
-        v_out = np.empty(model.nv)
-        status, index = _step_kernel(M, h, tau, v, self._nu, q, nu_out, v_out, *self._kargs)
+        out = np.empty(self._state_buf.shape[0])  # (nu, v) after the step
+        status, index = _step_kernel(M, h, tau, self._state_buf, q, out, self._nv_buf,
+                                     self._n_buf, self._nn_buf, self._rows, self._vals,
+                                     self._cnt, self._lim_idx, self._lim_val, self._params)
         if status > _STATUS_OK:
             self._diverged(status, index, tau)
         q_new = pin.integrate(model, q, self._v_step)
         if status == _STATUS_STOP_HIT:  # a hard stop was hit: clamp those joints onto their limits
-            _clamp_hits(q_new, self._lim_q, self._lim_lo, self._lim_hi, self._hit)
-        self._q, self._v, self._nu = q_new, v_out, nu_out
+            _clamp_hits(q_new, self._lim_idx, self._lim_val)
+        self._set_state(q_new, out)
         self._k += 1
-        self._state = State(self._t0 + self._k * self.options.dt, q_new, v_out)
+        self._state = State(self._t0 + self._k * self.options.dt, q_new, self._v)
         return self._state
+
+    def _set_state(self, q: np.ndarray, nu_v: np.ndarray) -> None:
+        """The state: q and the stacked (nu, v) (``_nu`` and ``_v`` are views of it)."""
+        n = self._n_buf.shape[1]
+        self._q, self._state_buf = q, nu_v
+        self._nu, self._v = nu_v[:n], nu_v[n:]
 
     def _diverged(self, status: int, index: int, tau: np.ndarray) -> None:
         t = self.t

@@ -32,16 +32,18 @@ friction (:func:`wbc.grasp.grasp_check`), the object leaving the pads, or a rele
 from __future__ import annotations
 
 from collections.abc import Iterable
+from dataclasses import replace
 
 import numpy as np
 import pinocchio as pin
 
 from wbc.configuration import Configuration
 from wbc.grasp import pad_gap
+from wbc.sim.faults import FaultInjector
 from wbc.sim.fingers import PadSpan, pad_grid, span_along_closing_axis
 from wbc.sim.objects import ObjectMotion
 from wbc.sim.simulator import Simulator
-from wbc.world import World
+from wbc.world import World, WorldObject
 
 __all__ = ["SimulatedWorld"]
 
@@ -58,6 +60,7 @@ class SimulatedWorld:
         conf: The configuration the runner keeps at the simulator's state (read only here).
         payload_listeners: Objects with ``set_payload(frame, inertia, T_frame_payload)`` and
             ``clear_payload()`` told of a grasped object's nominal inertia (the arm controller).
+        faults: Perception error and true payload masses (None: exact).
 
     Attributes:
         contact_with: The object both pads rest on, or None.
@@ -65,8 +68,9 @@ class SimulatedWorld:
     """
 
     def __init__(self, world: World, sim: Simulator, conf: Configuration,
-                 payload_listeners: Iterable = ()):
+                 payload_listeners: Iterable = (), faults: FaultInjector | None = None):
         self.world = world
+        self.faults = faults
         self.sim = sim
         self.conf = conf
         self.robot = sim.robot
@@ -105,8 +109,9 @@ class SimulatedWorld:
         self.objects.attach(name, self.conf.frame_placement(ee))
         obj = self.world.objects[name]
         T = self.objects.T_gripper_object
-        self.sim.set_payload(ee, obj.inertia(), T)
-        for listener in self.listeners:
+        true = obj.inertia() if self.faults is None else self.faults.true_inertia(obj)
+        self.sim.set_payload(ee, true, T)
+        for listener in self.listeners:  # they know the declared mass
             listener.set_payload(ee, obj.inertia(), T)
 
     def detach(self) -> str | None:
@@ -125,6 +130,18 @@ class SimulatedWorld:
         if name == self.objects.held or name in self.objects.falling:
             return None
         return self.world.zone_of(name)
+
+    def true_object(self, name: str) -> WorldObject:
+        """Object ``name`` with its true mass (the declared one without a mass fault)."""
+        obj = self.world.objects[name]
+        if self.faults is None:
+            return obj
+        return replace(obj, mass=obj.mass * self.faults.mass_factor(name))
+
+    def perceive(self, name: str) -> pin.SE3:
+        """``T_world_object`` of ``name`` as perception sees it now (the truth without faults)."""
+        obj = self.world.objects[name]
+        return obj.T_world_object if self.faults is None else self.faults.perceive(obj)
 
     def in_contact(self, name: str) -> bool:
         """True when both pads rest on ``name``'s surface."""
@@ -203,11 +220,12 @@ class SimulatedWorld:
         return span_along_closing_axis(self.world.objects[name], T_world_gripper, self._lines)
 
     def _between_pads(self, T_world_gripper: pin.SE3, q: np.ndarray) -> str | None:
-        """The first object whose surface lies between the pads' faces (1 mm of penetration
+        """The nearest object whose surface lies between the pads' faces (1 mm of penetration
         allowed), or None."""
         y_r, y_l = self._pads(q)
         p_gripper = T_world_gripper.translation
-        for name, obj in self.world.objects.items():
+        for name in self.world.objects_near(p_gripper, NEAR):  # cost independent of the rest
+            obj = self.world.objects[name]
             if name in self.objects.falling:
                 continue
             if np.linalg.norm(obj.T_world_object.translation - p_gripper) > NEAR:

@@ -78,6 +78,9 @@ class WorldInterface(Protocol):
     def contact_problem(self, name: str) -> str:
         """Why the pads do not both rest on ``name``, for the user."""
 
+    def perceive(self, name: str) -> pin.SE3:
+        """A fresh look at ``name``: ``T_world_object`` as seen (with perception error)."""
+
 
 class StaticWorld:
     """A :class:`WorldInterface` where nothing moves: for planning a task without running it
@@ -120,6 +123,10 @@ class StaticWorld:
         """A static world has no contact."""
         return "a static world has no contact"
 
+    def perceive(self, name: str) -> pin.SE3:
+        """The object's pose, exactly."""
+        return self.world.objects[name].T_world_object
+
 
 @dataclass
 class TaskContext:
@@ -149,6 +156,8 @@ class TaskContext:
         events: Notable moments (t, text), for the report.
         gripper_errors: (t [s], position error [m], rotation error [rad]) of the gripper
             against its task-space reference at every control tick that had one.
+        perceived: Object name -> ``T_world_object`` as last seen (:meth:`perceive`).
+        look_again: Objects to look at again before the next approach (after a missed grasp).
     """
 
     robot: Robot
@@ -170,6 +179,8 @@ class TaskContext:
     targets: dict = field(default_factory=dict)
     events: list = field(default_factory=list)
     gripper_errors: list = field(default_factory=list)
+    perceived: dict = field(default_factory=dict)
+    look_again: set = field(default_factory=set)
     inflation_extra: float = 0.0
     placement_shift: float = 0.0  # [m] of a pick's base along the shelf's face (replacements)
     placement_tries: int = 0
@@ -190,6 +201,18 @@ class TaskContext:
     def held(self) -> str | None:
         """Name of the object in the gripper, or None."""
         return self.env.held
+
+    def perceive(self, name: str) -> pin.SE3:
+        """Look at object ``name`` again; returns (and keeps) the pose seen."""
+        self.perceived[name] = self.env.perceive(name)
+        return self.perceived[name]
+
+    def object_pose(self, name: str) -> pin.SE3:
+        """``T_world_object`` of ``name`` as the task believes it: the last look (a first look
+        if none yet). Targets are planned from this, never from the world's truth."""
+        if name not in self.perceived:
+            return self.perceive(name)
+        return self.perceived[name]
 
     @property
     def manipulation(self) -> ManipulationSpec:
@@ -315,6 +338,9 @@ class TaskContext:
         checker = self.collision
         if checker is None:
             return
+        if checker.world is not self.world:  # the task's belief: objects where it saw them
+            for name, T_world_object in self.perceived.items():
+                checker.world.set_object_pose(name, T_world_object)
         held = self.env.held
         if checker.held != held:
             if held is None:
@@ -491,10 +517,13 @@ class TaskContext:
             waypoints.append(w)
         return waypoints
 
-    def arm_error(self) -> float:
-        """Largest |reference - measured| over the arm joints (wrapped for continuous)."""
+    def arm_error(self) -> tuple[float, str]:
+        """Largest |reference - measured| over the arm joints (wrapped for continuous) and the
+        joint where it is."""
         q_ref = self.arm_ref.q_final
         q = self.arm_positions()
         d = q_ref - q
-        d = np.where([self.robot.is_continuous(j) for j in self.arm_joints], wrap_angle(d), d)
-        return float(np.max(np.abs(d)))
+        d = np.abs(np.where([self.robot.is_continuous(j) for j in self.arm_joints],
+                            wrap_angle(d), d))
+        k = int(np.argmax(d))
+        return float(d[k]), self.arm_joints[k]

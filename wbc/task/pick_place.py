@@ -18,8 +18,9 @@ their own rates. Failures go to a recovery where one makes sense:
 * no IK solution -> the same state again with a new random IK seed (3 tries);
 * the base left its path (or stopped far from its goal) -> plan the base again with a larger
   inflation (2 tries);
-* the pads did not both come to rest on the object -> open, back to the pre-grasp and grasp
-  again (1 try); the reason says where the object was in the gripper;
+* the pads did not both come to rest on the object -> open, back to the pre-grasp, look at
+  the object again (re-perceive) and approach and grasp again (2 tries); the reason says where
+  the object was in the gripper;
 * a part of the world blocks a pick's pre-grasp or approach (every IK answer collides, or the
   straight motion does) -> another base placement, shifted along the shelf's face
   (``PLACEMENT_SHIFTS``), then FAILED naming the blocking part;
@@ -28,10 +29,15 @@ and otherwise to FAILED with the reason (an unreachable object, a slip, no path.
 
 Geometry (see :mod:`wbc.task.targets`): the base pose in front of a shelf is computed from the
 object's pose (a standoff along the shelf's open side), the grasp frame from the approach
-direction; nothing of it is written in the scenario.
+direction; nothing of it is written in the scenario. The object's pose is the perceived one
+(:meth:`TaskContext.object_pose`: a fresh look each time the base route to it is planned and
+after a missed grasp; with perception error it differs from the world's truth).
 """
 
 from __future__ import annotations
+
+from collections import deque
+from dataclasses import replace
 
 import numpy as np
 import pinocchio as pin
@@ -41,11 +47,13 @@ from wbc.configuration import Configuration
 from wbc.grasp import grasp_check
 from wbc.planning.astar import NoPathError, plan_world
 from wbc.planning.base_path import plan_base_trajectory
+from wbc.robot import BASE_JOINT
 from wbc.scenario import Step
 from wbc.task import targets
 from wbc.task.context import TaskContext
 from wbc.task.fsm import DONE, StateMachine, TaskState
 from wbc.task.gripper_path import FollowGripperPath
+from wbc.world import WorldObject
 
 STANDOFF_CLEARANCE = 0.08  # [m] on top of the inflated footprint, base to shelf face
 PLACE_CLEARANCE = 0.05  # [m] object bottom above a bin's walls when released
@@ -55,10 +63,12 @@ MOTION_TOLERANCE = 0.02  # [rad | m] arm joint error at which a motion counts as
 MOTION_GRACE = 3.0  # [s] after the end: give up waiting for the tolerance
 BASE_POS_TOLERANCE = 0.03  # [m]
 BASE_YAW_TOLERANCE = 0.05  # [rad]
+ARRIVAL_SAMPLES = 50  # control ticks of odometry at rest averaged into the pose held
+REST_SPEED, REST_RATE = 0.005, 0.01  # [m/s], [rad/s]: the base counts as at rest below
 OFF_TRACK = 0.20  # [m] base distance from its reference that triggers a replan
 IK_TRIES = 3
 REPLAN_TRIES = 2
-REGRASP_TRIES = 1
+REGRASP_TRIES = 2
 INFLATION_STEP = 0.05  # [m] extra inflation per replan
 PLACEMENT_SHIFTS = (0.10, -0.10)  # [m] along a shelf's face: other base placements of a pick
 # whose approach a part of the world blocks (the extended arm stays outside the shelf)
@@ -124,11 +134,23 @@ class PlanBase(TaskState):
 
 
 class Navigate(TaskState):
-    """Follow the base trajectory; done when it has ended and the base is at its goal."""
+    """Follow the base trajectory; done when it has ended and the base is at its goal.
+
+    Arrived (at rest: measured speeds below REST_SPEED and REST_RATE for at least half of
+    ``ARRIVAL_SAMPLES`` control ticks), the base holds where it measures itself to be, the mean
+    of its odometry over up to ``ARRIVAL_SAMPLES`` ticks at rest, not at the planned goal: the
+    arm's plans (:meth:`TaskContext.solve_ik`) then start from where the base really stands,
+    within the tolerances, instead of from where it should have stopped.
+    """
 
     def __init__(self, name, transitions):
         super().__init__(name, transitions)
         self.replans = 0
+        self.recent: deque = deque(maxlen=ARRIVAL_SAMPLES)
+
+    def enter(self, ctx: TaskContext, t: float) -> None:
+        """Forget the odometry samples of an earlier visit."""
+        self.recent.clear()
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
         """Event ``"arrived"`` within the position/yaw tolerances, ``"replan"`` (with more
@@ -146,18 +168,39 @@ class Navigate(TaskState):
             ctx.note(t, f"off track by {off:.2f} m: replanning with inflation "
                         f"{ctx.inflation:.2f} m")
             return "replan"
+        at_rest = self._at_rest(ctx)
+        if t >= ctx.base_ref.t_end and at_rest:
+            self.recent.append(pose)
+        else:
+            self.recent.clear()
         if t < ctx.base_ref.t_end + SETTLE_TIME:
             return None
         goal = ctx.base_ref.pose_final
-        d_pos = float(np.hypot(*(pose[:2] - goal[:2])))
-        d_yaw = abs(wrap_angle(pose[2] - goal[2]))
-        if d_pos <= BASE_POS_TOLERANCE and d_yaw <= BASE_YAW_TOLERANCE:
-            ctx.base_ref.hold(goal)
+        here = _mean_pose(np.array(self.recent)) if self.recent else pose
+        d_pos = float(np.hypot(*(here[:2] - goal[:2])))
+        d_yaw = abs(wrap_angle(here[2] - goal[2]))
+        if (at_rest and len(self.recent) >= ARRIVAL_SAMPLES // 2
+                and d_pos <= BASE_POS_TOLERANCE and d_yaw <= BASE_YAW_TOLERANCE):
+            ctx.base_ref.hold(here)
             return "arrived"
         if t > ctx.base_ref.t_end + MOTION_GRACE:
             return ctx.fail(f"{self.name}: the base stopped {d_pos:.3f} m / {d_yaw:.3f} rad "
                             f"from its goal")
         return None
+
+
+    @staticmethod
+    def _at_rest(ctx: TaskContext) -> bool:
+        """The base's measured speed is below REST_SPEED [m/s] and REST_RATE [rad/s]."""
+        iv = ctx.robot.joint_v(BASE_JOINT).start
+        v = ctx.state.v
+        return abs(v[iv]) < REST_SPEED and abs(v[iv + 2]) < REST_RATE
+
+
+def _mean_pose(poses: np.ndarray) -> np.ndarray:
+    """Mean of (x, y, yaw) rows, the yaws unwrapped around the first."""
+    yaw = poses[0, 2] + wrap_angle(poses[:, 2] - poses[0, 2])
+    return np.array([poses[:, 0].mean(), poses[:, 1].mean(), wrap_angle(yaw.mean())])
 
 
 class ArmMotion(TaskState):
@@ -200,11 +243,12 @@ class ArmMotion(TaskState):
             return ctx.fail(f"{self.name}: {self.problem}")
         if t < ctx.arm_ref.t_end + SETTLE_TIME:
             return None
-        err = ctx.arm_error()
+        err, joint = ctx.arm_error()
         if err <= MOTION_TOLERANCE:
             return "done"
         if t > ctx.arm_ref.t_end + MOTION_GRACE:
-            return ctx.fail(f"{self.name}: the arm stayed {err:.3f} rad from its goal")
+            return ctx.fail(f"{self.name}: the arm stayed {err:.3f} rad | m from its goal "
+                            f"(worst: {joint}, {MOTION_GRACE:g} s after the motion's end)")
         return None
 
 
@@ -298,7 +342,9 @@ class Grasp(TaskState):
             if self.regrasps < REGRASP_TRIES:
                 self.regrasps += 1
                 gripper.open()
-                ctx.note(t, f"grasp of {self.obj_name!r} missed: {problem}; re-grasping")
+                ctx.look_again.add(self.obj_name)  # at the next approach, clear of it
+                ctx.note(t, f"grasp of {self.obj_name!r} missed: {problem}; looking again, "
+                            f"re-grasping")
                 return "regrasp"
             return ctx.fail(f"{self.name}: the grasp of {self.obj_name!r} failed "
                             f"{REGRASP_TRIES + 1} times: {problem}")
@@ -400,23 +446,25 @@ def _pick_states(step: Step, p: str, ctx: TaskContext) -> list[TaskState]:
     if effort is None:  # the gripper's own limit (robot.yaml gripper.max_effort)
         effort = ctx.robot.gripper.max_effort if ctx.robot.gripper is not None else 0.0
 
+    def seen(ctx: TaskContext) -> WorldObject:
+        """The object as perceived (its pose from the last look)."""
+        return replace(ctx.world.objects[name], T_world_object=ctx.object_pose(name))
+
     def shelf_of(ctx: TaskContext):
-        obj = ctx.world.objects[name]
-        for shelf in ctx.world.shelves.values():
-            if shelf.contains_xy(obj.T_world_object.translation[:2]):
-                return shelf
-        return None
+        p = ctx.object_pose(name).translation[:2]
+        return next((s for s in ctx.world.shelves.values() if s.contains_xy(p)), None)
 
     def approach_dir(ctx: TaskContext) -> np.ndarray:
         shelf = shelf_of(ctx)
         if shelf is not None:
             return -np.array([np.cos(shelf.yaw), np.sin(shelf.yaw)])
-        p_obj = ctx.world.objects[name].T_world_object.translation[:2]
+        p_obj = ctx.object_pose(name).translation[:2]
         d = p_obj - ctx.base_pose()[:2]
         return d / np.linalg.norm(d)
 
     def standoff(ctx: TaskContext) -> np.ndarray:
-        obj = ctx.world.objects[name]
+        ctx.perceive(name)  # a fresh look whenever the route to the object is planned
+        obj = seen(ctx)
         shelf = shelf_of(ctx)
         clearance = ctx.inflation + STANDOFF_CLEARANCE
         if shelf is not None:
@@ -429,8 +477,10 @@ def _pick_states(step: Step, p: str, ctx: TaskContext) -> list[TaskState]:
         return np.array([p[0], p[1], np.arctan2(-n[1], -n[0])])
 
     def T_grasp(ctx: TaskContext) -> pin.SE3:
-        return targets.grasp_frame(ctx.world.objects[name].T_world_object.translation,
-                                   approach_dir(ctx))
+        if name in ctx.look_again:  # after a miss: look again from the pre-grasp pose
+            ctx.look_again.discard(name)
+            ctx.perceive(name)
+        return targets.grasp_frame(ctx.object_pose(name).translation, approach_dir(ctx))
 
     def T_pre(ctx: TaskContext) -> pin.SE3:
         return targets.offset(T_grasp(ctx), [-ctx.manipulation.pre_grasp_distance, 0.0, 0.0])
@@ -450,7 +500,7 @@ def _pick_states(step: Step, p: str, ctx: TaskContext) -> list[TaskState]:
         torso = ctx.torso_joint
         if torso is None:
             return {}
-        z = ctx.world.objects[name].T_world_object.translation[2]
+        z = ctx.object_pose(name).translation[2]
         lo, hi = robot.position_limits
         i = robot.joint_q(torso).start
         q0 = robot.neutral()
