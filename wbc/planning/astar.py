@@ -174,6 +174,14 @@ def _less(fa, ga, ka, fb, gb, kb):
 
 
 @numba.njit(cache=True, inline="always")
+def _heap_set(hf, hg, hk, i, f, g, k):
+    """Heap entry i = (f, g, k)."""
+    hf[i] = f
+    hg[i] = g
+    hk[i] = k
+
+
+@numba.njit(cache=True, inline="always")
 def _heap_push(hf, hg, hk, size, f, g, k):
     """Push (f, g, k) onto the binary heap of ``size`` entries (sift up); returns the size."""
     i = size
@@ -181,13 +189,9 @@ def _heap_push(hf, hg, hk, size, f, g, k):
         p = (i - 1) >> 1
         if not _less(f, g, k, hf[p], hg[p], hk[p]):
             break
-        hf[i] = hf[p]
-        hg[i] = hg[p]
-        hk[i] = hk[p]
+        _heap_set(hf, hg, hk, i, hf[p], hg[p], hk[p])
         i = p
-    hf[i] = f
-    hg[i] = g
-    hk[i] = k
+    _heap_set(hf, hg, hk, i, f, g, k)
     return size + 1
 
 
@@ -208,13 +212,9 @@ def _heap_pop(hf, hg, hk, size):
             c += 1
         if not _less(hf[c], hg[c], hk[c], f, g, k):
             break
-        hf[i] = hf[c]
-        hg[i] = hg[c]
-        hk[i] = hk[c]
+        _heap_set(hf, hg, hk, i, hf[c], hg[c], hk[c])
         i = c
-    hf[i] = f
-    hg[i] = g
-    hk[i] = k
+    _heap_set(hf, hg, hk, i, f, g, k)
     return size
 
 
