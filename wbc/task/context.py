@@ -338,10 +338,11 @@ class TaskContext:
         checker = self.collision
         if checker is None:
             return
-        if checker.world is not self.world:  # the task's belief: objects where it saw them
-            for name, T_world_object in self.perceived.items():
-                checker.world.set_object_pose(name, T_world_object)
         held = self.env.held
+        if checker.world is not self.world:  # the task's belief: objects where it saw them,
+            for name, T_world_object in self.perceived.items():  # a held one where it is held
+                T = self.world.objects[name].T_world_object if name == held else T_world_object
+                checker.world.set_object_pose(name, T)
         if checker.held != held:
             if held is None:
                 checker.detach()
