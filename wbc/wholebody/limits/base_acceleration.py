@@ -16,7 +16,7 @@ from wbc.configuration import Configuration
 from wbc.errors import InvalidInputError
 from wbc.kinematics import ReducedCoordinates
 from wbc.robot import Robot
-from wbc.wholebody.limits.limit import Limit
+from wbc.wholebody.limits.limit import Limit, check_scale
 
 __all__ = ["BaseAccelerationLimit"]
 
@@ -32,9 +32,7 @@ class BaseAccelerationLimit(Limit):
     def __init__(self, robot: Robot, scale: float = 1.0):
         if robot.base is None:
             raise InvalidInputError(f"BaseAccelerationLimit: robot {robot.name!r} has no base")
-        if not (np.isfinite(scale) and 0 < scale <= 1):
-            raise InvalidInputError(f"BaseAccelerationLimit.scale: expected a number in (0, 1], "
-                                    f"got {scale!r}")
+        scale = check_scale("BaseAccelerationLimit", scale)
         lim = robot.base.limits
         self.acc_max = scale * np.array([lim.a_max, lim.alpha_max])
         G = np.zeros((4, ReducedCoordinates.of(robot).n))

@@ -12,11 +12,10 @@ from collections.abc import Sequence
 import numpy as np
 
 from wbc.configuration import Configuration
-from wbc.errors import InvalidInputError
 from wbc.kinematics import ReducedCoordinates
 from wbc.robot import Robot
 from wbc.wholebody._joints import joint_columns
-from wbc.wholebody.limits.limit import Limit
+from wbc.wholebody.limits.limit import Limit, check_scale
 
 __all__ = ["VelocityLimit"]
 
@@ -32,9 +31,7 @@ class VelocityLimit(Limit):
     """
 
     def __init__(self, robot: Robot, joints: Sequence[str] | None = None, scale: float = 1.0):
-        if not (np.isfinite(scale) and 0 < scale <= 1):
-            raise InvalidInputError(f"VelocityLimit.scale: expected a number in (0, 1], got "
-                                    f"{scale!r}")
+        scale = check_scale("VelocityLimit", scale)
         names, joint_cols = joint_columns(robot, joints)
         vmax = [robot.velocity_limit[robot.joint_v(j).start] for j in names]
         labels = list(names)

@@ -19,8 +19,21 @@ import abc
 import numpy as np
 
 from wbc.configuration import Configuration
+from wbc.errors import InvalidInputError
 
-__all__ = ["Limit"]
+__all__ = ["Limit", "check_scale"]
+
+
+def check_scale(owner: str, scale: float) -> float:
+    """A limit's ``scale``, the fraction of the robot's limit it uses, checked to lie in (0, 1].
+
+    Raises:
+        InvalidInputError: naming ``owner``'s scale and what was given.
+    """
+    if not (isinstance(scale, (int, float, np.floating)) and not isinstance(scale, bool)
+            and np.isfinite(scale) and 0 < scale <= 1):
+        raise InvalidInputError(f"{owner}.scale: expected a number in (0, 1], got {scale!r}")
+    return float(scale)
 
 
 class Limit(abc.ABC):

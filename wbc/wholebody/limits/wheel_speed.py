@@ -15,7 +15,7 @@ from wbc.configuration import Configuration
 from wbc.errors import InvalidInputError
 from wbc.kinematics import ReducedCoordinates
 from wbc.robot import Robot
-from wbc.wholebody.limits.limit import Limit
+from wbc.wholebody.limits.limit import Limit, check_scale
 
 __all__ = ["WheelSpeedLimit"]
 
@@ -31,9 +31,7 @@ class WheelSpeedLimit(Limit):
     def __init__(self, robot: Robot, scale: float = 1.0):
         if robot.base is None:
             raise InvalidInputError(f"WheelSpeedLimit: robot {robot.name!r} has no wheels")
-        if not (np.isfinite(scale) and 0 < scale <= 1):
-            raise InvalidInputError(f"WheelSpeedLimit.scale: expected a number in (0, 1], got "
-                                    f"{scale!r}")
+        scale = check_scale("WheelSpeedLimit", scale)
         wheels = (robot.base.right_wheel, robot.base.left_wheel)
         S = ReducedCoordinates.of(robot).S
         S_w = S[[robot.joint_v(w).start for w in wheels]]
