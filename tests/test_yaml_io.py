@@ -87,3 +87,15 @@ def test_field_reader_names_the_field_and_suggests_keys():
         r.items([1, 2, 3], "l", 2)
     with pytest.raises(FileError, match=r"i: expected an integer in \[0, 5\], got 1.0"):
         r.integer(1.0, "i", 0, 5)
+
+
+def test_a_set_value_is_read_under_the_file_limits():
+    from wbc.errors import InvalidInputError
+    from wbc.overrides import parse_assignment
+
+    assert parse_assignment("world.objects.box_1.pose.0=1.5") == ("world.objects.box_1.pose.0",
+                                                                   1.5)
+    levels = ["&l0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]"] + [
+        f"&l{k} [{', '.join([f'*l{k - 1}'] * 10)}]" for k in range(1, 8)]
+    with pytest.raises(InvalidInputError, match="--set"):
+        parse_assignment("description=[" + ", ".join(levels) + "]")  # 10^8 values once expanded

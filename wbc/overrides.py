@@ -18,6 +18,7 @@ import yaml
 
 from wbc.errors import InvalidInputError
 from wbc.scenario import Scenario, parse
+from wbc.yaml_io import load_text
 
 __all__ = ["apply", "format_value", "parse_assignment", "split_assignment", "with_overrides"]
 
@@ -43,11 +44,13 @@ def parse_assignment(text: str, option: str = "--set") -> tuple[str, Any]:
         InvalidInputError: No ``=``, an empty path, or a value that is not YAML.
     """
     path, value = split_assignment(text, option)
-    try:
-        return path, yaml.safe_load(value) if value.strip() else None
-    except yaml.YAMLError as exc:
-        raise InvalidInputError(f"{option} {text!r}: the value is not a YAML scalar or list "
-                                f"({exc})") from exc
+    if not value.strip():
+        return path, None
+
+    def fail(message: str) -> InvalidInputError:
+        return InvalidInputError(f"{option} {text!r}: the value is {message}")
+
+    return path, load_text(value, fail)
 
 
 def format_value(value: Any) -> str:

@@ -42,7 +42,7 @@ from yaml.resolver import Resolver
 from yaml.scanner import Scanner
 
 __all__ = ["MAX_ALIASES", "MAX_DEPTH", "MAX_FILE_BYTES", "MAX_NODES", "MAX_SCALAR_CHARS",
-           "FieldReader", "closest_hint", "load_mapping", "show"]
+           "FieldReader", "closest_hint", "load_mapping", "load_text", "show"]
 
 MAX_FILE_BYTES = 4 << 20  # [bytes] 4 MiB: the demo is 5 KB, 10,000 objects about 1 MB
 MAX_ALIASES = 64  # aliases (*name) per document
@@ -212,6 +212,36 @@ def _expanded_size(root: Node) -> int:
     return size[id(root)]
 
 
+def load_text(text: str, fail: Fail) -> Any:
+    """Parse YAML text under the same limits as a file (aliases, nodes, depth, integer range).
+
+    Args:
+        text: The YAML document (e.g. a ``--set PATH=VALUE`` value).
+        fail: Builds the caller's exception from a message.
+
+    Returns:
+        The value (None for an empty document).
+    """
+    loader = None
+    try:
+        loader = _Loader(text)
+        node = loader.get_single_node()
+        # Without aliases the document has exactly the nodes composed; with them, expand.
+        if node is not None and (loader._nodes if loader._aliases == 0
+                                 else _expanded_size(node)) > MAX_NODES:
+            raise _LimitError(f"holds more than {MAX_NODES:,} values once aliases (*name) are "
+                              f"expanded", node.start_mark)
+        doc = None if node is None else loader.construct_document(node)
+    except yaml.YAMLError as exc:
+        raise fail(f"not valid YAML: {_yaml_reason(exc, text)}") from None
+    except RecursionError:  # pragma: no cover - MAX_DEPTH stops nesting long before
+        raise fail(f"not valid YAML: nested deeper than {MAX_DEPTH} levels") from None
+    finally:
+        if loader is not None:
+            loader.dispose()
+    return doc
+
+
 def load_mapping(path: str | Path, fail: Fail, *, max_bytes: int = MAX_FILE_BYTES
                  ) -> dict[str, Any]:
     """Read a YAML file whose top level must be a mapping.
@@ -246,23 +276,7 @@ def load_mapping(path: str | Path, fail: Fail, *, max_bytes: int = MAX_FILE_BYTE
     except UnicodeDecodeError as exc:
         line = data[:exc.start].count(b"\n") + 1
         raise fail(f"not UTF-8 text (byte 0x{data[exc.start]:02x} at line {line})") from None
-    loader = None
-    try:
-        loader = _Loader(text)
-        node = loader.get_single_node()
-        # Without aliases the document has exactly the nodes composed; with them, expand.
-        if node is not None and (loader._nodes if loader._aliases == 0
-                                 else _expanded_size(node)) > MAX_NODES:
-            raise _LimitError(f"holds more than {MAX_NODES:,} values once aliases (*name) are "
-                              f"expanded", node.start_mark)
-        doc = None if node is None else loader.construct_document(node)
-    except yaml.YAMLError as exc:
-        raise fail(f"not valid YAML: {_yaml_reason(exc, text)}") from None
-    except RecursionError:  # pragma: no cover - MAX_DEPTH stops nesting long before
-        raise fail(f"not valid YAML: nested deeper than {MAX_DEPTH} levels") from None
-    finally:
-        if loader is not None:
-            loader.dispose()
+    doc = load_text(text, fail)
     if doc is None:
         raise fail("the file is empty (expected a YAML mapping of fields)")
     if not isinstance(doc, dict):
