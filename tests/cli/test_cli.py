@@ -168,7 +168,10 @@ def test_viz_waits_for_a_browser_then_serves_until_ctrl_c(tmp_path):
     proc = subprocess.Popen(
         [sys.executable, "-m", "wbc", "run", "arm_reach", "--out", str(tmp_path / "run"),
          "--viz", "--viz-wait", "1", "--realtime-factor", "1000", "--quiet"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
+        # A shell that started us in the background ignores SIGINT, and its children inherit
+        # that: give the CLI the default disposition a terminal's Ctrl-C meets.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     lines = []
     try:
         deadline = time.monotonic() + 240
@@ -187,7 +190,7 @@ def test_viz_waits_for_a_browser_then_serves_until_ctrl_c(tmp_path):
         time.sleep(1.0)
         assert proc.poll() is None, "the server stopped before Ctrl-C"
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=300) == 0  # it writes the run's reports first (slow when loaded)
+        assert proc.wait(timeout=60) == 0
     finally:
         if proc.poll() is None:
             proc.kill()
