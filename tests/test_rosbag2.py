@@ -38,6 +38,7 @@ def make_log(robot, seed: int = 3) -> RunLog:
         tau = rng.standard_normal(robot.nv)
         quat = pin.Quaternion(pin.utils.rpyToMatrix(0.0, 0.0, 0.2 * k)).coeffs()
         log.record(t, q, v, tau, base_ref=[0, 0, 0, 0.5 - 0.01 * k, 0.3 + 0.01 * k],
+                   base_cmd=[0.52 - 0.01 * k, 0.31 + 0.01 * k],
                    gripper_force=[0.0 if k < 10 else 40.0 + k], held=[float(k >= 10)],
                    **{"object/box_1": np.r_[3.0, 2.0 + 0.01 * k, 0.8, quat]})
     return log
@@ -85,7 +86,8 @@ def test_bag_topics_types_counts_and_values_match_the_log(robot, tmp_path):
         assert odom.twist.twist.linear.x == pytest.approx(log.v[k, 0], abs=1e-12)
         assert odom.twist.twist.angular.z == pytest.approx(log.v[k, 2], abs=1e-12)
         _, cmd = msgs["/cmd_vel"][k]
-        assert (cmd.linear.x, cmd.angular.z) == pytest.approx((0.5 - 0.01 * k, 0.3 + 0.01 * k))
+        # the controller's command, not the reference it tracks
+        assert (cmd.linear.x, cmd.angular.z) == pytest.approx((0.52 - 0.01 * k, 0.31 + 0.01 * k))
         _, grip = msgs["/gripper"][k]
         gap = sum(log.q[k, robot.joint_q(f).start] for f in robot.gripper.fingers)
         assert grip.position[0] == pytest.approx(gap, abs=1e-12)

@@ -14,8 +14,9 @@ Topics:
                    odom -> <object> for every logged object
     /odom          nav_msgs/msg/Odometry      pose of base_link in odom, twist in base_link:
                    (vx, vy, omega) of the planar joint (vy = 0: no lateral slip)
-    /cmd_vel       geometry_msgs/msg/Twist    the base reference's (v, omega), what the base's
-                   tracking law is commanded to follow [m/s, rad/s]
+    /cmd_vel       geometry_msgs/msg/Twist    the base twist (v, omega) the controller commanded
+                   [m/s, rad/s] (the log's ``base_cmd``; a log without it: the base
+                   reference's twist)
     /gripper       sensor_msgs/msg/JointState one entry "gripper": position = the pad gap [m],
                    velocity = its rate [m/s], effort = the squeeze force [N]
     /gripper/held  std_msgs/msg/Bool          whether an object is held
@@ -136,10 +137,13 @@ def write_rosbag2(log: RunLog, robot: Robot, out: str | Path) -> Path:
                 twist=T["geometry_msgs/msg/TwistWithCovariance"](
                     twist=T["geometry_msgs/msg/Twist"](linear=vec3(vx, vy), angular=vec3(z=wz)),
                     covariance=np.zeros(36, dtype=np.float64))))
-            if "base_ref" in channels:
-                _, _, _, v_ref, w_ref = channels["base_ref"][k]
-                write("/cmd_vel", ns, T["geometry_msgs/msg/Twist"](linear=vec3(v_ref),
-                                                                    angular=vec3(z=w_ref)))
+            if "base_cmd" in channels:
+                v_cmd, w_cmd = channels["base_cmd"][k]
+            elif "base_ref" in channels:
+                _, _, _, v_cmd, w_cmd = channels["base_ref"][k]
+            if "base_cmd" in channels or "base_ref" in channels:
+                write("/cmd_vel", ns, T["geometry_msgs/msg/Twist"](linear=vec3(v_cmd),
+                                                                    angular=vec3(z=w_cmd)))
             if robot.gripper is not None:
                 force = channels["gripper_force"][k, 0] if "gripper_force" in channels else 0.0
                 write("/gripper", ns, T["sensor_msgs/msg/JointState"](

@@ -147,7 +147,8 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
                     if noisy:
                         env_conf.update(state.q, state.v)
                     env.follow_gripper()
-                _record(log, ctx, fsm, state, sim.tau_applied, state_index)
+                _record(log, ctx, fsm, state, sim.tau_applied, state_index,
+                        base_cmd=getattr(controller, "base_twist", None))
             state = sim.step(tau)
             measured = state
             env.step(sim_dt)
@@ -172,7 +173,8 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
         raise
     ctx.observe(state)
     env.follow_gripper()
-    _record(log, ctx, fsm, state, sim.tau_applied, state_index, force=True)
+    _record(log, ctx, fsm, state, sim.tau_applied, state_index, force=True,
+            base_cmd=getattr(controller, "base_twist", None))
     success = fsm.succeeded and error is None
     reason = None if success else (error or fsm.failure_reason or "unknown")
     log.meta["success"] = success
@@ -221,7 +223,7 @@ def _meta(robot: Robot, scenario: Scenario, fsm, arm_joints) -> dict:
 
 
 def _record(log: RunLog, ctx: TaskContext, fsm: StateMachine, state, tau, state_index,
-            force: bool = False):
+            force: bool = False, base_cmd: tuple[float, float] | None = None):
     if force and len(log) and log.t[-1] == state.t:
         return
     t = state.t
@@ -238,6 +240,8 @@ def _record(log: RunLog, ctx: TaskContext, fsm: StateMachine, state, tau, state_
                 "state_index": np.array([-1.0 if fsm.current is None
                                          else float(state_index.get(fsm.current, -1))]),
                 "gripper_force": np.array([ctx.gripper.squeeze_force() if ctx.gripper else 0.0])}
+    if base_cmd is not None:  # the base twist the controller commands (v, omega)
+        channels["base_cmd"] = np.asarray(base_cmd, dtype=float)
     for name in log.meta["objects"]:
         T = ctx.world.objects[name].T_world_object
         channels[f"object/{name}"] = np.concatenate([T.translation,

@@ -62,6 +62,15 @@ class RobotController:
         """Effort (nv,) [N m | N]: the sum of the parts'."""
         return self._sum.command(t, state)
 
+    @property
+    def base_twist(self) -> tuple[float, float]:
+        """The base twist (v [m/s], omega [rad/s]) the tracking law commands now (zero for a
+        robot without a base)."""
+        if self.base is None:
+            return 0.0, 0.0
+        v, omega = self.base.twist_command
+        return float(v), float(omega)
+
     def reset(self) -> None:
         """Reset every part's internal state (integrators, filters)."""
         self._sum.reset()

@@ -201,6 +201,11 @@ class WholeBodyController:
         if self.torque_qp is not None:
             self.torque_qp.clear_payload()
 
+    @property
+    def base_twist(self) -> tuple[float, float]:
+        """The base twist (v [m/s], omega [rad/s]) of the last QP answer (nu's first two)."""
+        return float(self.nu[0]), float(self.nu[1])
+
     # ----------------------------------------------------------------- control
     def command(self, t: float, state: State) -> np.ndarray:
         """Efforts (nv,) [N m | N] on the wheels and the controlled joints."""
