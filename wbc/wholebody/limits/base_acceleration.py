@@ -13,7 +13,6 @@ from __future__ import annotations
 import numpy as np
 
 from wbc.configuration import Configuration
-from wbc.errors import InvalidInputError
 from wbc.kinematics import ReducedCoordinates
 from wbc.robot import Robot
 from wbc.wholebody.limits.limit import Limit, check_scale
@@ -30,10 +29,9 @@ class BaseAccelerationLimit(Limit):
     """
 
     def __init__(self, robot: Robot, scale: float = 1.0):
-        if robot.base is None:
-            raise InvalidInputError(f"BaseAccelerationLimit: robot {robot.name!r} has no base")
+        base = robot.mobile_base()
         scale = check_scale("BaseAccelerationLimit", scale)
-        lim = robot.base.limits
+        lim = base.limits
         self.acc_max = scale * np.array([lim.a_max, lim.alpha_max])
         G = np.zeros((4, ReducedCoordinates.of(robot).n))
         G[[0, 1], [0, 1]] = 1.0

@@ -12,7 +12,6 @@ from __future__ import annotations
 import numpy as np
 
 from wbc.configuration import Configuration
-from wbc.errors import InvalidInputError
 from wbc.kinematics import ReducedCoordinates
 from wbc.robot import Robot
 from wbc.wholebody.limits.limit import Limit, check_scale
@@ -29,14 +28,13 @@ class WheelSpeedLimit(Limit):
     """
 
     def __init__(self, robot: Robot, scale: float = 1.0):
-        if robot.base is None:
-            raise InvalidInputError(f"WheelSpeedLimit: robot {robot.name!r} has no wheels")
+        base = robot.mobile_base()
         scale = check_scale("WheelSpeedLimit", scale)
-        wheels = (robot.base.right_wheel, robot.base.left_wheel)
+        wheels = (base.right_wheel, base.left_wheel)
         S = ReducedCoordinates.of(robot).S
         S_w = S[[robot.joint_v(w).start for w in wheels]]
         self.wheels = wheels
-        self.w_max = scale * robot.base.limits.wheel_speed_max
+        self.w_max = scale * base.limits.wheel_speed_max
         self._G = np.vstack([S_w, -S_w])
         self._G.setflags(write=False)
         self._h = np.full(4, self.w_max)
