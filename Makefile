@@ -1,6 +1,7 @@
 # wbc — every target bootstraps .venv from nothing, with only what it needs:
 #   make demo   the package alone (no test tools, no benchmark peers)
-#   make test   + the test extra (pytest, hypothesis, ruff, mypy, playwright, yourdfpy, rosbags)
+#   make test   + the test extra (pytest, hypothesis, ruff, mypy, playwright, yourdfpy, rosbags,
+#               ray, and mujoco: the independent simulator the tests compare against)
 #   make setup  the full development environment (.[dev]: tests, docs, benchmarks and their peers)
 PY      ?= python3
 VENV    := .venv
