@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
-from viz_fixtures import CHROMIUM, CHROMIUM_ARGS, FakeLog, need_browser
+from viz_fixtures import CHROMIUM, CHROMIUM_ARGS, FakeLog, playwright_or_skip
 
 from wbc.viz import playback as pb
 
@@ -25,11 +25,7 @@ VIEWPORT = {"width": 900, "height": 640}
 
 @pytest.fixture(scope="module")
 def browser_page(robot, run, tmp_path_factory):
-    need_browser(Path(CHROMIUM).is_file(), f"Chromium not found at {CHROMIUM}")
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        need_browser(False, "the playwright package is not installed")
+    sync_playwright = playwright_or_skip()
     log, world, _ = run
     states = (log.t >= 1.0).astype(float) + (log.t >= 3.0)  # three states: 0-1, 1-3, 3-4 s
     log = FakeLog(log.t, log.q, {**log.channels, "state_index": states[:, None]},

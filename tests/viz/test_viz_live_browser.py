@@ -3,9 +3,7 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
-from viz_fixtures import CHROMIUM, CHROMIUM_ARGS, need_browser
+from viz_fixtures import CHROMIUM, CHROMIUM_ARGS, playwright_or_skip
 
 from wbc.viz.live import LiveViewer
 
@@ -13,11 +11,7 @@ LOAD_TIMEOUT_MS = 90_000
 
 
 def test_wait_for_browser_sees_a_chromium_that_opens_the_page(robot, run, tmp_path):
-    need_browser(Path(CHROMIUM).is_file(), f"Chromium not found at {CHROMIUM}")
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        need_browser(False, "the playwright package is not installed")
+    sync_playwright = playwright_or_skip()
     log, world, _ = run
     with LiveViewer(robot, world, realtime_factor=None, timeout=30.0) as viewer:
         assert viewer.update(log.t[0], log.q[0], world)

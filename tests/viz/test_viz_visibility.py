@@ -14,12 +14,11 @@ from __future__ import annotations
 
 import io
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
 from PIL import Image
-from viz_fixtures import CHROMIUM, CHROMIUM_ARGS, need_browser
+from viz_fixtures import CHROMIUM, CHROMIUM_ARGS, playwright_or_skip
 
 from wbc import scenario as scenario_mod
 from wbc.runner import run
@@ -36,11 +35,7 @@ LOAD_TIMEOUT_MS = 90_000
 
 @pytest.fixture(scope="module")
 def browser(tmp_path_factory):
-    need_browser(Path(CHROMIUM).is_file(), f"Chromium not found at {CHROMIUM}")
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        need_browser(False, "the playwright package is not installed")
+    sync_playwright = playwright_or_skip()
     with sync_playwright() as p:
         b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True,
                               timeout=LOAD_TIMEOUT_MS)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -35,6 +36,17 @@ def need_browser(condition: bool, reason: str) -> None:
         if os.environ.get("CI"):
             pytest.fail(f"{reason} (required under CI)")
         pytest.skip(reason)
+
+
+def playwright_or_skip():
+    """``playwright.sync_api.sync_playwright`` for a browser test, once Chromium and playwright
+    are known to be there (else skip, or fail under CI: :func:`need_browser`)."""
+    need_browser(Path(CHROMIUM).is_file(), f"Chromium not found at {CHROMIUM}")
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        need_browser(False, "the playwright package is not installed")
+    return sync_playwright
 
 
 T_GRASP = 2.0  # [s] the box is held from here on
