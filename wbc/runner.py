@@ -95,6 +95,7 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
                                   base=scenario.control.base, gains=scenario.control.gains,
                                   rate_hz=scenario.control.rate_hz,
                                   whole_body=scenario.control.whole_body, ee_ref=ee_ref)
+    wheels = controller.wheel_loop if faults is not None else None
     conf = Configuration(robot, q0)  # the robot's FK at the latest measured state
     # The world's contacts see the true state: its own FK when the sensors are noisy.
     noisy = faults is not None and faults.noisy_sensors
@@ -138,8 +139,8 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
                 if fsm.finished:
                     break
                 env.update_contacts()
-                if faults is not None and controller.base is not None:
-                    controller.base.wheel_delivery = faults.wheel_speed_scale()
+                if faults is not None and wheels is not None:  # slip, whichever law drives
+                    wheels.delivery = faults.wheel_speed_scale()
             tau = controller.command(state.t, measured)
             if log.due():
                 if k % control_every:

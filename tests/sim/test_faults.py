@@ -139,3 +139,44 @@ def test_the_faults_section_is_validated(demo):
     ]:
         with pytest.raises(ScenarioError, match=match):
             faults(bad)
+
+
+SHORT_DRIVE = """
+version: 1
+name: short_drive
+robot: {name: fetch, pose: tuck, start: {x: 1.0, y: 1.0, yaw: 0.0}}
+world:
+  map: {size: [3.0, 2.0], resolution: 0.05}
+task:
+  - go_to: {pose: {x: 1.8, y: 1.0, yaw: 0.0}}
+control: {arm: ARM}
+sim: {dt: 0.001, seed: 3, time_limit: 20.0}
+output: {plots: false, playback: false}
+"""
+
+
+def _delivered_fraction(robot, arm: str, slip: float, tmp_path) -> float:
+    """Measured / commanded wheel rate, averaged over the rows where the base drives."""
+    from wbc.runner import run
+
+    path = tmp_path / f"{arm}.yaml"
+    path.write_text(SHORT_DRIVE.replace("ARM", arm))
+    sc = with_overrides(scenario.load(path), [("faults.wheel_slip", slip)])
+    result = run(sc)
+    assert result.report.success, result.report.failure_reason
+    log = result.log
+    v, omega = log.channel("base_cmd").T
+    commanded = np.array([robot.base.wheel_speeds(a, b) for a, b in zip(v, omega, strict=True)])
+    measured = log.channel("wheel_speed")
+    # cruising (both wheels above half the peak rate), not starting or stopping
+    moving = np.abs(commanded).min(axis=1) > 0.5 * np.abs(commanded).max()
+    assert moving.sum() > 50
+    return float(np.mean(measured[moving] / commanded[moving]))
+
+
+@pytest.mark.parametrize("arm", ["computed_torque", "whole_body"])
+def test_wheel_slip_loses_wheel_speed_under_either_law(robot, arm, tmp_path):
+    # U(0, 0.4) lost per tick: the wheels turn at 0.8 of the command on average (the loops lag
+    # the per-tick draws a little); without the fault they track it.
+    assert _delivered_fraction(robot, arm, 0.0, tmp_path) == pytest.approx(1.0, abs=0.02)
+    assert _delivered_fraction(robot, arm, 0.4, tmp_path) == pytest.approx(0.8, abs=0.04)

@@ -187,12 +187,10 @@ class BaseTracker:
         self._sampler = (RateLimited(trajectory, rate_hz, "hold") if math.isfinite(rate_hz)
                          else trajectory)
         self._iq = robot.joint_q(BASE_JOINT).start
-        self._wheels = WheelVelocityPI(robot, self.wheel_gains.kp, self.wheel_gains.ki)
-        self.idx_v = self._wheels.idx_v
+        #: The wheel velocity loops (a wheel slip fault sets their ``delivery``).
+        self.wheel_loop = WheelVelocityPI(robot, self.wheel_gains.kp, self.wheel_gains.ki)
+        self.idx_v = self.wheel_loop.idx_v
         self._w_max = self.base.limits.wheel_speed_max
-        #: (right, left) fraction of the commanded wheel speeds the wheel loops track (a wheel
-        #: slip fault lowers it; 1 = no loss).
-        self.wheel_delivery = (1.0, 1.0)
         self.reset()
 
     def set_trajectory(self, trajectory) -> None:
@@ -211,7 +209,7 @@ class BaseTracker:
         self._tick = None
         if isinstance(self._sampler, RateLimited):
             self._sampler.reset()
-        self._wheels.reset()
+        self.wheel_loop.reset()
         self._pid_state = np.zeros(4)  # integral of e_d, e_h; previous e_d, e_h
         self._pid_t = None
         self.twist_command = (0.0, 0.0)
@@ -279,7 +277,5 @@ class BaseTracker:
             self.twist_command = self.saturate(*self.twist(t, self.pose(q),
                                                            at_axle(self.base, ref)))
             self.wheel_speed_ref = tuple(self.base.wheel_speeds(*self.twist_command))
-        w_r, w_l = self.wheel_speed_ref
-        d_r, d_l = self.wheel_delivery
-        return self._wheels.command(t, v, (w_r * d_r, w_l * d_l))
+        return self.wheel_loop.command(t, v, self.wheel_speed_ref)
 

@@ -23,6 +23,7 @@ from wbc.control.compose import Composite
 from wbc.control.computed_torque import ComputedTorque
 from wbc.control.gripper import GripperController
 from wbc.control.pid import JointPID
+from wbc.control.wheel_velocity import WheelVelocityPI
 from wbc.errors import InvalidInputError
 from wbc.robot import Robot
 from wbc.state import State
@@ -63,12 +64,23 @@ class RobotController:
         return self._sum.command(t, state)
 
     @property
+    def wheel_loop(self) -> WheelVelocityPI | None:
+        """The wheel velocity loops, the base tracker's or the whole-body controller's (None
+        for a robot without a base)."""
+        if self.base is not None:
+            return self.base.wheel_loop
+        return self.arm.wheel_loop if isinstance(self.arm, WholeBodyController) else None
+
+    @property
     def base_twist(self) -> tuple[float, float]:
-        """The base twist (v [m/s], omega [rad/s]) the tracking law commands now (zero for a
-        robot without a base)."""
-        if self.base is None:
-            return 0.0, 0.0
-        v, omega = self.base.twist_command
+        """The base twist (v [m/s], omega [rad/s]) the tracking law (or the whole-body QP)
+        commands now (zero for a robot without a base)."""
+        if self.base is not None:
+            v, omega = self.base.twist_command
+        elif isinstance(self.arm, WholeBodyController):
+            v, omega = self.arm.base_twist
+        else:
+            v, omega = 0.0, 0.0
         return float(v), float(omega)
 
     def reset(self) -> None:

@@ -4,6 +4,8 @@ Every call (1 kHz on the robot) a PI on each wheel's rate error,
 ``tau_w = Kp (w_ref - w) + Ki int(w_ref - w) dt`` [N m], with conditional-integration
 anti-windup, saturated at the wheels' effort limit. Its reference, the wheel joint rates
 ``[right, left]`` [rad/s], comes from a base tracker's twist or a whole-body QP's (v, omega).
+A wheel-slip fault (:mod:`wbc.sim.faults`) sets :attr:`WheelVelocityPI.delivery`, the fraction
+of each commanded rate the loop actually tracks, whichever controller commands the wheels.
 """
 
 from __future__ import annotations
@@ -26,6 +28,8 @@ class WheelVelocityPI:
 
     Attributes:
         idx_v: The wheels' v indices ``[right, left]``.
+        delivery: ``(right, left)`` fraction of the commanded rates the loops track (a wheel
+            slip fault lowers it; 1 = no loss).
     """
 
     def __init__(self, robot: Robot, kp: float, ki: float):
@@ -36,6 +40,7 @@ class WheelVelocityPI:
         self._idx = [int(i) for i in self.idx_v]
         self._tau_max = [float(x) for x in np.array(robot.effort_limit)[self.idx_v]]
         self._kp, self._ki = float(kp), float(ki)
+        self.delivery = (1.0, 1.0)
         self.reset()
 
     def reset(self) -> None:
@@ -44,14 +49,15 @@ class WheelVelocityPI:
         self._t_prev: float | None = None
 
     def command(self, t: float, v: np.ndarray, w_ref: tuple[float, float]) -> np.ndarray:
-        """Wheel torques (nv,) [N m] toward the joint rates ``w_ref = (right, left)`` [rad/s]."""
+        """Wheel torques (nv,) [N m] toward the joint rates ``delivery * w_ref``, ``w_ref =
+        (right, left)`` [rad/s] the commanded rates."""
         dt = 0.0 if self._t_prev is None else t - self._t_prev
         self._t_prev = t
         tau = np.zeros(v.shape[0])
         for k in (0, 1):
             i = self._idx[k]
-            tau[i] = _pi_step(w_ref[k] - v[i], self._integral, k, dt, self._kp, self._ki,
-                              self._tau_max[k])
+            tau[i] = _pi_step(w_ref[k] * self.delivery[k] - v[i], self._integral, k, dt,
+                              self._kp, self._ki, self._tau_max[k])
         return tau
 
 
