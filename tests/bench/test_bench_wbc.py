@@ -83,6 +83,20 @@ def test_path_continuous_and_consistent(path):
     assert np.linalg.norm(a, axis=1).max() == pytest.approx(0.375, rel=1e-3)
 
 
+def test_path_sample_is_the_array_profile(path):
+    """sample(t) (scalar arithmetic, every control tick) gives the array methods' pose and
+    twist at every time, before, inside and after the path, at the ramps' ends and the corner."""
+    ends = np.cumsum(path.durations)
+    t = np.r_[np.linspace(-0.5, path.duration + 0.5, 4001), path.times(), ends,
+              ends - path.ramp_time, ends[:-1] + path.ramp_time, path.ramp_time]
+    p, v = path.position(t), path.velocity(t)
+    for k, tk in enumerate(t):
+        T, twist = path.sample(tk)
+        np.testing.assert_allclose(T.translation, p[k], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(twist, np.r_[v[k], 0.0, 0.0, 0.0], rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(T.rotation, path.R_world_gripper)
+
+
 def test_path_rejects_bad_arguments(path):
     with pytest.raises(InvalidInputError, match="speed"):
         GripperPath(path.T_world_start, path.legs, speed=0.0)

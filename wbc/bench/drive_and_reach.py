@@ -35,7 +35,8 @@ Example:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -70,8 +71,9 @@ LEG_AHEAD = 3.0    # [m] along the base's starting heading
 LEG_SIDEWAYS = 1.0  # [m] to its left
 
 
-def _sigma(tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Quintic time scaling on tau in [0, 1]: its integral, value and derivative.
+def _sigma(tau: Any) -> tuple[Any, Any, Any]:
+    """Quintic time scaling on tau in [0, 1] (a number or an array): its integral, value and
+    derivative.
 
     sigma = 10 tau^3 - 15 tau^4 + 6 tau^5, int_0^tau sigma = 2.5 tau^4 - 3 tau^5 + tau^6,
     dsigma/dtau = 30 tau^2 (1 - tau)^2.
@@ -102,6 +104,10 @@ class GripperPath:
     speed: float = SPEED
     ramp_time: float = RAMP_TIME
     rate_hz: float = RATE_HZ
+    # Derived in __post_init__ for the scalar sampler.
+    _legs_scalar: tuple = field(init=False, repr=False, compare=False)
+    _R: np.ndarray = field(init=False, repr=False, compare=False)
+    _duration: float = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         legs = np.array(self.legs, dtype=float).reshape(-1, 3)
@@ -116,6 +122,16 @@ class GripperPath:
                 f"{self.speed * self.ramp_time:g} m long, got {lengths.round(4).tolist()}")
         legs.setflags(write=False)
         object.__setattr__(self, "legs", legs)
+        # Per-leg constants of the scalar sampler (sample(t) runs every control tick).
+        durations = lengths / self.speed + self.ramp_time
+        starts = np.vstack([np.zeros(3), np.cumsum(legs, axis=0)[:-1]])
+        p0 = np.array(self.T_world_start.translation)
+        object.__setattr__(self, "_legs_scalar", tuple(
+            (float(e), float(T), float(L), tuple((p0 + a).tolist()), tuple((d / L).tolist()))
+            for e, T, L, a, d in zip(np.cumsum(durations), durations, lengths, starts, legs,
+                                     strict=True)))
+        object.__setattr__(self, "_R", np.array(self.T_world_start.rotation))
+        object.__setattr__(self, "_duration", float(durations.sum()))
 
     # ------------------------------------------------------------------ timing
     @property
@@ -131,7 +147,7 @@ class GripperPath:
     @property
     def duration(self) -> float:
         """Duration of the whole path [s]."""
-        return float(self.durations.sum())
+        return self._duration
 
     def times(self) -> np.ndarray:
         """The control ticks t_k = k / rate, k = 0 .. round(duration * rate) [s]."""
@@ -185,16 +201,34 @@ class GripperPath:
 
     def pose(self, t: float) -> pin.SE3:
         """``T_world_gripper`` reference at time t."""
-        return pin.SE3(self.R_world_gripper, self.position(float(t)))
+        return self.sample(t)[0]
 
     def twist(self, t: float) -> np.ndarray:
         """Reference twist (linear [m/s], angular [rad/s]) at the gripper, world axes (6,)."""
-        return np.concatenate([self.velocity(float(t)), np.zeros(3)])
+        return self.sample(t)[1]
 
     def sample(self, t: float) -> tuple[pin.SE3, np.ndarray]:
         """``(T_world_gripper, twist)`` at time t: the task-space reference interface of
-        wbc's WholeBodyController (``set_ee_reference``)."""
-        return self.pose(t), self.twist(t)
+        wbc's WholeBodyController (``set_ee_reference``).
+
+        The same profile as :meth:`position` and :meth:`velocity` for one time, in scalar
+        arithmetic (it runs every control tick; the array methods serve whole runs)."""
+        t = min(max(float(t), 0.0), self._duration)
+        legs = self._legs_scalar  # the first leg not ended before t:
+        end, T, L, p_start, u = next((leg for leg in legs if t <= leg[0]), legs[-1])
+        tl = t - (end - T)
+        V, Tr = self.speed, self.ramp_time
+        if tl > T - Tr:
+            i, sig, _ = _sigma(min((T - tl) / Tr, 1.0))
+            s, sd = L - V * Tr * i, V * sig
+        elif tl < Tr:
+            i, sig, _ = _sigma(max(tl / Tr, 0.0))
+            s, sd = V * Tr * i, V * sig
+        else:
+            s, sd = V * (tl - 0.5 * Tr), V
+        p = np.array((p_start[0] + s * u[0], p_start[1] + s * u[1], p_start[2] + s * u[2]))
+        twist = np.array((sd * u[0], sd * u[1], sd * u[2], 0.0, 0.0, 0.0))
+        return pin.SE3(self._R, p), twist
 
     def to_dict(self, samples: bool = False) -> dict:
         """JSON-ready description; with ``samples``, the path at every tick of :meth:`times`
