@@ -68,14 +68,16 @@ class Configuration:
         Raises:
             InvalidInputError: q or v of the wrong shape or not finite.
         """
-        q = _vector(q, self.model.nq, "q")
-        v = np.zeros(self.model.nv) if v is None else _vector(v, self.model.nv, "v")
+        model = self.model
+        q = _vector(q, model.nq, "q")
+        v = np.zeros(model.nv) if v is None else _vector(v, model.nv, "v")
         q.setflags(write=False)
         v.setflags(write=False)
         self._q, self._v = q, v
-        pin.forwardKinematics(self.model, self.data, q)
+        pin.forwardKinematics(model, self.data, q)
         self._frames: dict[int, pin.SE3] = {}
         self._jacobians_ready = False
+        self._nu: np.ndarray | None = None
 
     @property
     def q(self) -> np.ndarray:
@@ -116,10 +118,10 @@ class Configuration:
         """``J_frame`` (6, nv): v -> the frame's spatial velocity (linear rows first) in
         ``reference`` (default LOCAL_WORLD_ALIGNED)."""
         fid = self.robot.frame_id(frame)
-        if not self._jacobians_ready:
-            pin.computeJointJacobians(self.model, self.data, self._q)
+        if not self._jacobians_ready:  # every joint's, once per q, from update's placements
+            pin.computeJointJacobians(self.model, self.data)
             self._jacobians_ready = True
-        return np.array(pin.getFrameJacobian(self.model, self.data, fid, reference))
+        return pin.getFrameJacobian(self.model, self.data, fid, reference)  # a new array
 
     def frame_jacobian_nu(self, frame: str, reference: pin.ReferenceFrame = _LWA) -> np.ndarray:
         """``J_frame S`` (6, n_nu): the reduced velocities nu -> the frame's spatial velocity."""
@@ -138,8 +140,11 @@ class Configuration:
 
     @property
     def nu(self) -> np.ndarray:
-        """The reduced velocity of :attr:`v` (exact when v is admissible)."""
-        return self.reduced.nu_from_v(self._v)
+        """The reduced velocity of :attr:`v` (exact when v is admissible), read-only."""
+        if self._nu is None:
+            self._nu = self.reduced.nu_from_v(self._v)
+            self._nu.setflags(write=False)
+        return self._nu
 
     def base_pose(self) -> np.ndarray:
         """``(x [m], y [m], yaw [rad])`` of the base in the world."""
@@ -171,4 +176,9 @@ class Configuration:
 
 
 def _vector(x, n: int, name: str) -> np.ndarray:
+    """A new finite float vector of length n; a float ndarray of that shape is checked without
+    the general conversion (update runs every control tick)."""
+    if (isinstance(x, np.ndarray) and x.dtype == np.float64 and x.shape == (n,)
+            and np.isfinite(x).all()):
+        return x.copy()
     return finite_vector(f"Configuration: {name}", x, n)

@@ -45,10 +45,10 @@ def bounded_joints(robot: Robot, joints: Sequence[str] | None
 
 
 class JointReader:
-    """Positions of named joints from q by index arithmetic (fast, for every control tick).
+    """Positions of named joints from and into q by index arithmetic (every control tick).
 
     A revolute or prismatic joint is ``q[i]``; a continuous one (nq = 2, (cos, sin)) is
-    ``atan2(q[i + 1], q[i])`` in (-pi, pi].
+    ``atan2(q[i + 1], q[i])`` in (-pi, pi], written back as ``(cos, sin)``.
     """
 
     def __init__(self, robot: Robot, joints: Sequence[str]):
@@ -56,6 +56,8 @@ class JointReader:
         self._iq = np.array([robot.joint_q(j).start for j in self.joints], dtype=np.int64)
         self._cont = np.array([robot.is_continuous(j) for j in self.joints], dtype=bool)
         self._ic = self._iq[self._cont]
+        self._rev = ~self._cont
+        self._ir = self._iq[self._rev]
 
     def positions(self, q: np.ndarray) -> np.ndarray:
         """The joints' positions (n,) [rad | m]."""
@@ -63,3 +65,11 @@ class JointReader:
         if self._ic.size:
             out[self._cont] = np.arctan2(q[self._ic + 1], q[self._ic])
         return out
+
+    def write(self, q: np.ndarray, positions: np.ndarray) -> None:
+        """Write the joints' positions (n,) [rad | m] into q in place (as ``Robot.set_joint``)."""
+        q[self._ir] = positions[self._rev]
+        if self._ic.size:
+            angles = positions[self._cont]
+            q[self._ic] = np.cos(angles)
+            q[self._ic + 1] = np.sin(angles)

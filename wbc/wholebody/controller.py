@@ -45,7 +45,7 @@ from wbc.control.wheel_velocity import WheelVelocityPI
 from wbc.errors import InvalidInputError
 from wbc.robot import Robot
 from wbc.state import State
-from wbc.wholebody._joints import joint_columns
+from wbc.wholebody._joints import JointReader, joint_columns
 from wbc.wholebody.dynamics_qp import TorqueQP
 from wbc.wholebody.limits import (
     BaseAccelerationLimit,
@@ -147,8 +147,9 @@ class WholeBodyController:
         self.wheel_loop = WheelVelocityPI(robot, wg.get("kp", 8.0), wg.get("ki", 20.0))
         self.idx_v = np.array(sorted({*self.joint_loop.idx_v.tolist(),
                                       *self.wheel_loop.idx_v.tolist()}), dtype=np.int64)
-        S = self.conf.S
+        self._S = S = self.conf.S
         self._S_wheels = S[self.wheel_loop.idx_v]
+        self._joint_io = JointReader(robot, self.joints)
         self._dt = 1.0 / o.rate_hz
         self.torque_qp: TorqueQP | None = None
         if o.level == "torque":
@@ -184,7 +185,8 @@ class WholeBodyController:
         self.last_problem: QPProblem | None = None
         self._tau = np.zeros(self.robot.nv)
         self.nu_dot = np.zeros(self.conf.reduced.n)
-        self.stability_margin = math.nan
+        self._margin = math.nan
+        self._margin_due = False
         self.joint_loop.reset()
         self.wheel_loop.reset()
 
@@ -226,18 +228,17 @@ class WholeBodyController:
         """One control tick: build and solve the QP, integrate the references; returns nu."""
         ref = self._ref
         t_k = self._t_k
+        q = np.array(state.q, dtype=float)
         if not self._started or t_k is None:
-            ref.q = np.array([self.robot.get_joint(state.q, j) for j in self.joints])
+            ref.q = self._joint_io.positions(q)
             self._started = True
             dt = self._dt
         else:
             dt = t - t_k
             ref.q = ref.q + ref.v * dt
         self._t_k = t
-        q = np.array(state.q, dtype=float)
-        for j, value in zip(self.joints, ref.q, strict=True):
-            self.robot.set_joint(q, j, value)  # the base where it is, the joints as commanded
-        self.conf.update(q, self.conf.S @ self.nu)
+        self._joint_io.write(q, ref.q)  # the base where it is, the joints as commanded
+        self.conf.update(q, self._S @ self.nu)
         self._set_targets(t)
         problem = self.qp.build(self.conf, self._dt)
         nu = self.qp.solve(problem, t)
@@ -248,15 +249,21 @@ class WholeBodyController:
         ref.t_k = t
         self.nu_dot = (nu - self.nu) / self._dt
         self.nu = nu
-        self._w_ref = tuple(self._S_wheels @ nu)
-        self._update_margin()
+        w = self._S_wheels @ nu
+        self._w_ref = (float(w[0]), float(w[1]))
+        self._margin_due = True
         return nu
 
-    def _update_margin(self) -> None:
-        """The ZMP's margin in the support polygon at this tick's state and nu_dot [m]."""
-        if self._polygon is not None:
-            self.stability_margin = zmp_margin(self.conf, self._polygon, self.nu_dot,
-                                               self._zmp_data)
+    @property
+    def stability_margin(self) -> float:
+        """The zero-moment point's distance inside the support polygon at the last tick's state
+        and nu_dot [m] (NaN without ``base.support_polygon`` or before a tick); computed when
+        asked, once per tick."""
+        if self._margin_due:
+            self._margin_due = False
+            if self._polygon is not None:
+                self._margin = zmp_margin(self.conf, self._polygon, self.nu_dot, self._zmp_data)
+        return self._margin
 
     def update_torque(self, t: float, state: State) -> np.ndarray:
         """One torque-level tick: the inverse-dynamics QP at the measured state; returns tau."""
@@ -267,9 +274,9 @@ class WholeBodyController:
         problem = tqp.build(self.conf, t, self._dt, self._set_targets)
         self.nu_dot, tau = tqp.solve(problem, t)
         self.last_problem = problem
-        self.nu = self.conf.nu
+        self.nu = np.array(self.conf.nu)
         self._tau = tau
-        self._update_margin()
+        self._margin_due = True
         return tau
 
     def _set_targets(self, t: float) -> None:

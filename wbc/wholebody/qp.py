@@ -24,7 +24,7 @@ from wbc.wholebody.limits.limit import Limit
 from wbc.wholebody.solver import ProxQPSolver, QPEvent, QPProblem
 from wbc.wholebody.tasks.task import Task
 
-__all__ = ["LimitRows", "VelocityQP"]
+__all__ = ["LimitRows", "LimitStack", "VelocityQP"]
 
 
 class LimitRows:
@@ -43,6 +43,71 @@ class LimitRows:
             cached = (limit, keep, tuple(limit.rows[i] for i in keep))
             self._cache[id(limit)] = cached
         return cached[1], cached[2]
+
+
+class LimitStack:
+    """The limits' rows ``C x <= u`` stacked into one matrix, rebuilt only where they change.
+
+    Each limit's kept rows (:class:`LimitRows`) get a fixed block of rows of C. A limit whose
+    :meth:`~wbc.wholebody.limits.limit.Limit.inequalities` returns the same read-only G as at
+    the last tick (the constant limits: joint velocities, wheel speeds, the dampers' +-1 rows)
+    keeps its block; C is copied out (read-only) only when some block changed, so an unchanged
+    C is the very object of the last tick (the solver then leaves it out of its update).
+
+    A limit's block is ``scale G[keep][:, columns]`` and its bounds ``h[keep] - G[keep] nu0``
+    (nu0 = 0 at velocity level; the torque QP imposes ``G (nu0 + dt nu_dot) <= h``: scale dt).
+
+    Args:
+        columns: Active entries of nu (the columns of C taken from G).
+        n_extra: Columns of C after the limits' (zero in their rows; the torque QP's tau).
+        scale: Factor on G in C.
+    """
+
+    def __init__(self, columns: np.ndarray, n_extra: int = 0, scale: float = 1.0):
+        self.columns = columns
+        self.n_extra = int(n_extra)
+        self.scale = float(scale)
+        self._rows = LimitRows(columns)
+        self._limits: tuple[Limit, ...] | None = None
+
+    def _arrange(self, limits: tuple[Limit, ...], Gs) -> None:
+        blocks: list[tuple[int, int, np.ndarray]] = []
+        names: list[str] = []
+        start = 0
+        for limit, G in zip(limits, Gs, strict=True):
+            keep, rows = self._rows.of(limit, G)
+            blocks.append((start, start + keep.size, keep))
+            names.extend(rows)
+            start += keep.size
+        self._limits, self._blocks, self.rows = limits, blocks, tuple(names)
+        self._C = np.zeros((start, self.columns.size + self.n_extra))
+        self._C_out: np.ndarray | None = None
+        self._G: list = [None] * len(blocks)      # the G each block was built from
+        self._G_kept: list = [None] * len(blocks)  # its kept rows over all of nu
+
+    def stack(self, limits: Sequence[Limit], conf: Configuration, dt: float,
+              nu0: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """``(C (m, n) read-only, u (m,))`` of the limits at conf (class docstring); the rows'
+        names are :attr:`rows`."""
+        limits = tuple(limits)
+        pairs = [limit.inequalities(conf, dt) for limit in limits]
+        if self._limits != limits:
+            self._arrange(limits, [G for G, _ in pairs])
+        cols, changed = self.columns, self._C_out is None
+        u = np.empty(self._C.shape[0])
+        for i, ((a, b, keep), (G, h)) in enumerate(zip(self._blocks, pairs, strict=True)):
+            if G is not self._G[i] or G.flags.writeable:
+                Gk = G[keep]
+                self._C[a:b, :cols.size] = Gk[:, cols] * self.scale
+                self._G[i], self._G_kept[i] = G, Gk
+                changed = True
+            u[a:b] = np.asarray(h, dtype=float)[keep]
+            if nu0 is not None:
+                u[a:b] -= self._G_kept[i] @ nu0
+        if changed or self._C_out is None:
+            self._C_out = self._C.copy()
+            self._C_out.setflags(write=False)
+        return self._C_out, u
 
 
 class VelocityQP:
@@ -73,7 +138,9 @@ class VelocityQP:
                         else np.array(columns, dtype=np.int64))
         self.regularization = float(regularization)
         self.solver = ProxQPSolver(on_infeasible)
-        self._rows = LimitRows(self.columns)
+        self._stack = LimitStack(self.columns)
+        self._subset = not np.array_equal(self.columns, np.arange(self.n_nu))
+        self._H0 = self.regularization * np.eye(self.columns.size)
 
     @property
     def events(self) -> list[QPEvent]:
@@ -81,28 +148,24 @@ class VelocityQP:
         return self.solver.events
 
     def build(self, conf: Configuration, dt: float) -> QPProblem:
-        """The QP at ``conf`` for a control period dt [s] (module docstring)."""
+        """The QP at ``conf`` for a control period dt [s] (module docstring).
+
+        A task whose weights are all zero adds nothing and is not evaluated; the limits' C is
+        rebuilt only where it changed (:class:`LimitStack`)."""
         cols = self.columns
-        n = cols.size
-        H = self.regularization * np.eye(n)
-        g = np.zeros(n)
+        H = self._H0.copy()
+        g = np.zeros(cols.size)
         for task in self.tasks:
+            if not task.active:
+                continue
             A, b = task.residual(conf)
-            A = A[:, cols]
+            if self._subset:
+                A = A[:, cols]
             H += A.T @ A
             g -= A.T @ b
-        Cs: list[np.ndarray] = []
-        us: list[np.ndarray] = []
-        names: list[str] = []
-        for limit in self.limits:
-            G, h = limit.inequalities(conf, dt)
-            keep, rows = self._rows.of(limit, G)
-            Cs.append(G[keep][:, cols])
-            us.append(np.asarray(h, dtype=float)[keep])
-            names.extend(rows)
-        C = np.vstack(Cs) if Cs else np.zeros((0, n))
-        u = np.concatenate(us) if us else np.zeros(0)
-        return QPProblem(H=H, g=g, C=C, u=u, rows=tuple(names), columns=cols, n_nu=self.n_nu)
+        C, u = self._stack.stack(self.limits, conf, dt)
+        return QPProblem(H=H, g=g, C=C, u=u, rows=self._stack.rows, columns=cols,
+                         n_nu=self.n_nu)
 
     def solve(self, problem: QPProblem, t: float = 0.0) -> np.ndarray:
         """The nu (n_nu,) minimising the problem, zero on the inactive entries.

@@ -108,6 +108,8 @@ class ProxQPSolver:
         self.events: list[QPEvent] = []
         self.iterations = 0
         self._qp: proxqp.dense.QP | None = None
+        self._C: np.ndarray | None = None  # the C the solver holds
+        self._lower = np.zeros(0)
 
     def solve(self, p: QPProblem, t: float = 0.0) -> np.ndarray:
         """The minimiser x (n,).
@@ -134,14 +136,20 @@ class ProxQPSolver:
     def _solve(self, p: QPProblem) -> np.ndarray | None:
         n, m, n_eq = p.H.shape[0], p.C.shape[0], p.A.shape[0]
         A, b = (p.A, p.b) if n_eq else (None, None)
-        lower = np.full(m, -_BIG)
+        if self._lower.shape[0] != m:
+            self._lower = np.full(m, -_BIG)
+        lower = self._lower
         qp = self._qp
         solved = proxqp.QPSolverOutput.PROXQP_SOLVED
         if qp is not None and not (qp.model.dim == n and qp.model.n_in == m
                                    and qp.model.n_eq == n_eq):
             qp = None  # another shape: no warm start
         if qp is not None:
-            qp.update(p.H, p.g, A, b, p.C, lower, p.u)
+            # Only what changed: a C that is the last tick's object is left out (and with it
+            # the lower bounds, which never change).
+            same_C = p.C is self._C
+            qp.update(H=p.H, g=p.g, A=A, b=b, C=None if same_C else p.C,
+                      l=None if same_C else lower, u=p.u)
             qp.solve()
         if qp is None or qp.results.info.status != solved:
             # A warm start can mislead ProxQP's infeasibility test: retry from scratch.
@@ -152,7 +160,7 @@ class ProxQPSolver:
         if qp.results.info.status != solved:
             self._qp = None  # a failed solve spoils the warm start
             return None
-        self._qp = qp
+        self._qp, self._C = qp, p.C
         return np.array(qp.results.x)
 
     def _elastic(self, p: QPProblem, t: float) -> np.ndarray:

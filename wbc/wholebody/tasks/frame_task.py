@@ -46,14 +46,19 @@ class FrameTask(Task):
         self.frame = frame
         self.T_world_target: pin.SE3 | None = None
         self.twist_target = np.zeros(6)
+        self._V_b: pin.Motion | None = None
 
     def set_target(self, T_world_target: pin.SE3, twist: np.ndarray | None = None) -> None:
         """Aim at a pose, moving with ``twist`` (6,) in world axes (default at rest)."""
-        self.T_world_target = T_world_target.copy()
-        self.twist_target = np.zeros(6) if twist is None else np.array(twist, dtype=float)
-        if self.twist_target.shape != (6,) or not np.all(np.isfinite(self.twist_target)):
+        twist = np.zeros(6) if twist is None else np.array(twist, dtype=float)
+        if twist.shape != (6,) or not np.isfinite(twist).all():
             raise InvalidInputError(f"FrameTask.set_target: twist must be 6 finite numbers, got "
                                     f"{twist!r}")
+        self.T_world_target = T_world_target.copy()
+        self.twist_target = twist
+        # The target's body twist V_b (its axes, at its origin), for the feed-forward.
+        R = self.T_world_target.rotation
+        self._V_b = pin.Motion(R.T @ twist[:3], R.T @ twist[3:]) if twist.any() else None
 
     def set_target_from_configuration(self, conf: Configuration) -> None:
         """Aim at the frame's current pose, at rest."""
@@ -77,23 +82,12 @@ class FrameTask(Task):
 
     def feedforward(self, conf: Configuration) -> np.ndarray | None:
         """``Jlog6(E) Ad_{E^-1} V_b`` with V_b the target's body twist; None at rest."""
-        if not np.any(self.twist_target):
-            return None
-        E = self._E(conf)
-        return pin.Jlog6(E) @ self._ad_target(E)
+        return self.terms(conf)[2]
 
-    def _ad_target(self, E: pin.SE3) -> np.ndarray:
-        R = self._target().rotation
-        V_b = np.concatenate((R.T @ self.twist_target[:3], R.T @ self.twist_target[3:]))
-        return E.inverse().action @ V_b
-
-    def residual(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray]:
-        """As :meth:`Task.residual`, with E and Jlog6(E) computed once."""
+    def terms(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """``(e, J, f)`` with E and Jlog6(E) computed once."""
         E = self._E(conf)
         Jlog = pin.Jlog6(E)
         J = Jlog @ conf.frame_jacobian_nu(self.frame, _LOCAL)
-        b = -self.gain * np.array(pin.log6(E).vector)
-        if np.any(self.twist_target):
-            b = b + Jlog @ self._ad_target(E)
-        w = np.asarray(self.weight)  # one weight per row (6,)
-        return w[:, None] * J, w * b
+        f = None if self._V_b is None else Jlog @ E.actInv(self._V_b).vector
+        return np.array(pin.log6(E).vector), J, f

@@ -66,16 +66,26 @@ class Task(abc.ABC):
         """Feed-forward f (m,): the rate J nu must add to follow a moving target (None: zero)."""
         return None
 
+    @property
+    def active(self) -> bool:
+        """Whether any weight is nonzero (a task weighted 0 adds nothing to a QP's cost)."""
+        w = self.weight
+        return bool(w != 0.0) if isinstance(w, float) else bool(np.any(w))
+
+    def terms(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """``(e, J, f)`` at conf: :meth:`error`, :meth:`jacobian`, :meth:`feedforward` (a task
+        whose three share work, e.g. a pose error's log, computes it once here)."""
+        return self.error(conf), self.jacobian(conf), self.feedforward(conf)
+
     def residual(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray]:
         """``(A, b)`` of the weighted least-squares term ``||A nu - b||^2`` of this task.
 
         ``A = W J``, ``b = W (f - gain e)`` with W the diagonal of weights.
         """
-        J = self.jacobian(conf)
-        b = -self.gain * self.error(conf)
-        f = self.feedforward(conf)
+        e, J, f = self.terms(conf)
+        b = -self.gain * e
         if f is not None:
-            b = b + f
+            b += f
         w = self.weight
         if isinstance(w, np.ndarray) and w.ndim:
             return w[:, None] * J, w * b
