@@ -7,14 +7,17 @@ boards; one :class:`~wbc.configuration.Configuration` per query, FK done beforeh
 task):
 
 * ``distance world``: :meth:`CollisionChecker.clearance` over the robot-world pairs (every
-  robot shape against every world part, no broad phase: the exact closest pair);
+  robot shape against every world part; the broad phase bounds every pair, the narrow phase
+  measures the pairs whose bound beats the best: the exact closest pair);
 * ``distance self``: the same over the self pairs;
 * ``distance all``: world + gripper-object + self;
-* ``check world`` / ``check all``: :meth:`CollisionChecker.is_clear` with a 1 cm margin (broad
-  phase on: a dynamic AABB tree, narrow phase to the first pair within the margin).
+* ``check world`` / ``check all``: :meth:`CollisionChecker.is_clear` with a 1 cm margin (the
+  narrow phase on the pairs whose bound is below the margin, to the first one within it).
 
 Each is timed apart on the collision-free and on the colliding configurations (a penetrating
-pair costs coal's EPA on top of GJK).
+pair costs coal's EPA on top of GJK), per query: the median wall time, the median CPU time of
+the thread (what the query costs when the shared machine deschedules the process) and the mean
+wall time.
 
 Demo cost (``--demo``): the demo run with every CollisionChecker method timed (the task's IK
 validity tests, motion checks and the planner's state tests: ``task_checks_s``) and the report's
@@ -81,13 +84,17 @@ def bench_queries(n: int = 2000, seed: int = 0) -> dict:
         if not group:
             continue
         for name, query in QUERIES.items():
-            query(checker, group[0])  # warm up
-            t0 = time.perf_counter()
-            for conf in group:
+            query(checker, group[0])  # warm up (and the compiled bounds)
+            wall, cpu = np.empty(len(group)), np.empty(len(group))
+            for k, conf in enumerate(group):
+                t0, c0 = time.perf_counter(), time.thread_time()
                 query(checker, conf)
-            dt = (time.perf_counter() - t0) / len(group)
-            out["queries"][f"{name} ({subset})"] = {"mean_us": dt * 1e6, "per_second": 1.0 / dt,
-                                                    "n": len(group)}
+                wall[k], cpu[k] = time.perf_counter() - t0, time.thread_time() - c0
+            out["queries"][f"{name} ({subset})"] = {
+                "median_us": float(np.median(wall)) * 1e6,
+                "median_cpu_us": float(np.median(cpu)) * 1e6,
+                "mean_us": float(wall.mean()) * 1e6, "per_second": 1.0 / float(wall.mean()),
+                "n": len(group)}
     return out
 
 
@@ -159,9 +166,11 @@ def main(argv: list[str] | None = None) -> int:
     data.update(bench_queries(args.n, args.seed))
     print(f"full Fetch vs the demo world: pairs {data['pairs']}, "
           f"{100 * data['colliding_fraction']:.0f} % of the {args.n} configurations collide")
-    print(f"{'query (configurations)':30s} {'mean [us]':>10s} {'per second':>11s}")
+    print(f"{'query (configurations)':30s} {'median [us]':>11s} {'cpu [us]':>9s} "
+          f"{'mean [us]':>10s} {'per second':>11s}")
     for name, q in data["queries"].items():
-        print(f"{name:30s} {q['mean_us']:10.1f} {q['per_second']:11.0f}")
+        print(f"{name:30s} {q['median_us']:11.1f} {q['median_cpu_us']:9.1f} {q['mean_us']:10.1f} "
+              f"{q['per_second']:11.0f}")
     if args.demo:
         demo = bench_demo()
         data["demo"] = demo

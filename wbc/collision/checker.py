@@ -1,32 +1,40 @@
 """The robot (and what it holds) against the world and against itself: distances and checks.
 
-Three pin.GeometryModel s, one per kind of pair, each answered by Pinocchio + coal in C++:
+One pin.GeometryModel holds the robot's collision shapes (the URDF's primitives, Pinocchio's
+collision GeometryModel), the held object (attached to the end effector at the pose it had when
+grasped) and every part of the world (:func:`world_parts`, fixed to the universe). Its pairs
+are of four kinds:
 
-* ``"world"``: every collision shape of the robot (the URDF's primitives, Pinocchio's
-  collision GeometryModel) against every part of the world (:func:`world_parts`), but
+* ``"world"``: every robot shape against every world part, but
 * ``"grip"``: the end effector's and the fingers' shapes against the objects (where a grasp
   touches by design: the finger-object contact of the physics);
-* ``"held"``: the held object, attached to the end effector at the pose it had when grasped,
-  against the world (minus itself) and against the robot's links but the end effector's and the
-  fingers' (they hold it);
+* ``"held"``: the held object against the world (minus itself);
 * ``"self"``: the robot's shapes pairwise, minus adjacent links and the
-  ``allowed_collisions`` of robot.yaml (pairs that can never meet); a robot whose robot.yaml has
-  no reviewed ``collision:`` block is not checked against itself.
+  ``allowed_collisions`` of robot.yaml (pairs that can never meet), and the held object against
+  the robot's links but the end effector's and the fingers' (they hold it); a robot whose
+  robot.yaml has no reviewed ``collision:`` block is not checked against itself.
 
 A distance is signed: > 0 the separation, < 0 the penetration depth [m] (coal's GJK/EPA).
 
-Two kinds of query:
+Broad phase. Every query first bounds every pair from below at once (NumPy, no per-pair
+Python): each robot shape (and the held object) lies in its bounding sphere (centre c, radius
+r, about the shape's origin), each world part in its oriented bounding box (the part's frame,
+half extents e), so
 
-* :meth:`CollisionChecker.clearance`: the minimum distance and the closest pair over every
-  kind (or one kind): a broad phase (coal's dynamic AABB tree with a cutoff as its margin)
-  picks the pairs that can be the closest, GJK/EPA measures them;
-* :meth:`CollisionChecker.is_clear` / :meth:`CollisionChecker.colliding`: is any pair closer
-  than a margin? (the state validity test of IK answers, motion checks and the joint-space
-  planner): ``pin.computeCollisions`` with the margin as coal's security margin through a broad
-  phase (a dynamic AABB tree), stopping at the first pair.
+    d(shape, part) >= sdf_box(R^T (c - t)) - r,     d(shape_i, shape_j) >= |c_i - c_j| - r_i - r_j,
+
+with sdf_box(x) = |max(|x| - e, 0)| + min(max_k(|x_k| - e_k), 0) the signed distance of a point
+to the box. The bounds hold for signed distances too (a translation that separates the sphere
+from the box separates what they contain). Only a pair whose bound is below the best exact
+distance found so far reaches coal's narrow phase (``pin.computeDistance`` on the pair's
+prebuilt DistanceRequest/Result), in the order of the bounds; the answer is the brute-force
+all-pairs answer (pairs within ``TIE_TOLERANCE`` of it are measured too, ties go to the lower
+pair index as in ``pin.computeDistances``). A margin test (:meth:`CollisionChecker.is_clear`)
+measures only the pairs whose bound is below the margin and stops at the first one closer.
 
 The world's objects move: :meth:`CollisionChecker.sync` reads their poses from the world (the
-task calls it before it checks a motion); :meth:`attach` / :meth:`detach` follow the grasp.
+task calls it before it checks a motion; the parts are moved in place); :meth:`attach` /
+:meth:`detach` follow the grasp.
 
 Example:
     >>> checker = CollisionChecker(robot, world)
@@ -40,6 +48,7 @@ import itertools
 from dataclasses import dataclass, field
 
 import coal
+import numba
 import numpy as np
 import pinocchio as pin
 
@@ -49,10 +58,10 @@ from wbc.configuration import Configuration
 from wbc.robot import Robot
 from wbc.world import World
 
-__all__ = ["KINDS", "Clearance", "CollisionChecker"]
+__all__ = ["KINDS", "Clearance", "CollisionChecker", "bounding_radius"]
 
 KINDS = ("world", "grip", "held", "self")
-BROAD_PHASE_REACH = 0.1  # [m] the broad phase finds every pair closer than this
+TIE_TOLERANCE = 1e-6  # [m] pairs whose bound is this close above the best are measured too
 
 
 @dataclass(frozen=True)
@@ -80,90 +89,37 @@ class Clearance:
         return f"{self.pair[0]} - {self.pair[1]}: {self.distance:.3f} m"
 
 
+
 NO_PAIR = Clearance(np.inf, ("", ""), "", np.zeros(3), np.zeros(3))
 
 
-class _Group:
-    """One GeometryModel with its data and the names of each pair's two sides."""
+def bounding_radius(shape: coal.CollisionGeometry) -> float:
+    """Radius [m] of a sphere about the shape's origin that contains it (exact for coal's
+    centred primitives, the local AABB's otherwise)."""
+    if isinstance(shape, coal.Sphere):
+        return float(shape.radius)
+    if isinstance(shape, coal.Box):
+        return float(np.linalg.norm(shape.halfSide))
+    if isinstance(shape, (coal.Cylinder, coal.Cone)):
+        return float(np.hypot(shape.radius, shape.halfLength))
+    if isinstance(shape, coal.Capsule):
+        return float(shape.radius + shape.halfLength)
+    shape.computeLocalAABB()
+    box = shape.aabb_local
+    corners = np.maximum(np.abs(np.asarray(box.min_)), np.abs(np.asarray(box.max_)))
+    return float(np.linalg.norm(corners))
 
-    def __init__(self, kind: str, geom: pin.GeometryModel, names: list[str],
-                 pairs: list[tuple[int, int]]):
-        self.kind = kind
-        self.geom = geom
-        for i, j in pairs:
-            geom.addCollisionPair(pin.CollisionPair(i, j))
-        self.pair_names = [(names[i], names[j]) for i, j in pairs]
-        self.data = pin.GeometryData(geom)
-        self.margin = 0.0
-        self._model: pin.Model | None = None
-        self._broad_phase = None
 
-    @property
-    def n_pairs(self) -> int:
-        return len(self.pair_names)
-
-    def place(self, model: pin.Model, data: pin.Data) -> None:
-        self._model = model
-        pin.updateGeometryPlacements(model, data, self.geom, self.data)
-
-    def closest(self) -> Clearance:
-        """The closest pair (after :meth:`place`). Broad phase first: the AABB tree collects (in
-        C++) a superset of the pairs within ``BROAD_PHASE_REACH``; when the closest of those is
-        within the reach it is the closest of all (every other pair is farther). When no pair is
-        that close, every pair (``pin.computeDistances``, which returns the closest)."""
-        if not self.pair_names:
-            return NO_PAIR
-        manager = self._margin_to(BROAD_PHASE_REACH)
-        manager.update(False)
-        collect = pin.CollisionCallBackCollect(self.geom, self.data, len(self.pair_names))
-        pin.computeCollisions(manager, collect)
-        best, k = np.inf, -1
-        for i in collect.pair_indexes:  # a superset of the pairs within the reach
-            d = pin.computeDistance(self.geom, self.data, i).min_distance
-            if d < best:
-                best, k = d, i
-        if best >= BROAD_PHASE_REACH:  # nothing that close: the closest may be any pair
-            k = pin.computeDistances(self.geom, self.data)
-        r = self.data.distanceResults[k]
-        return Clearance(float(r.min_distance), self.pair_names[k], self.kind,
-                         np.array(r.getNearestPoint1()), np.array(r.getNearestPoint2()),
-                         np.array(r.normal))
-
-    def _margin_to(self, margin: float) -> pin.BroadPhaseManager_DynamicAABBTreeCollisionManager:
-        """Set every pair's security margin [m]; returns the broad-phase manager (built on
-        first use)."""
-        manager = self._broad_phase
-        if manager is None:
-            manager = self._broad_phase = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(
-                self._model, self.geom, self.data)
-            # Grow every shape's bounding boxes by half the reach: two shapes closer than the
-            # reach then have overlapping boxes (their midpoint is in both), so the tree finds
-            # every pair within a margin up to the reach (coal's tree ignores the margin).
-            r = 0.5 * BROAD_PHASE_REACH
-            for g in self.geom.geometryObjects:
-                shape = g.geometry
-                box = shape.aabb_local
-                shape.aabb_local = coal.AABB(np.asarray(box.min_) - r, np.asarray(box.max_) + r)
-                shape.aabb_radius = shape.aabb_radius + r
-            manager.update(False)
-        if margin != self.margin:
-            n = len(self.geom.geometryObjects)
-            self.data.setSecurityMargins(self.geom, np.full((n, n), margin))
-            self.margin = margin
-        return manager
-
-    def colliding(self, margin: float) -> bool:
-        """Is a pair closer than ``margin``? (after :meth:`place`). A dynamic AABB tree (coal's,
-        through Pinocchio's broad-phase manager, which honours the security margin) keeps the
-        narrow phase to the pairs whose boxes come within the margin."""
-        if not self.pair_names:
-            return False
-        if margin > BROAD_PHASE_REACH:
-            self._margin_to(margin)
-            return bool(pin.computeCollisions(self.geom, self.data, True))
-        manager = self._margin_to(margin)
-        manager.update(False)
-        return bool(pin.computeCollisions(manager, True))
+def _local_box(shape: coal.CollisionGeometry) -> tuple[np.ndarray, np.ndarray]:
+    """(centre, half extents) of a box in the shape's frame that contains it [m]."""
+    if isinstance(shape, coal.Box):
+        return np.zeros(3), np.asarray(shape.halfSide, dtype=float).copy()
+    if isinstance(shape, coal.Cylinder):
+        r = float(shape.radius)
+        return np.zeros(3), np.array([r, r, float(shape.halfLength)])
+    shape.computeLocalAABB()
+    lo, hi = np.asarray(shape.aabb_local.min_), np.asarray(shape.aabb_local.max_)
+    return 0.5 * (lo + hi), 0.5 * (hi - lo)
 
 
 class CollisionChecker:
@@ -175,6 +131,7 @@ class CollisionChecker:
 
     Attributes:
         held: The attached object's name, or None.
+        grip_links: The end effector's link and the finger links (they touch what they grasp).
     """
 
     def __init__(self, robot: Robot, world: World):
@@ -186,10 +143,7 @@ class CollisionChecker:
         model = robot.model
         self._link_of = [model.frames[g.parentFrame].name
                          for g in self._robot_geom.geometryObjects]
-        self._grip_links = self._gripper_links()
-        self._object_poses: dict[str, np.ndarray] = {}
-        self._groups: dict[str, _Group] = {}
-        self._link_groups: dict[str, _Group] = {}
+        self.grip_links = self._gripper_links()
         self._build()
 
     # ------------------------------------------------------------------ building
@@ -206,73 +160,106 @@ class CollisionChecker:
                     links.add(frame.name)
         return links
 
-    def _robot_objects(self) -> list[pin.GeometryObject]:
-        """Copies of the robot's collision objects with their own shapes (the broad phase
-        grows a shape's bounding box)."""
-        out = []
-        for g in self._robot_geom.geometryObjects:
-            obj = pin.GeometryObject(g)
-            obj.geometry = g.geometry.clone()
-            out.append(obj)
-        return out
-
     def _build(self) -> None:
-        self._link_groups = {}
+        """The scene: moving shapes (robot, held object) first, then the world's parts; the
+        pairs of every kind, in KINDS order; the bounds' constant arrays."""
+        model, robot_objs = self.robot.model, self._robot_geom.geometryObjects
         parts = [p for p in world_parts(self.world) if p.name != self.held]
         self._parts = parts
         self._object_poses = {n: o.T_world_object.homogeneous.copy()
                               for n, o in self.world.objects.items()}
-        robot_objs = self._robot_objects()
-        n_r = len(robot_objs)
-
-        # robot vs world
         geom = pin.GeometryModel()
         for g in robot_objs:
-            geom.addGeometryObject(g)
-        for part in parts:
-            geom.addGeometryObject(_static(part))
-        names = self._link_of + [p.name for p in parts]
-        pairs = [(i, n_r + j) for i in range(n_r) for j in range(len(parts))]
-        grip = [(i, j) for i, j in pairs
-                if self._link_of[i] in self._grip_links and parts[j - n_r].movable]
-        self._groups["world"] = _Group("world", geom, names, [p for p in pairs if p not in grip])
-        geom = pin.GeometryModel()
-        for g in self._robot_objects():
-            geom.addGeometryObject(g)
-        for part in parts:
-            geom.addGeometryObject(_static(part))
-        self._groups["grip"] = _Group("grip", geom, names, grip)
-
-        # robot vs itself (+ the held object vs the robot's non-gripper links)
-        geom = pin.GeometryModel()
-        for g in self._robot_objects():
-            geom.addGeometryObject(g)
-        allowed = self.robot.allowed_collisions
-        model, objs = self.robot.model, self._robot_geom.geometryObjects
-        pairs = [] if allowed is None else [
-                 (i, j) for i, j in itertools.combinations(range(n_r), 2)
-                 if self._link_of[i] != self._link_of[j]
-                 and not adjacent(model, objs[i].parentJoint, objs[j].parentJoint)
-                 and tuple(sorted((self._link_of[i], self._link_of[j]))) not in allowed]
-        names = list(self._link_of)
+            geom.addGeometryObject(pin.GeometryObject(g))
+        n_r = len(robot_objs)
+        moving = list(self._link_of)
         held_obj = self._held_object()
         if held_obj is not None:
             geom.addGeometryObject(held_obj)
-            names.append(held_obj.name)
-            pairs += [(i, n_r) for i in range(n_r) if self._link_of[i] not in self._grip_links]
-        self._groups["self"] = _Group("self", geom, names, pairs)
+            moving.append(held_obj.name)
+        n_m = len(moving)
+        for part in parts:
+            geom.addGeometryObject(_static(part))
+        self._geom = geom
+        self._n_moving = n_m
+        self._radius = np.array([bounding_radius(g.geometry)
+                                 for g in geom.geometryObjects[:n_m]])
+        self._half = np.array([_local_box(g.geometry)[1] for g in geom.geometryObjects[:n_m]])
+        self._build_centres(geom.geometryObjects[:n_m])
+        self._part_index = {p.name: n_m + j for j, p in enumerate(parts)}
+        self._set_boxes()
 
-        # held object vs world
-        if held_obj is not None:
-            geom = pin.GeometryModel()
-            geom.addGeometryObject(self._held_object())
-            for part in parts:
-                geom.addGeometryObject(_static(part))
-            names = [held_obj.name] + [p.name for p in parts]
-            self._groups["held"] = _Group("held", geom, names,
-                                          [(0, 1 + j) for j in range(len(parts))])
-        else:
-            self._groups.pop("held", None)
+        allowed = self.robot.allowed_collisions
+        grip = [i for i in range(n_r) if self._link_of[i] in self.grip_links]
+        by_kind: dict[str, list[tuple[int, int]]] = {
+            "world": [(i, j) for i in range(n_r) for j in range(len(parts))
+                      if not (i in grip and parts[j].movable)],
+            "grip": [(i, j) for i in grip for j in range(len(parts)) if parts[j].movable],
+            "held": [] if held_obj is None else [(n_r, j) for j in range(len(parts))],
+            "self": [] if allowed is None else [
+                (i, j) for i, j in itertools.combinations(range(n_r), 2)
+                if self._link_of[i] != self._link_of[j]
+                and not adjacent(model, robot_objs[i].parentJoint, robot_objs[j].parentJoint)
+                and tuple(sorted((self._link_of[i], self._link_of[j]))) not in allowed],
+        }
+        if held_obj is not None and allowed is not None:
+            by_kind["self"] += [(i, n_r) for i in range(n_r) if i not in grip]
+        self._slices: dict[str, slice] = {}
+        names, a, b, k = [], [], [], 0
+        for kind in KINDS:
+            for i, j in by_kind[kind]:
+                jj = j if kind == "self" else n_m + j
+                geom.addCollisionPair(pin.CollisionPair(i, jj))
+                names.append((moving[i], geom.geometryObjects[jj].name if kind != "self"
+                              else moving[j]))
+                a.append(i)
+                b.append(j)
+            self._slices[kind] = slice(k, k + len(by_kind[kind]))
+            k += len(by_kind[kind])
+        self._pair_names = names
+        self._kind_of = [kind for kind in KINDS for _ in by_kind[kind]]
+        self._kind_id = np.array([KINDS.index(kind) for kind in self._kind_of], dtype=np.int64)
+        self._pa, self._pb = np.array(a, dtype=int), np.array(b, dtype=int)
+        n_world = self._slices["self"].start  # robot-side vs part pairs come first
+        self._n_world = n_world
+        links = np.array([moving[i] for i in a[:n_world]], dtype=object)
+        self._link_pairs = {link: np.flatnonzero(links == link)
+                            for link in set(self._link_of)}
+        self._data = pin.GeometryData(geom)
+
+    def _build_centres(self, objs) -> None:
+        """The model whose Jacobian holds every moving shape's centre: the robot's model plus,
+        per shape, a spherical joint at the shape's centre (a primitive's frame origin, a
+        mesh's box centre). A revolute axis a through p has the spatial (WORLD) Jacobian
+        column (p x a, a), so the three columns of the joint at p are ([p]_x R, R) and
+        p = vee([p]_x R R^T): one ``computeJointJacobians`` gives every centre."""
+        model = self.robot.model.copy()
+        for g in objs:
+            c, _ = _local_box(g.geometry)
+            model.addJoint(g.parentJoint, pin.JointModelSpherical(),
+                           g.placement * pin.SE3(np.eye(3), c), f"centre of {g.name}")
+        self._centre_model, self._centre_data = model, model.createData()
+        nq, n = self.robot.model.nq, len(objs)
+        self._q_centre = np.concatenate([pin.neutral(self.robot.model), np.tile(
+            [0.0, 0.0, 0.0, 1.0], n)])
+        self._centre_col = self.robot.model.nv
+        self._nq = nq
+
+    def _set_boxes(self) -> None:
+        """Each part's bounding box in the world: R^T stacked (3, 3W) so that one product maps
+        every centre into every box frame, the box centres in those frames, the half extents."""
+        n = len(self._parts)
+        self._box_R = np.zeros((n, 3, 3))  # R^T of each box: x_box = R^T x - R^T t
+        self._box_offset = np.zeros((n, 3))
+        self._box_half = np.zeros((n, 3))
+        self._box_exact = np.array([isinstance(p.shape, coal.Box) for p in self._parts])
+        for j, part in enumerate(self._parts):
+            c_local, e = _local_box(part.shape)
+            R = part.T_world_part.rotation
+            t = part.T_world_part.translation + R @ c_local
+            self._box_R[j] = R.T
+            self._box_offset[j] = R.T @ t
+            self._box_half[j] = e
 
     def _held_object(self) -> pin.GeometryObject | None:
         if self.held is None:
@@ -286,15 +273,28 @@ class CollisionChecker:
 
     # ------------------------------------------------------------------ the world changes
     def sync(self) -> bool:
-        """Read the objects' poses from the world again (rebuilds when one moved); returns True
-        when something changed."""
-        moved = any(name != self.held and not np.allclose(
-            obj.T_world_object.homogeneous, self._object_poses.get(name, np.zeros((4, 4))),
-            atol=1e-9) for name, obj in self.world.objects.items())
-        if moved or set(self.world.objects) != set(self._object_poses):
+        """Read the objects' poses from the world again (the parts move in place; a changed set
+        of objects rebuilds); returns True when something changed."""
+        if set(self.world.objects) != set(self._object_poses):
             self._build()
             return True
-        return False
+        moved = False
+        for name, obj in self.world.objects.items():
+            if name == self.held:
+                continue
+            T = obj.T_world_object
+            if np.allclose(T.homogeneous, self._object_poses[name], atol=1e-9):
+                continue
+            moved = True
+            self._object_poses[name] = T.homogeneous.copy()
+            k = self._part_index[name]
+            self._geom.geometryObjects[k].placement = T
+            j = k - self._n_moving
+            part = self._parts[j]
+            self._parts[j] = WorldPart(part.name, part.shape, T.copy(), part.movable)
+        if moved:
+            self._set_boxes()
+        return moved
 
     def attach(self, name: str, T_ee_object: pin.SE3) -> None:
         """The gripper holds ``name`` at ``T_ee_object`` (its pose in the end-effector frame)."""
@@ -312,40 +312,101 @@ class CollisionChecker:
         self.held = None
         self._build()
 
-    # ------------------------------------------------------------------ queries
+    # ------------------------------------------------------------------ bounds, narrow phase
     @property
     def n_pairs(self) -> dict[str, int]:
-        """Number of checked pairs of each kind."""
-        return {kind: g.n_pairs for kind, g in self._groups.items()}
+        """Number of checked pairs of each kind (``held`` only while holding)."""
+        return {kind: s.stop - s.start for kind, s in self._slices.items()
+                if kind != "held" or self.held is not None}
 
     def _conf(self, conf_or_q) -> Configuration:
         if isinstance(conf_or_q, Configuration):
             return conf_or_q
         return Configuration(self.robot, conf_or_q)
 
+    def _bounds(self, conf_or_q, kinds) -> np.ndarray:
+        """Place the shapes at the configuration; the lower bound of every pair of the given
+        kinds (module docstring), +inf for the other pairs."""
+        q = conf_or_q.q if isinstance(conf_or_q, Configuration) else conf_or_q
+        qc = self._q_centre
+        qc[:self._nq] = q
+        model, data = self._centre_model, self._centre_data
+        J = pin.computeJointJacobians(model, data, qc)
+        pin.updateGeometryPlacements(model, data, self._geom, self._data)
+        lb = np.empty(len(self._pair_names))
+        _lower_bounds(J, self._centre_col, self._box_R, self._box_offset, self._box_half,
+                      self._box_exact, self._radius, self._half, self._pa, self._pb,
+                      self._kind_id, self._n_world, lb)
+        for kind, s in self._slices.items():
+            if kind not in kinds:
+                lb[s] = np.inf
+        return lb
+
+    def _distance(self, k: int) -> float:
+        return pin.computeDistance(self._geom, self._data, int(k)).min_distance
+
+    def _closest_of(self, lb: np.ndarray, subset: np.ndarray | None = None) -> Clearance:
+        """The closest pair among ``subset`` (pair indexes; default all) with finite bounds:
+        the narrow phase in the order of the bounds until the next bound is above the best."""
+        lb_s = lb if subset is None else lb[subset]
+        if lb_s.size == 0:
+            return NO_PAIR
+        first = int(lb_s.argmin())
+        if lb_s[first] == np.inf:
+            return NO_PAIR
+        best_k = first if subset is None else int(subset[first])
+        best = self._distance(best_k)
+        near = np.flatnonzero(lb_s <= best + TIE_TOLERANCE)
+        if near.size > 1:
+            for i in near[lb_s[near].argsort(kind="stable")]:
+                if lb_s[i] > best + TIE_TOLERANCE:
+                    break
+                k = int(i) if subset is None else int(subset[i])
+                if k == best_k:
+                    continue
+                d = self._distance(k)
+                if d < best or (d == best and k < best_k):
+                    best_k, best = k, d
+        return self._clearance(best_k)
+
+    def _clearance(self, k: int) -> Clearance:
+        r = self._data.distanceResults[k]
+        return Clearance(r.min_distance, self._pair_names[k], self._kind_of[k],
+                         r.getNearestPoint1(), r.getNearestPoint2(), r.normal.copy())
+
+    def _kind_pairs(self, kinds) -> np.ndarray:
+        return np.concatenate([np.arange(self._slices[k].start, self._slices[k].stop)
+                               for k in kinds if k in self._slices] or [np.zeros(0, int)])
+
+    def _first_closer(self, lb: np.ndarray, s: slice, margin: float) -> bool:
+        """Is a pair of the slice closer than ``margin``? Its bound is below it, then measured."""
+        near = np.flatnonzero(lb[s] < margin)
+        for i in near[np.argsort(lb[s][near])]:
+            if self._distance(s.start + i) < margin:
+                return True
+        return False
+
+    # ------------------------------------------------------------------ queries
     def clearance(self, conf_or_q, kinds: tuple[str, ...] = KINDS) -> Clearance:
         """The closest pair over the given kinds at a configuration (or q)."""
-        best = NO_PAIR
-        for c in self.clearances(conf_or_q, kinds).values():
-            if c.distance < best.distance:
-                best = c
-        return best
+        lb = self._bounds(conf_or_q, kinds)
+        return self._closest_of(lb)
 
     def clearances(self, conf_or_q, kinds: tuple[str, ...] = KINDS) -> dict[str, Clearance]:
         """The closest pair of each kind (``world``, ``grip``, ``held`` when holding,
         ``self``) that has pairs."""
-        conf = self._conf(conf_or_q)
+        lb = self._bounds(conf_or_q, kinds)
         out = {}
         for kind in kinds:
-            group = self._groups.get(kind)
-            if group is not None and group.n_pairs:
-                group.place(self.robot.model, conf.data)
-                out[kind] = group.closest()
+            s = self._slices.get(kind)
+            if s is not None and s.stop > s.start:
+                out[kind] = self._closest_of(lb, np.arange(s.start, s.stop))
         return out
 
     def colliding(self, conf_or_q, margin: float = 0.0, kinds: tuple[str, ...] = KINDS,
                   ) -> Clearance | None:
-        """The closest pair when some pair is closer than ``margin`` [m], else None.
+        """The closest pair (of the first kind that has one closer than ``margin`` [m]), else
+        None.
 
         Args:
             conf_or_q: A :class:`Configuration` (FK done) or a full q.
@@ -353,62 +414,146 @@ class CollisionChecker:
                 penetration.
             kinds: Which pairs to check.
         """
-        conf = self._conf(conf_or_q)
+        lb = self._bounds(conf_or_q, kinds)
         for kind in kinds:
-            group = self._groups.get(kind)
-            if group is None:
-                continue
-            group.place(self.robot.model, conf.data)
-            if group.colliding(margin):
-                return group.closest()
+            s = self._slices.get(kind)
+            if s is not None and self._first_closer(lb, s, margin):
+                return self._closest_of(lb, np.arange(s.start, s.stop))
         return None
+
+    def is_clear(self, conf_or_q, margin: float = 0.0, kinds: tuple[str, ...] = KINDS) -> bool:
+        """True when every pair of the given kinds is at least ``margin`` [m] apart (only the
+        pairs whose bound is below the margin are measured; stops at the first closer one)."""
+        lb = self._bounds(conf_or_q, kinds)
+        return not any(self._first_closer(lb, self._slices[kind], margin)
+                       for kind in kinds if kind in self._slices)
 
     def link_clearances(self, conf_or_q, links) -> dict[str, Clearance]:
         """Each link's closest pair with the world (its shapes against every part; the held
         object's against the world under the name ``"held <object>"``), for distance
-        constraints: link name -> :class:`Clearance` (the link first in the pair)."""
-        conf = self._conf(conf_or_q)
+        constraints: link name -> :class:`Clearance` (the link first in the pair).
+
+        Raises:
+            KeyError: A link without a collision shape.
+        """
+        for link in links:
+            if not link.startswith("held ") and link not in self._link_pairs:
+                raise KeyError(f"link {link!r} has no collision shape; links with one: "
+                               f"{', '.join(sorted(self._link_pairs))}")
+        lb = self._bounds(conf_or_q, ("world", "grip", "held"))
         out = {}
         for link in links:
             if link.startswith("held "):
-                group = self._groups.get("held")
-                if group is None or group.geom.geometryObjects[0].name != link:
+                if self.held is None or link != f"held {self.held}":
                     continue
+                s = self._slices["held"]
+                out[link] = self._closest_of(lb, np.arange(s.start, s.stop))
             else:
-                group = self._link_groups.get(link)
-                if group is None:
-                    group = self._link_group(link)
-            group.place(self.robot.model, conf.data)
-            out[link] = group.closest()
+                out[link] = self._closest_of(lb, self._link_pairs[link])
         return out
 
-    def _link_group(self, link: str) -> _Group:
-        objs = [g for g, name in zip(self._robot_objects(), self._link_of, strict=True)
-                if name == link]
-        if not objs:
-            raise KeyError(f"link {link!r} has no collision shape; links with one: "
-                           f"{', '.join(sorted(set(self._link_of)))}")
-        geom = pin.GeometryModel()
-        for g in objs:
-            geom.addGeometryObject(g)
-        for part in self._parts:
-            geom.addGeometryObject(_static(part))
-        names = [link] * len(objs) + [p.name for p in self._parts]
-        pairs = [(i, len(objs) + j) for i in range(len(objs)) for j in range(len(self._parts))]
-        group = self._link_groups[link] = _Group("world", geom, names, pairs)
-        return group
 
-    def is_clear(self, conf_or_q, margin: float = 0.0, kinds: tuple[str, ...] = KINDS) -> bool:
-        """True when every pair of the given kinds is at least ``margin`` [m] apart (the fast
-        test: coal stops at the first pair closer than the margin)."""
-        conf = self._conf(conf_or_q)
-        for kind in kinds:
-            group = self._groups.get(kind)
-            if group is not None:
-                group.place(self.robot.model, conf.data)
-                if group.colliding(margin):
-                    return False
-        return True
+@numba.njit(cache=True, inline="always")
+def _box_gap(J, ki, hi, Rj, hj, t) -> float:
+    """Largest separation of two oriented boxes along their six face normals: box i with
+    axes the columns ki.. ki + 2 of J's angular rows and half extents hi, box j with axes the
+    columns of Rj and half extents hj, centre j - centre i = t. A projection onto a unit axis
+    shortens no distance: a lower bound of the signed distance."""
+    D = np.empty((3, 3))
+    for a in range(3):
+        for b in range(3):
+            D[a, b] = abs(J[3, ki + a] * Rj[0, b] + J[4, ki + a] * Rj[1, b]
+                          + J[5, ki + a] * Rj[2, b])
+    best = -np.inf
+    for a in range(3):
+        g = abs(J[3, ki + a] * t[0] + J[4, ki + a] * t[1] + J[5, ki + a] * t[2]) - hi[a]
+        for b in range(3):
+            g -= hj[b] * D[a, b]
+        best = max(best, g)
+    for b in range(3):
+        g = abs(Rj[0, b] * t[0] + Rj[1, b] * t[1] + Rj[2, b] * t[2]) - hj[b]
+        for a in range(3):
+            g -= hi[a] * D[a, b]
+        best = max(best, g)
+    return best
+
+
+@numba.njit(cache=True)
+def _lower_bounds(J, col, box_R, box_offset, box_half, box_exact, radius, half, pa, pb,
+                  kind, n_world, out):
+    """Every pair's lower bound into ``out`` (module docstring).
+
+    The moving shape s has its centre's spherical joint in the columns col + 3 s .. + 2 of
+    the spatial Jacobian J: the angular rows are the shape's axes R, the linear rows
+    L = [p]_x R, so p = vee(L R^T) (a column of a revolute axis a through p is (p x a, a)).
+
+    First every pair's sphere bound (pairs < n_world: shape pa vs box pb; the others: shape pa
+    vs shape pb), and for shape-box pairs also the separation along the box's face normals.
+    The centre of a shape is inside it, so each kind's best distance is at most the smallest
+    distance of a shape's centre to an exact box (or to another shape's centre); only the
+    pairs whose bound is below that are refined with the separation along all six face
+    normals of the two oriented boxes (:func:`_box_gap`).
+    """
+    n = radius.size
+    c = np.empty((n, 3))
+    for s in range(n):
+        k = col + 3 * s
+        c[s, 0] = J[2, k] * J[4, k] + J[2, k + 1] * J[4, k + 1] + J[2, k + 2] * J[4, k + 2]
+        c[s, 1] = J[0, k] * J[5, k] + J[0, k + 1] * J[5, k + 1] + J[0, k + 2] * J[5, k + 2]
+        c[s, 2] = J[1, k] * J[3, k] + J[1, k + 1] * J[3, k + 1] + J[1, k + 2] * J[3, k + 2]
+    upper = np.full(4, np.inf)
+    for p in range(n_world):
+        i, j = pa[p], pb[p]
+        k0 = col + 3 * i
+        outside, inside, faces = 0.0, -np.inf, -np.inf
+        for a in range(3):
+            u0, u1, u2 = box_R[j, a, 0], box_R[j, a, 1], box_R[j, a, 2]
+            x = u0 * c[i, 0] + u1 * c[i, 1] + u2 * c[i, 2] - box_offset[j, a]
+            gap = abs(x) - box_half[j, a]
+            if gap > 0.0:
+                outside += gap * gap
+            if gap > inside:
+                inside = gap
+            for k in range(3):
+                gap -= half[i, k] * abs(u0 * J[3, k0 + k] + u1 * J[4, k0 + k]
+                                        + u2 * J[5, k0 + k])
+            if gap > faces:
+                faces = gap
+        centre = np.sqrt(outside) if outside > 0.0 else inside
+        if box_exact[j] and centre < upper[kind[p]]:
+            upper[kind[p]] = max(centre, 0.0)
+        out[p] = max(centre - radius[i], faces)
+    t = np.empty(3)
+    for p in range(n_world, out.size):
+        i, j = pa[p], pb[p]
+        for a in range(3):
+            t[a] = c[j, a] - c[i, a]
+        d = np.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
+        upper[kind[p]] = min(upper[kind[p]], d)
+        out[p] = d - radius[i] - radius[j]
+    Rj = np.empty((3, 3))
+    for p in range(out.size):
+        if out[p] >= upper[kind[p]]:
+            continue
+        i, j = pa[p], pb[p]
+        if p < n_world:
+            for a in range(3):
+                t[a] = box_offset[j, a]
+                for b in range(3):
+                    Rj[a, b] = box_R[j, b, a]
+            # the box centre in the world: R (R^T t)
+            t0 = Rj[0, 0] * t[0] + Rj[0, 1] * t[1] + Rj[0, 2] * t[2] - c[i, 0]
+            t1 = Rj[1, 0] * t[0] + Rj[1, 1] * t[1] + Rj[1, 2] * t[2] - c[i, 1]
+            t2 = Rj[2, 0] * t[0] + Rj[2, 1] * t[1] + Rj[2, 2] * t[2] - c[i, 2]
+            t[0], t[1], t[2] = t0, t1, t2
+            out[p] = max(out[p], _box_gap(J, col + 3 * i, half[i], Rj, box_half[j], t))
+        else:
+            kj = col + 3 * j
+            for a in range(3):
+                t[a] = c[j, a] - c[i, a]
+                for b in range(3):
+                    Rj[a, b] = J[3 + a, kj + b]
+            out[p] = max(out[p], _box_gap(J, col + 3 * i, half[i], Rj, half[j], t))
 
 
 def _static(part: WorldPart) -> pin.GeometryObject:

@@ -64,7 +64,7 @@ class CollisionDistanceLimit(Limit):
             shaped = {model.frames[g.parentFrame].name for g in robot.geometry[1].geometryObjects}
             links = [f.name for f in model.frames
                      if f.type == pin.FrameType.BODY and f.name in shaped
-                     and (model.names[f.parentJoint] in arm or f.name in checker._grip_links)]
+                     and (model.names[f.parentJoint] in arm or f.name in checker.grip_links)]
         self.links = tuple(links)
         self.gain, self.safety, self.influence = float(gain), float(safety), float(influence)
         self.recovery_speed = float(recovery_speed)

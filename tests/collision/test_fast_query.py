@@ -1,0 +1,130 @@
+"""The broad phase changes nothing: the checker's minimum distance and closest pair (per kind,
+over all kinds, per link) and its margin tests equal the brute-force all-pairs answer, over
+many random configurations, in the demo world and in random worlds, holding an object or not."""
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import wbc
+from wbc.collision import KINDS, CollisionChecker
+from wbc.configuration import Configuration
+from wbc.scenario import load
+from wbc.scenarios import __file__ as _scenarios
+from wbc.world import DropZone, Obstacle, Shelf, World, WorldObject
+
+DEMO = Path(_scenarios).parent / "warehouse_pick.yaml"
+GJK = 1e-5  # [m] two GJK answers of one pair from different warm starts differ by less
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return wbc.load_robot("fetch")
+
+
+def _random_world(rng) -> World:
+    """Shelves, a bin, obstacles and objects at random around (0, 0), the robot's workspace."""
+    shelves = {}
+    for k in range(int(rng.integers(1, 4))):
+        yaw = rng.uniform(-np.pi, np.pi)
+        r = rng.uniform(0.7, 1.1)
+        a = rng.uniform(-np.pi, np.pi)
+        boards = tuple(sorted(rng.uniform(0.2, 1.4, size=int(rng.integers(1, 4)))))
+        shelves[f"s{k}"] = Shelf(f"s{k}", (r * np.cos(a), r * np.sin(a)), yaw,
+                                 (rng.uniform(0.3, 0.6), rng.uniform(0.5, 1.2), 1.6), boards)
+    zones = {"bin": DropZone("bin", (rng.uniform(-1, 1), rng.uniform(-1, 1), 0.4), (0.4, 0.3),
+                             wall_height=0.15)}
+    obstacles = [Obstacle("circle", (rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5)),
+                          radius=rng.uniform(0.05, 0.3), height=rng.uniform(0.3, 1.5)),
+                 Obstacle("box", (rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5)),
+                          size_xy=(0.3, 0.5), yaw=rng.uniform(-3, 3), height=1.0)]
+    objects = {}
+    for k in range(3):
+        R = pin.utils.rpyToMatrix(*rng.uniform(-np.pi, np.pi, 3))
+        T = pin.SE3(R, np.array([*rng.uniform(-1.0, 1.0, 2), rng.uniform(0.3, 1.3)]))
+        shape, size = (("box", (0.06, 0.08, 0.12)) if k % 2 == 0 else ("cylinder", (0.04, 0.15)))
+        objects[f"o{k}"] = WorldObject(f"o{k}", shape, size, 0.3, 0.8, T)
+    return World(size_xy=(6.0, 6.0), origin_xy=(-3.0, -3.0), obstacles=obstacles,
+                 shelves=shelves, objects=objects, zones=zones)
+
+
+def _brute_force(checker: CollisionChecker, conf: Configuration):
+    """Every pair's distance on a fresh GeometryData (no warm start shared with the checker):
+    pair index -> distance."""
+    data = pin.GeometryData(checker._geom)
+    pin.updateGeometryPlacements(checker.robot.model, conf.data, checker._geom, data)
+    return np.array([pin.computeDistance(checker._geom, data, k).min_distance
+                     for k in range(len(checker._pair_names))])
+
+
+def _assert_same(checker, got, d_all, pairs, what):
+    """``got`` is the brute-force minimum of ``pairs``: the same distance, and the same pair
+    unless another is within the GJK tolerance of it."""
+    d = d_all[pairs]
+    k = int(np.argmin(d))
+    assert got.distance == pytest.approx(d[k], abs=GJK), what
+    ties = {checker._pair_names[p] for p, dp in zip(pairs, d, strict=True) if dp <= d[k] + GJK}
+    assert got.pair in ties, (what, got.pair, ties)
+
+
+def _check(checker, robot, q, rng, what):
+    conf = Configuration(robot, q)
+    d_all = _brute_force(checker, conf)
+    for kind, c in checker.clearances(conf).items():
+        s = checker._slices[kind]
+        _assert_same(checker, c, d_all, np.arange(s.start, s.stop), f"{what} {kind}")
+    present = [k for k in KINDS if k in checker.n_pairs and checker.n_pairs[k]]
+    every = np.concatenate([np.arange(checker._slices[k].start, checker._slices[k].stop)
+                            for k in present])
+    _assert_same(checker, checker.clearance(conf), d_all, every, f"{what} all")
+    for margin in (0.0, 0.01, float(rng.uniform(0.0, 0.2))):
+        assert checker.is_clear(conf, margin) == bool(d_all[every].min() >= margin), what
+    links = ["gripper_link", "elbow_flex_link", "base_link"]
+    found = checker.link_clearances(conf, links)
+    names = checker._pair_names
+    for link in links:
+        pairs = np.array([k for k in range(checker._n_world)
+                          if names[k][0] == link and checker._kind_of[k] != "held"])
+        _assert_same(checker, found[link], d_all, pairs, f"{what} link {link}")
+
+
+def test_the_demo_world_many_configurations(robot):
+    world = load(DEMO).world()
+    checker = CollisionChecker(robot, world)
+    shelf = world.shelves["shelf_a"]
+    rng = np.random.default_rng(7)
+    for i in range(150):
+        q = robot.random_configuration(rng)
+        q = robot.with_base_pose(q, shelf.center_xy[0] + rng.uniform(-0.3, 0.3),
+                                 shelf.center_xy[1] - rng.uniform(0.5, 0.9),
+                                 np.pi / 2 + rng.uniform(-0.5, 0.5))
+        _check(checker, robot, q, rng, f"demo {i}")
+
+
+def test_random_worlds_holding_and_not(robot):
+    rng = np.random.default_rng(11)
+    for w in range(6):
+        world = _random_world(rng)
+        checker = CollisionChecker(robot, world)
+        for i in range(25):
+            q = robot.with_base_pose(robot.random_configuration(rng), *rng.uniform(-0.3, 0.3, 2),
+                                     rng.uniform(-np.pi, np.pi))
+            if i == 12:  # hold o0 where it is relative to the gripper now
+                checker.attach_at("o0", Configuration(robot, q))
+                assert checker.n_pairs["held"] > 0
+            _check(checker, robot, q, rng, f"world {w} conf {i}")
+
+
+def test_objects_moved_in_place_are_where_the_world_says(robot):
+    rng = np.random.default_rng(3)
+    world = _random_world(rng)
+    checker = CollisionChecker(robot, world)
+    q = robot.with_base_pose(robot.pose("ready"), 0.0, 0.0, 0.0)
+    conf = Configuration(robot, q)
+    T_world_gripper = conf.frame_placement("gripper_link")
+    world.set_object_pose("o1", T_world_gripper * pin.SE3(np.eye(3), np.array([0.3, 0, 0])))
+    assert checker.sync()
+    _check(checker, robot, q, rng, "moved")
+    assert checker.clearances(conf)["grip"].pair[1] == "o1"
