@@ -59,6 +59,7 @@ class Configuration:
         self.robot = robot
         self.model = robot.model
         self.data = self.model.createData()
+        self._frame_ids: dict[str, int] = {}
         self.update(q, v)
 
     # ------------------------------------------------------------------ state
@@ -103,12 +104,18 @@ class Configuration:
     # ------------------------------------------------------------------ frames
     def frame_placement(self, frame: str) -> pin.SE3:
         """``T_world_frame``: the frame's pose in the world (a copy)."""
-        fid = self.robot.frame_id(frame)
+        fid = self._frame_id(frame)
         T = self._frames.get(fid)
         if T is None:
             T = pin.updateFramePlacement(self.model, self.data, fid).copy()
             self._frames[fid] = T
         return T.copy()
+
+    def _frame_id(self, frame: str) -> int:
+        fid = self._frame_ids.get(frame)
+        if fid is None:  # the robot checks the name (once per frame)
+            fid = self._frame_ids[frame] = self.robot.frame_id(frame)
+        return fid
 
     def transform(self, frame_a: str, frame_b: str) -> pin.SE3:
         """``T_a_b``: the pose of frame b in frame a."""
@@ -117,7 +124,7 @@ class Configuration:
     def frame_jacobian(self, frame: str, reference: pin.ReferenceFrame = _LWA) -> np.ndarray:
         """``J_frame`` (6, nv): v -> the frame's spatial velocity (linear rows first) in
         ``reference`` (default LOCAL_WORLD_ALIGNED)."""
-        fid = self.robot.frame_id(frame)
+        fid = self._frame_id(frame)
         if not self._jacobians_ready:  # every joint's, once per q, from update's placements
             pin.computeJointJacobians(self.model, self.data)
             self._jacobians_ready = True

@@ -30,7 +30,7 @@ constant matrix (:class:`ReducedCoordinates`), and S_dot = 0.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -71,6 +71,7 @@ class ReducedCoordinates:
     S: np.ndarray
     names: tuple[str, ...]
     pivot: np.ndarray
+    _pivot_values: np.ndarray = field(init=False, repr=False, compare=False)
 
     @classmethod
     def of(cls, robot: Robot) -> ReducedCoordinates:
@@ -117,7 +118,12 @@ class ReducedCoordinates:
     def nu_from_v(self, v: np.ndarray) -> np.ndarray:
         """The reduced velocity nu of an admissible v (exact when v = S nu for some nu), read
         at ``v[pivot]``."""
-        return np.asarray(v, dtype=float)[self.pivot] / self.S[self.pivot, np.arange(self.n)]
+        return np.asarray(v, dtype=float)[self.pivot] / self._pivot_values
+
+    def __post_init__(self) -> None:
+        values = self.S[self.pivot, np.arange(self.S.shape[1])]
+        values.setflags(write=False)
+        object.__setattr__(self, "_pivot_values", values)  # S[pivot[i], i], for nu_from_v
 
     def sparse_columns(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The nonzeros of each column of S, for kernels that multiply by S by index arithmetic.

@@ -58,18 +58,20 @@ class JointReader:
         self._ic = self._iq[self._cont]
         self._rev = ~self._cont
         self._ir = self._iq[self._rev]
+        self._i_cont = np.flatnonzero(self._cont)
+        self._i_rev = np.flatnonzero(self._rev)
 
     def positions(self, q: np.ndarray) -> np.ndarray:
         """The joints' positions (n,) [rad | m]."""
         out = q[self._iq].astype(float)
         if self._ic.size:
-            out[self._cont] = np.arctan2(q[self._ic + 1], q[self._ic])
+            out[self._i_cont] = np.arctan2(q[self._ic + 1], q[self._ic])
         return out
 
     def write(self, q: np.ndarray, positions: np.ndarray) -> None:
         """Write the joints' positions (n,) [rad | m] into q in place (as ``Robot.set_joint``)."""
-        q[self._ir] = positions[self._rev]
+        q[self._ir] = positions[self._i_rev]
         if self._ic.size:
-            angles = positions[self._cont]
+            angles = positions[self._i_cont]
             q[self._ic] = np.cos(angles)
             q[self._ic + 1] = np.sin(angles)

@@ -282,7 +282,8 @@ class WholeBodyController:
     def _set_targets(self, t: float) -> None:
         base = self.base_ref.sample(t)
         x, y, yaw, v, omega = base[:5]
-        self.base_task.set_target_from_twist((x, y, yaw), v, omega)
+        if self.base_task.active:  # weighted 0 (the default) it is not evaluated
+            self.base_task.set_target_from_twist((x, y, yaw), v, omega)
         self.base_path_task.set_reference(base)
         q_r, v_r, _ = self.arm_ref.sample(t)
         self.posture_task.set_target(q_r, v_r)

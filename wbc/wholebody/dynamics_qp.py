@@ -32,10 +32,11 @@ import numpy as np
 import pinocchio as pin
 
 from wbc.configuration import Configuration
+from wbc.kinematics import ReducedCoordinates
 from wbc.payload import PayloadMixin
 from wbc.robot import Robot
 from wbc.wholebody.limits.limit import Limit
-from wbc.wholebody.qp import LimitRows
+from wbc.wholebody.qp import LimitStack
 from wbc.wholebody.solver import ProxQPSolver, QPEvent, QPProblem
 from wbc.wholebody.tasks.task import Task
 
@@ -78,7 +79,6 @@ class TorqueQP(PayloadMixin):
         self.regularization = float(regularization)
         self.torque_weight = float(torque_weight)
         self.solver = ProxQPSolver(on_infeasible)
-        self._rows = LimitRows(self.columns)
         self.model = robot.model.copy()  # its own: set_payload changes it
         self._payload_original = {}
         self._data = self.model.createData()
@@ -88,6 +88,22 @@ class TorqueQP(PayloadMixin):
         names = [_v_name(robot, i) for i in self.actuated]
         self._tau_rows = tuple([f"tau_max[{j}]" for j in names] + [f"tau_min[{j}]" for j in names])
         self._conf_eps: Configuration | None = None
+        # Constant parts of the problem.
+        n_a, n_tau = self.columns.size, self.actuated.size
+        self._S = S = ReducedCoordinates.of(robot).S
+        self._SA = S[:, self.columns]
+        self._lower = np.tril_indices(robot.nv, -1)  # M's strict lower triangle
+        self._H0 = np.zeros((n_a + n_tau, n_a + n_tau))
+        self._H0[:n_a, :n_a] = self.regularization * np.eye(n_a)
+        self._H0[n_a:, n_a:] = self.torque_weight * np.eye(n_tau)
+        self._A_eq = np.zeros((n_a, n_a + n_tau))
+        self._A_eq[:, n_a:] = -S[self.actuated][:, self.columns].T
+        self._stack = LimitStack(self.columns, n_extra=n_tau)
+        self._C_tau = np.hstack([np.zeros((2 * n_tau, n_a)),
+                                 np.vstack([np.eye(n_tau), -np.eye(n_tau)])])
+        self._u_tau = np.concatenate((self._tau_max, self._tau_max))
+        self._C_l: np.ndarray | None = None
+        self._C = np.zeros((0, n_a + n_tau))
 
     @property
     def events(self) -> list[QPEvent]:
@@ -104,60 +120,47 @@ class TorqueQP(PayloadMixin):
             dt: Control period [s] (the limits hold at t + dt).
             set_targets: ``set_targets(t)`` aims every task at its reference at time t.
         """
-        cols, n_tau = self.columns, self.actuated.size
-        n_a = cols.size
-        S = conf.S
+        cols, n_a = self.columns, self.columns.size
         nu = conf.nu
+        tasks = [task for task in self.tasks if task.active]  # a zero weight adds nothing
         # Drift of every task's e_dot at constant nu: moved configuration, targets at t + eps.
-        q_eps = pin.integrate(conf.model, conf.q, S @ nu * _EPS)
+        q_eps = pin.integrate(conf.model, conf.q, self._S @ (nu * _EPS))
         if self._conf_eps is None:
             self._conf_eps = Configuration(self.robot, q_eps, conf.v)
         else:
             self._conf_eps.update(q_eps, conf.v)
         set_targets(t + _EPS)
-        rate_eps = [task.jacobian(self._conf_eps) @ nu - _ff(task, self._conf_eps)
-                    for task in self.tasks]
+        rate_eps = [_rate(task.terms(self._conf_eps), nu) for task in tasks]
         set_targets(t)
-        n = n_a + n_tau
-        H = np.zeros((n, n))
-        H[:n_a, :n_a] = self.regularization * np.eye(n_a)
-        H[n_a:, n_a:] = self.torque_weight * np.eye(n_tau)
-        g = np.zeros(n)
-        for task, r_eps in zip(self.tasks, rate_eps, strict=True):
-            J = task.jacobian(conf)
-            rate = J @ nu - _ff(task, conf)
-            a = -self.kp * task.error(conf) - self.kd * rate \
-                - (r_eps - rate) / _EPS
+        H = self._H0.copy()
+        g = np.zeros(H.shape[0])
+        Hn, gn = H[:n_a, :n_a], g[:n_a]
+        for task, r_eps in zip(tasks, rate_eps, strict=True):
+            terms = task.terms(conf)
+            rate = _rate(terms, nu)
+            a = -self.kp * terms[0] - self.kd * rate - (r_eps - rate) / _EPS
             w = task.weight
-            Jw = (w[:, None] * J if isinstance(w, np.ndarray) and w.ndim else w * J)[:, cols]
-            aw = w * a
-            H[:n_a, :n_a] += Jw.T @ Jw
-            g[:n_a] -= Jw.T @ aw
+            J = terms[1][:, cols]
+            Jw = w[:, None] * J if isinstance(w, np.ndarray) and w.ndim else w * J
+            Hn += Jw.T @ Jw
+            gn -= Jw.T @ (w * a)
         # Reduced dynamics over the active rows.
-        model, data = self.model, self._data
-        M = pin.crba(model, data, conf.q)
-        M = np.triu(M) + np.triu(M, 1).T
+        model, data, SA = self.model, self._data, self._SA
+        M = pin.crba(model, data, conf.q)  # its upper triangle
+        M[self._lower] = M.T[self._lower]
         h = pin.nonLinearEffects(model, data, conf.q, conf.v) + self._damping * conf.v
-        SA = S[:, cols]
-        A_eq = np.hstack([SA.T @ M @ SA, -S[self.actuated][:, cols].T])
+        A_eq = self._A_eq
+        A_eq[:, :n_a] = SA.T @ M @ SA
         b_eq = -SA.T @ h
-        # Limits at the next tick, torque limits, extra rows.
-        Cs: list[np.ndarray] = []
-        us: list[np.ndarray] = []
-        names: list[str] = []
-        for limit in self.limits:
-            G, hl = limit.inequalities(conf, dt)
-            keep, rows = self._rows.of(limit, G)
-            Gk = G[keep]
-            Cs.append(np.hstack([dt * Gk[:, cols], np.zeros((keep.size, n_tau))]))
-            us.append(np.asarray(hl, dtype=float)[keep] - Gk @ nu)
-            names.extend(rows)
-        Cs.append(np.hstack([np.zeros((2 * n_tau, n_a)), np.vstack([np.eye(n_tau),
-                                                                     -np.eye(n_tau)])]))
-        us.append(np.concatenate((self._tau_max, self._tau_max)))
-        names.extend(self._tau_rows)
-        return QPProblem(H=H, g=g, C=np.vstack(Cs), u=np.concatenate(us), rows=tuple(names),
-                         A=A_eq, b=b_eq, columns=cols, n_nu=S.shape[1])
+        # Limits at the next tick (C: dt G on nu_dot, u: h - G nu), then the torque limits.
+        C_l, u_l = self._stack.stack(self.limits, conf, dt, nu0=nu, scale=dt)
+        if C_l is not self._C_l:
+            self._C_l = C_l
+            self._C = np.vstack([C_l, self._C_tau])
+            self._C.setflags(write=False)
+        return QPProblem(H=H, g=g, C=self._C, u=np.concatenate((u_l, self._u_tau)),
+                         rows=self._stack.rows + self._tau_rows, A=A_eq.copy(), b=b_eq,
+                         columns=cols, n_nu=self._S.shape[1])
 
     def solve(self, problem: QPProblem, t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """``(nu_dot (n_nu,), tau (nv,))``: zero on inactive entries and unactuated joints."""
@@ -170,9 +173,10 @@ class TorqueQP(PayloadMixin):
         return nu_dot, tau
 
 
-def _ff(task: Task, conf: Configuration) -> np.ndarray | float:
-    f = task.feedforward(conf)
-    return 0.0 if f is None else f
+def _rate(terms: tuple, nu: np.ndarray) -> np.ndarray:
+    """A task's ``e_dot = J nu - f`` from its :meth:`~wbc.wholebody.tasks.Task.terms`."""
+    _, J, f = terms
+    return J @ nu if f is None else J @ nu - f
 
 
 def _v_name(robot: Robot, iv: int) -> str:

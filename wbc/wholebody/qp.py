@@ -55,28 +55,30 @@ class LimitStack:
     C is the very object of the last tick (the solver then leaves it out of its update).
 
     A limit's block is ``scale G[keep][:, columns]`` and its bounds ``h[keep] - G[keep] nu0``
-    (nu0 = 0 at velocity level; the torque QP imposes ``G (nu0 + dt nu_dot) <= h``: scale dt).
+    (at velocity level scale 1 and nu0 = 0; the torque QP imposes ``G (nu0 + dt nu_dot) <= h``:
+    scale dt).
 
     Args:
         columns: Active entries of nu (the columns of C taken from G).
         n_extra: Columns of C after the limits' (zero in their rows; the torque QP's tau).
-        scale: Factor on G in C.
     """
 
-    def __init__(self, columns: np.ndarray, n_extra: int = 0, scale: float = 1.0):
+    def __init__(self, columns: np.ndarray, n_extra: int = 0):
         self.columns = columns
         self.n_extra = int(n_extra)
-        self.scale = float(scale)
+        self.rows: tuple[str, ...] = ()
         self._rows = LimitRows(columns)
         self._limits: tuple[Limit, ...] | None = None
+        self._scale = 1.0
 
     def _arrange(self, limits: tuple[Limit, ...], Gs) -> None:
-        blocks: list[tuple[int, int, np.ndarray]] = []
+        blocks: list[tuple[int, int, np.ndarray | None]] = []
         names: list[str] = []
         start = 0
         for limit, G in zip(limits, Gs, strict=True):
             keep, rows = self._rows.of(limit, G)
-            blocks.append((start, start + keep.size, keep))
+            # keep None: every row (no copy by index each tick)
+            blocks.append((start, start + keep.size, None if keep.size == len(G) else keep))
             names.extend(rows)
             start += keep.size
         self._limits, self._blocks, self.rows = limits, blocks, tuple(names)
@@ -86,22 +88,24 @@ class LimitStack:
         self._G_kept: list = [None] * len(blocks)  # its kept rows over all of nu
 
     def stack(self, limits: Sequence[Limit], conf: Configuration, dt: float,
-              nu0: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+              nu0: np.ndarray | None = None, scale: float = 1.0
+              ) -> tuple[np.ndarray, np.ndarray]:
         """``(C (m, n) read-only, u (m,))`` of the limits at conf (class docstring); the rows'
         names are :attr:`rows`."""
         limits = tuple(limits)
         pairs = [limit.inequalities(conf, dt) for limit in limits]
-        if self._limits != limits:
+        if self._limits != limits or scale != self._scale:
             self._arrange(limits, [G for G, _ in pairs])
+            self._scale = scale
         cols, changed = self.columns, self._C_out is None
         u = np.empty(self._C.shape[0])
         for i, ((a, b, keep), (G, h)) in enumerate(zip(self._blocks, pairs, strict=True)):
             if G is not self._G[i] or G.flags.writeable:
-                Gk = G[keep]
-                self._C[a:b, :cols.size] = Gk[:, cols] * self.scale
+                Gk = G if keep is None else G[keep]
+                self._C[a:b, :cols.size] = Gk[:, cols] * scale
                 self._G[i], self._G_kept[i] = G, Gk
                 changed = True
-            u[a:b] = np.asarray(h, dtype=float)[keep]
+            u[a:b] = h if keep is None else np.asarray(h, dtype=float)[keep]
             if nu0 is not None:
                 u[a:b] -= self._G_kept[i] @ nu0
         if changed or self._C_out is None:
@@ -153,16 +157,16 @@ class VelocityQP:
         A task whose weights are all zero adds nothing and is not evaluated; the limits' C is
         rebuilt only where it changed (:class:`LimitStack`)."""
         cols = self.columns
-        H = self._H0.copy()
-        g = np.zeros(cols.size)
-        for task in self.tasks:
-            if not task.active:
-                continue
-            A, b = task.residual(conf)
+        terms = [task.residual(conf) for task in self.tasks if task.active]
+        if terms:  # all tasks' rows stacked: H = lambda I + A^T A, g = -A^T b
+            A = np.vstack([A for A, _ in terms])
+            b = np.concatenate([b for _, b in terms])
             if self._subset:
                 A = A[:, cols]
-            H += A.T @ A
-            g -= A.T @ b
+            H = self._H0 + A.T @ A
+            g = -(A.T @ b)
+        else:
+            H, g = self._H0.copy(), np.zeros(cols.size)
         C, u = self._stack.stack(self.limits, conf, dt)
         return QPProblem(H=H, g=g, C=C, u=u, rows=self._stack.rows, columns=cols,
                          n_nu=self.n_nu)

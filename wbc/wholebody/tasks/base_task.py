@@ -61,7 +61,7 @@ class BaseTask(Task):
         pose = np.array(pose, dtype=float)
         rates = np.zeros(3) if rates is None else np.array(rates, dtype=float)
         if pose.shape != (3,) or rates.shape != (3,) or not (
-                np.all(np.isfinite(pose)) and np.all(np.isfinite(rates))):
+                np.isfinite(pose).all() and np.isfinite(rates).all()):
             raise InvalidInputError(f"BaseTask.set_target: expected (x, y, yaw) and rates as 3 "
                                     f"finite numbers each, got {pose!r}, {rates!r}")
         self.target, self.rates = pose, rates
@@ -90,4 +90,4 @@ class BaseTask(Task):
 
     def feedforward(self, conf: Configuration) -> np.ndarray | None:
         """The target's world rates; None at rest."""
-        return self.rates if np.any(self.rates) else None
+        return self.rates if self.rates.any() else None

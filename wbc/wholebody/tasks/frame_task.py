@@ -56,9 +56,10 @@ class FrameTask(Task):
                                     f"{twist!r}")
         self.T_world_target = T_world_target.copy()
         self.twist_target = twist
-        # The target's body twist V_b (its axes, at its origin), for the feed-forward.
-        R = self.T_world_target.rotation
-        self._V_b = pin.Motion(R.T @ twist[:3], R.T @ twist[3:]) if twist.any() else None
+        # The target's body twist V_b = (R^T v, R^T w) (its axes, at its origin), for the
+        # feed-forward; the rows of twist.reshape(2, 3) @ R are (R^T v)^T and (R^T w)^T.
+        self._V_b = (pin.Motion((twist.reshape(2, 3) @ self.T_world_target.rotation).ravel())
+                     if twist.any() else None)
 
     def set_target_from_configuration(self, conf: Configuration) -> None:
         """Aim at the frame's current pose, at rest."""

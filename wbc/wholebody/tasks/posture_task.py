@@ -54,6 +54,8 @@ class PostureTask(Task):
         self._J.setflags(write=False)
         self.target: np.ndarray | None = None
         self.rates = np.zeros(len(self.joints))
+        self._moving = False
+        self._i_continuous = np.flatnonzero(self._continuous)
 
     def set_target(self, positions, rates=None) -> None:
         """Aim at ``positions`` (n,) or {joint: position}, moving at ``rates`` (default 0)."""
@@ -65,10 +67,11 @@ class PostureTask(Task):
         q = np.array(positions, dtype=float)
         r = np.zeros(len(self.joints)) if rates is None else np.array(rates, dtype=float)
         if q.shape != (len(self.joints),) or r.shape != q.shape or not (
-                np.all(np.isfinite(q)) and np.all(np.isfinite(r))):
+                np.isfinite(q).all() and np.isfinite(r).all()):
             raise InvalidInputError(f"PostureTask.set_target: expected {len(self.joints)} finite "
                                     f"positions and rates for {self.joints}")
         self.target, self.rates = q, r
+        self._moving = bool(r.any())
 
     def set_target_from_configuration(self, conf: Configuration) -> None:
         """Aim at the joints' current positions, at rest."""
@@ -79,7 +82,9 @@ class PostureTask(Task):
         if self.target is None:
             raise InvalidInputError("PostureTask: no target; call set_target")
         e = self._reader.positions(conf.q) - self.target
-        e[self._continuous] = wrap_angle(e[self._continuous])
+        ic = self._i_continuous
+        if ic.size:
+            e[ic] = wrap_angle(e[ic])
         return e
 
     def jacobian(self, conf: Configuration) -> np.ndarray:
@@ -88,4 +93,4 @@ class PostureTask(Task):
 
     def feedforward(self, conf: Configuration) -> np.ndarray | None:
         """The target's rates; None at rest."""
-        return self.rates if np.any(self.rates) else None
+        return self.rates if self._moving else None
