@@ -22,8 +22,10 @@ wall time.
 Demo cost (``--demo``): the demo run with every CollisionChecker method timed (the task's IK
 validity tests, motion checks and the planner's state tests: ``task_checks_s``) and the report's
 clearance over every logged frame (:func:`wbc.metrics.clearance`: ``clearance_metric_s``), against
-the run's wall time. OMPL's own search time between its state tests is not in it (the run's
-events give each plan's time).
+the run's wall time; then the demo again without any check (no checker in the task, no
+clearance metric: ``run_wall_no_checks_s``), whose difference is what the checks add. OMPL's own
+search time between its state tests is not in the first figure (the run's events give each
+plan's time).
 """
 
 from __future__ import annotations
@@ -140,11 +142,33 @@ def bench_demo() -> dict:
         metrics.clearance = original_metric
     frames = result.log
     planned = [text for _, text in result.context.events if "collides" in text]
+    wall_without = _run_without_checks(s)
     return {"success": result.report.success, "run_wall_s": wall,
+            "run_wall_no_checks_s": wall_without,
             "task_checks_s": spent["checks"], "checker_calls": spent["calls"],
             "clearance_metric_s": spent["metric"], "frames": len(frames),
             "min_clearance_m": result.report.metrics.get("min_clearance_m", {}),
             "planned_around": planned}
+
+
+class _NoTrace:
+    def to_json(self) -> dict:
+        return {}
+
+
+def _run_without_checks(s) -> float:
+    """Wall time [s] of the scenario run with no collision checker and no clearance metric."""
+    from wbc import metrics, runner
+
+    original_checker, original_metric = runner.CollisionChecker, metrics.clearance
+    runner.CollisionChecker = lambda robot, world: None
+    metrics.clearance = lambda robot, world, log: _NoTrace()
+    try:
+        t0 = time.perf_counter()
+        runner.run(s)
+        return time.perf_counter() - t0
+    finally:
+        runner.CollisionChecker, metrics.clearance = original_checker, original_metric
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -177,7 +201,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"demo: {'success' if demo['success'] else 'FAILED'}, run {demo['run_wall_s']:.1f} s "
               f"wall; the task's checks {demo['task_checks_s']:.2f} s ({demo['checker_calls']} "
               f"calls), the report's clearance metric {demo['clearance_metric_s']:.2f} s over "
-              f"{demo['frames']} frames")
+              f"{demo['frames']} frames; without any check the run takes "
+              f"{demo['run_wall_no_checks_s']:.1f} s")
     if args.json is not None:
         write_json(args.json, data)
     return 0

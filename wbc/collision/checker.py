@@ -139,6 +139,7 @@ class CollisionChecker:
         self.world = world
         self.held: str | None = None
         self._T_ee_held = pin.SE3.Identity()
+        self._centre_model: pin.Model | None = None
         self._robot_geom = robot.geometry[1]
         model = robot.model
         self._link_of = [model.frames[g.parentFrame].name
@@ -230,20 +231,31 @@ class CollisionChecker:
     def _build_centres(self, objs) -> None:
         """The model whose Jacobian holds every moving shape's centre: the robot's model plus,
         per shape, a spherical joint at the shape's centre (a primitive's frame origin, a
-        mesh's box centre). A revolute axis a through p has the spatial (WORLD) Jacobian
-        column (p x a, a), so the three columns of the joint at p are ([p]_x R, R) and
-        p = vee([p]_x R R^T): one ``computeJointJacobians`` gives every centre."""
-        model = self.robot.model.copy()
-        for g in objs:
+        mesh's box centre), and one more on the end effector's joint for a held object (moved
+        to the object's centre on each grasp). A revolute axis a through p has the spatial
+        (WORLD) Jacobian column (p x a, a), so the three columns of the joint at p are
+        ([p]_x R, R) and p = vee([p]_x R R^T): one ``computeJointJacobians`` gives every
+        centre. Built once (a pin.Data of this model costs tens of ms)."""
+        n_r = len(self._link_of)
+        if self._centre_model is None:
+            model = self.robot.model.copy()
+            for g in objs[:n_r]:
+                c, _ = _local_box(g.geometry)
+                model.addJoint(g.parentJoint, pin.JointModelSpherical(),
+                               g.placement * pin.SE3(np.eye(3), c), f"centre of {g.name}")
+            ee = self.robot.model.frames[self.robot.model.getFrameId(self.robot.end_effector)]
+            self._held_joint = model.addJoint(ee.parentJoint, pin.JointModelSpherical(),
+                                              pin.SE3.Identity(), "centre of the held object")
+            self._centre_model, self._centre_data = model, model.createData()
+            self._q_centre = np.concatenate([pin.neutral(self.robot.model),
+                                             np.tile([0.0, 0.0, 0.0, 1.0], n_r + 1)])
+            self._centre_col = self.robot.model.nv
+            self._nq = self.robot.model.nq
+        if len(objs) > n_r:
+            g = objs[n_r]
             c, _ = _local_box(g.geometry)
-            model.addJoint(g.parentJoint, pin.JointModelSpherical(),
-                           g.placement * pin.SE3(np.eye(3), c), f"centre of {g.name}")
-        self._centre_model, self._centre_data = model, model.createData()
-        nq, n = self.robot.model.nq, len(objs)
-        self._q_centre = np.concatenate([pin.neutral(self.robot.model), np.tile(
-            [0.0, 0.0, 0.0, 1.0], n)])
-        self._centre_col = self.robot.model.nv
-        self._nq = nq
+            self._centre_model.jointPlacements[self._held_joint] = \
+                g.placement * pin.SE3(np.eye(3), c)
 
     def _set_boxes(self) -> None:
         """Each part's bounding box in the world: R^T stacked (3, 3W) so that one product maps

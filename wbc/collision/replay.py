@@ -32,7 +32,7 @@ import pinocchio as pin
 
 from wbc.collision.checker import KINDS, Clearance, CollisionChecker
 from wbc.configuration import Configuration
-from wbc.robot import Robot
+from wbc.robot import BASE_JOINT, Robot
 from wbc.world import World
 
 __all__ = ["ClearanceTrace", "clearance_trace", "joint_reach"]
@@ -91,30 +91,40 @@ def clearance_trace(robot: Robot, world: World, t: np.ndarray, q: np.ndarray,
         kinds: Which kinds to measure.
     """
     checker = CollisionChecker(robot, world)
-    conf = Configuration(robot, q[0])
     step_world, step_self = _motion_bounds(robot, q, object_poses, world)
     n = len(t)
     dist = {kind: np.full(n, np.inf) for kind in kinds}
     exact = {kind: np.zeros(n, dtype=bool) for kind in kinds}
     best: dict[str, Clearance | None] = {kind: None for kind in kinds}
     t_min = {kind: float("nan") for kind in kinds}
+    placed: dict[str, np.ndarray] = {}  # the pose each object was last put at
+
+    def place(name: str, k: int) -> bool:
+        pose = object_poses[name][k]
+        last = placed.get(name)
+        if last is not None and np.array_equal(last, pose):
+            return False
+        world.set_object_pose(name, _se3(pose))
+        placed[name] = pose
+        return True
 
     def check(k: int, todo: tuple[str, ...]) -> None:
-        conf.update(q[k])
         held_k = held[k]
-        for name, poses in object_poses.items():
+        moved = False
+        for name in object_poses:
             if name != held_k:
-                world.set_object_pose(name, _se3(poses[k]))
+                moved |= place(name, k)
         if held_k != checker.held:
             if checker.held is not None:
-                world.set_object_pose(checker.held, _se3(object_poses[checker.held][k]))
+                place(checker.held, k)
                 checker.detach()
             if held_k is not None:
-                world.set_object_pose(held_k, _se3(object_poses[held_k][k]))
+                place(held_k, k)
                 checker.sync()
-                checker.attach_at(held_k, conf)
-        checker.sync()
-        found = checker.clearances(conf, todo)
+                checker.attach_at(held_k, Configuration(robot, q[k]))
+        if moved:
+            checker.sync()
+        found = checker.clearances(q[k], todo)
         for kind in todo:
             c = found.get(kind)
             dist[kind][k], exact[kind][k] = (np.inf if c is None else c.distance), True
@@ -178,9 +188,9 @@ def _motion_bounds(robot: Robot, q: np.ndarray, object_poses: Mapping[str, np.nd
     if n < 2:
         return np.zeros(n), np.zeros(n)
     reach = joint_reach(robot)
-    base = np.array([robot.base_pose(qk) for qk in q])
-    d_base = np.hypot(*np.diff(base[:, :2], axis=0).T)
-    d_yaw = np.abs(np.angle(np.exp(1j * np.diff(base[:, 2]))))
+    x, y, c, s = q[:, robot.joint_q(BASE_JOINT)].T
+    d_base = np.hypot(np.diff(x), np.diff(y))
+    d_yaw = np.abs(np.angle(np.exp(1j * np.diff(np.arctan2(s, c)))))
     joints = 0.0
     wheels = set(robot.groups["base"].joints) if "base" in robot.groups else set()
     for j in robot.joint_names[1:]:
