@@ -280,6 +280,36 @@ def test_integrating_an_admissible_velocity_moves_along_the_heading(robot, reduc
     assert abs(lateral) <= abs(speed) * dt * (abs(theta) / 2 + 1e-8) + 1e-14  # the arc bends
 
 
+@settings(max_examples=100, deadline=None)
+@given(x=st.floats(-3, 3), y=st.floats(-3, 3), yaw=st.floats(-np.pi, np.pi),
+       speed=st.floats(-1.0, 1.0), omega=st.sampled_from([0.0, 1e-10, -2e-8, 1.8e-6, -3e-5,
+                                                          9.9e-4, 1.5e-3, 0.3, -1.5]),
+       dt=st.floats(1e-3, 1.0))
+def test_wbc_integrate_moves_the_axle_along_its_exact_arc(robot, reduced, x, y, yaw, speed,
+                                                          omega, dt):
+    """wbc.kinematics.integrate: the same arc as above to rounding (1e-14 m) at every turn rate,
+    the tiny ones where Pinocchio's planar integrate drops digits included; the joints as
+    Pinocchio integrates them."""
+    from wbc.kinematics import integrate
+
+    q0 = robot.with_base_pose(robot.pose("ready"), x, y, yaw)
+    nu = np.linspace(-0.5, 0.5, reduced.n)
+    nu[:2] = speed, omega
+    v = reduced.v_from_nu(nu)
+    q1 = integrate(robot, q0, v, dt)
+    x, y, yaw = robot.base.axle_pose(robot.base_pose(q0))
+    x1, y1, yaw1 = robot.base.axle_pose(robot.base_pose(q1))
+    theta = omega * dt
+    chord = speed * dt * (np.sinc(theta / (2 * np.pi)))
+    heading = yaw + theta / 2
+    np.testing.assert_allclose([x1 - x, y1 - y], chord * np.array([np.cos(heading),
+                                                                   np.sin(heading)]),
+                               rtol=0, atol=2e-14 * (1 + abs(speed) * dt))
+    assert np.angle(np.exp(1j * (yaw1 - yaw - theta))) == pytest.approx(0.0, abs=1e-12)
+    q_pin = pin.integrate(robot.model, q0, v * dt)
+    np.testing.assert_allclose(q1[4:], q_pin[4:], rtol=0, atol=1e-15)
+
+
 # --------------------------------------------------------------------------- TIAGo
 def test_tiago_loads_and_its_arm_fk_agrees_with_yourdfpy():
     robot = wbc.load_robot("tiago")

@@ -33,11 +33,12 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import pinocchio as pin
 
 from wbc.checks import finite_scalar
 from wbc.robot import BASE_JOINT, Robot
 
-__all__ = ["ReducedCoordinates", "base_velocity_map", "lateral_velocity"]
+__all__ = ["ReducedCoordinates", "base_velocity_map", "integrate", "lateral_velocity"]
 
 
 def base_velocity_map(yaw: float, axle_offset: float = 0.0) -> np.ndarray:
@@ -151,3 +152,41 @@ def lateral_velocity(robot: Robot, v: np.ndarray) -> float:
     i = robot.joint_v(BASE_JOINT).start
     d = robot.base.axle_offset if robot.base is not None else 0.0
     return float(v[i + 1] + d * v[i + 2])
+
+
+def _arc_coefficients(theta: float) -> tuple[float, float]:
+    """``(sin(theta) / theta, (1 - cos(theta)) / theta)``, by their series below 1e-3 rad (the
+    direct quotients lose every digit of the second to cancellation there)."""
+    if abs(theta) < 1e-3:
+        t2 = theta * theta
+        return (1.0 - t2 / 6.0 * (1.0 - t2 / 20.0),
+                theta / 2.0 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0)))
+    return math.sin(theta) / theta, (1.0 - math.cos(theta)) / theta
+
+
+def integrate(robot: Robot, q: np.ndarray, v: np.ndarray, dt: float) -> np.ndarray:
+    """``q (+) v dt``: Pinocchio's integrate, with the planar base moved along its exact arc.
+
+    The base's body twist (v_x, v_y, omega) held for dt moves it by the SE(2) exponential,
+    ``p += R(yaw) V(theta) (v_x, v_y) dt``, ``yaw += theta = omega dt``, with
+    ``V = [[a, -b], [b, a]]``, ``a = sin(theta) / theta``, ``b = (1 - cos(theta)) / theta``.
+    Pinocchio 4.1's planar integrate loses b to cancellation for small theta (a base turning at
+    2e-6 rad/s slid ~1e-11 m sideways per 5 ms step, 3e-9 m/s at the axle); here a and b come
+    from their series there, so an admissible v moves the axle along its heading to rounding.
+
+    Returns:
+        The new q (nq,).
+    """
+    q_new = pin.integrate(robot.model, q, v * dt)
+    if robot.base is not None:
+        iq, iv = robot.joint_q(BASE_JOINT).start, robot.joint_v(BASE_JOINT).start
+        x, y, c, s = q[iq:iq + 4]
+        vx, vy, w = v[iv:iv + 3]
+        theta = w * dt
+        a, b = _arc_coefficients(theta)
+        dx, dy = (a * vx - b * vy) * dt, (b * vx + a * vy) * dt  # in the base frame
+        ct, st = math.cos(theta), math.sin(theta)
+        c2, s2 = c * ct - s * st, s * ct + c * st
+        norm = math.hypot(c2, s2)
+        q_new[iq:iq + 4] = (x + c * dx - s * dy, y + s * dx + c * dy, c2 / norm, s2 / norm)
+    return q_new

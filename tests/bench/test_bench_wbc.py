@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import json
 import xml.etree.ElementTree as ET
@@ -137,6 +138,35 @@ def test_summarize_measures_what_it_says(robot):
     assert s["max_lateral_velocity_base_link_mps"] < 1e-12
 
 
+def test_summarize_measures_a_simulated_run_per_step(robot):
+    """A base rolling without slip whose turn rate changes at every 1 ms step (an exact arc per
+    step about the axle): per step it never slides; over a 5 ms tick the arcs' chord does not
+    match one twist, so the per-tick figure shows an apparent slip (kept apart)."""
+    path = _short_path(robot)
+    n = path.times().size
+    steps, h = 5, 1e-3
+    d = axle_point(robot)[0]  # base_link d behind the axle: the axle rolls, base_link slides
+    rng = np.random.default_rng(3)
+    pose = np.zeros(3)  # (x, y, yaw) of base_link
+    p_steps, R_steps = [np.zeros(3)], [np.eye(3)]
+    for _ in range((n - 1) * steps):
+        v, w = 0.2, rng.uniform(-0.5, 0.5)
+        twist = pin.Motion(np.array([v, -d * w, 0.0]) * h, np.array([0.0, 0.0, w]) * h)
+        T = pin.SE3(pin.rpy.rpyToMatrix(0, 0, pose[2]), np.r_[pose[:2], 0.0]) * pin.exp6(twist)
+        pose = np.r_[T.translation[:2], np.arctan2(T.rotation[1, 0], T.rotation[0, 0])]
+        p_steps.append(T.translation.copy())
+        R_steps.append(T.rotation.copy())
+    p_steps, R_steps = np.array(p_steps), np.array(R_steps)
+    t = path.times()
+    run = _run_from(path, path.position(t), np.repeat(path.R_world_gripper[None], n, axis=0),
+                    p_steps[::steps], R_steps[::steps])
+    s = summarize(dataclasses.replace(run, base_steps=(p_steps, R_steps, h)), path,
+                  axle_point(robot))
+    assert s["max_lateral_velocity_mps"] < 1e-12
+    assert s["max_lateral_velocity_base_link_mps"] == pytest.approx(0.5 * d, rel=0.02)
+    assert s["max_lateral_velocity_per_tick_mps"] > 1e-6  # the chord of changing arcs
+
+
 def test_tracked_run_checks_shapes(robot):
     with pytest.raises(InvalidInputError, match="R_world_gripper"):
         TrackedRun.from_arrays(np.zeros(3), np.zeros((3, 3)), np.zeros((4, 9)),
@@ -245,9 +275,10 @@ def test_wbc_rows_track_a_short_path(robot):
         s = summarize(run, path, axle_point(robot))
         # Standing still would leave 5 cm of error at the end (and ~3 cm RMS).
         assert s["ee_rms_pos_err_m"] < 5e-3 and s["ee_rms_rot_err_rad"] < 1e-2, (level, s)
-        # nu cannot slide the wheels' contact line sideways (the kinematic run integrates nu
-        # exactly); base_link, 1.29 mm behind the axle, slides by -d omega while turning.
-        assert s["max_lateral_velocity_mps"] < (1e-6 if closed_loop else 1e-8)
+        # nu cannot slide the wheels' contact line sideways: kinematically (nu integrated along
+        # the exact arc) to rounding; closed loop, measured per simulator step, to what the
+        # simulator's Pinocchio integrate drops for tiny turn rates (~1e-11 m per step).
+        assert s["max_lateral_velocity_mps"] < (1e-8 if closed_loop else 1e-11), (level, s)
         assert run.notes["qp_solve_median_ms"] > 0
 
 

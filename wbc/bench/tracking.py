@@ -11,7 +11,12 @@ turns it into the benchmark's figures, the same code for every solver:
   wheel joints, :func:`wbc.bench.drive_and_reach.axle_point`) over the ticks [m/s]. The base's
   body twist over tick k is xi_k = log6(T_world_base(t_k)^-1 T_world_base(t_{k+1})) / dt (exact
   for a base integrated with a constant twist per tick), the axle's velocity
-  v + omega x p_base_axle, and its y component in base_link is the sideways speed;
+  v + omega x p_base_axle, and its y component in base_link is the sideways speed. A run in a
+  simulator, whose base moves with a constant twist per simulator step only (several per tick),
+  gives its base poses at every step (:attr:`TrackedRun.base_steps`) and is measured per step
+  (over a 5 ms tick, a turn whose rate changes every 1 ms step bends the chord away from the
+  mean twist: 8e-8 m/s of apparent slip); its per-tick figure is kept as
+  ``max_lateral_velocity_per_tick_mps``;
 * ``max_lateral_velocity_base_link_mps``: the same at base_link's origin (Fetch's is 1.3 mm
   behind the axle: a base that keeps base_link from sliding lets the axle slide by omega 1.3 mm).
 """
@@ -19,6 +24,7 @@ turns it into the benchmark's figures, the same code for every solver:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -41,6 +47,8 @@ class TrackedRun:
         p_world_base: base_link origin [m], (N + 1, 3).
         R_world_base: base_link orientation, (N + 1, 3, 3).
         notes: Anything the solver reports besides (versions, configuration), JSON-ready.
+        base_steps: Optional ``(p_world_base (K + 1, 3), R_world_base (K + 1, 3, 3), dt [s])``:
+            the base at every simulator step of a closed-loop run.
     """
 
     tick_s: np.ndarray
@@ -49,6 +57,7 @@ class TrackedRun:
     p_world_base: np.ndarray
     R_world_base: np.ndarray
     notes: dict
+    base_steps: tuple[np.ndarray, np.ndarray, float] | None = None
 
     @classmethod
     def from_arrays(cls, tick_s, p_world_gripper, R_world_gripper, p_world_base, R_world_base,
@@ -64,7 +73,7 @@ class TrackedRun:
         if tick.size < max(n - 1, 1):
             raise InvalidInputError(f"TrackedRun: tick_s: expected >= {n - 1} tick times for "
                                     f"{n} samples, got {tick.size}")
-        fields = {}
+        fields: dict[str, Any] = {}
         for name, value, shape in (("p_world_gripper", p_world_gripper, (n, 3)),
                                    ("R_world_gripper", R_world_gripper, (n, 3, 3)),
                                    ("p_world_base", p_world_base, (n, 3)),
@@ -84,10 +93,15 @@ class TrackedRun:
 
 def lateral_velocities(run: TrackedRun, dt: float, p_base_axle: np.ndarray) -> np.ndarray:
     """Sideways speed of the axle point in base_link over each tick [m/s], (N,)."""
-    out = np.empty(run.n_ticks)
-    for k in range(run.n_ticks):
-        T_a = pin.SE3(run.R_world_base[k], run.p_world_base[k])
-        T_b = pin.SE3(run.R_world_base[k + 1], run.p_world_base[k + 1])
+    return _lateral(run.p_world_base, run.R_world_base, dt, p_base_axle)
+
+
+def _lateral(p_world_base: np.ndarray, R_world_base: np.ndarray, dt: float,
+             p_base_axle: np.ndarray) -> np.ndarray:
+    out = np.empty(len(p_world_base) - 1)
+    for k in range(out.size):
+        T_a = pin.SE3(R_world_base[k], p_world_base[k])
+        T_b = pin.SE3(R_world_base[k + 1], p_world_base[k + 1])
         xi = pin.log6(T_a.actInv(T_b))
         v_axle = (xi.linear + np.cross(xi.angular, p_base_axle)) / dt
         out[k] = v_axle[1]
@@ -108,9 +122,15 @@ def summarize(run: TrackedRun, path: GripperPath, p_base_axle: np.ndarray) -> di
     R_ref = path.R_world_gripper
     r_err = np.array([np.linalg.norm(pin.log3(R_ref.T @ R)) for R in run.R_world_gripper[1:]])
     lat = lateral_velocities(run, 1.0 / path.rate_hz, p_base_axle)
-    lat_base = lateral_velocities(run, 1.0 / path.rate_hz, np.zeros(3))
+    extra = {}
+    if run.base_steps is None:
+        lat_base = lateral_velocities(run, 1.0 / path.rate_hz, np.zeros(3))
+    else:
+        extra["max_lateral_velocity_per_tick_mps"] = float(np.abs(lat).max())
+        p, R, h = run.base_steps
+        lat, lat_base = _lateral(p, R, h, p_base_axle), _lateral(p, R, h, np.zeros(3))
     ms = run.tick_s * 1e3
-    return {
+    return {**extra,
         "tick_median_ms": float(np.median(ms)),
         "tick_p95_ms": float(np.percentile(ms, 95)),
         "ee_rms_pos_err_m": float(np.sqrt(np.mean(p_err ** 2))),

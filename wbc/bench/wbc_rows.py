@@ -10,7 +10,8 @@ twist)``), ``update(t, state) -> nu`` (one velocity-level tick: the QP built and
 * Kinematic (``closed_loop=False``): every tick t_k (timed), velocity level
   ``nu = controller.update(t_k, State(t_k, q, v))``, torque level
   ``controller.update_torque(...)`` then ``nu = nu(q, v) + dt nu_dot``; then q <- q (+) S nu dt
-  (Pinocchio's integrate on the planar base: an exact unicycle arc) and v = S nu.
+  (:func:`wbc.kinematics.integrate`: the planar base along its exact arc, to rounding also
+  for the tiny turns where Pinocchio's planar integrate slides it) and v = S nu.
 * Closed loop (``closed_loop=True``): the simulator (:class:`wbc.sim.simulator.Simulator`) at
   1 kHz, ``tau = controller.command(t, state)`` every step; the velocity level's QP at the path's
   rate (200 Hz), the torque level's every step (1 kHz); the time of each ``update`` /
@@ -24,14 +25,15 @@ reference holds the start pose (weights 0 under a gripper reference by default).
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
-import pinocchio as pin
 
 from wbc.bench.drive_and_reach import GRIPPER_FRAME, GripperPath
 from wbc.bench.tracking import TrackedRun
 from wbc.configuration import Configuration
+from wbc.kinematics import integrate
 from wbc.references import BaseReference, JointReference
 from wbc.robot import Robot
 from wbc.state import State
@@ -118,7 +120,7 @@ def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str = "veloc
                 nu = ctrl.conf.nu + dt * ctrl.nu_dot
             tick.append(time.perf_counter() - t0)
             v = conf.S @ nu
-            q = pin.integrate(robot.model, q, v * dt)
+            q = integrate(robot, q, v, dt)
             conf.update(q, v)
             rec.record(k + 1, conf)
     else:
@@ -137,14 +139,23 @@ def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str = "veloc
         sim = Simulator(robot, q0, options=SimOptions(dt=SIM_DT))
         steps = int(round(dt / SIM_DT))
         state = sim.state
+        base = np.empty((n * steps + 1, 3))  # (x, y, yaw) at every simulator step
+        base[0] = robot.base_pose(state.q)
         for k in range(n):
-            for _ in range(steps):
+            for i in range(steps):
                 state = sim.step(ctrl.command(state.t, state))
+                base[k * steps + i + 1] = robot.base_pose(state.q)
             conf.update(state.q)
             rec.record(k + 1, conf)
+        c, s = np.cos(base[:, 2]), np.sin(base[:, 2])
+        R = np.zeros((len(base), 3, 3))
+        R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, 1.0
+        base_steps = (np.c_[base[:, :2], np.zeros(len(base))], R, SIM_DT)
     notes = {"level": level, "closed_loop": closed_loop,
              "qp_solve_median_ms": float(np.median(solve) * 1e3),
              "qp_solve_p95_ms": float(np.percentile(solve, 95) * 1e3)}
-    if closed_loop:
-        notes["sim_dt_s"] = SIM_DT
-    return TrackedRun.from_arrays(np.array(tick), *rec.conf_p, notes)
+    if not closed_loop:
+        return TrackedRun.from_arrays(np.array(tick), *rec.conf_p, notes)
+    notes["sim_dt_s"] = SIM_DT
+    run = TrackedRun.from_arrays(np.array(tick), *rec.conf_p, notes)
+    return dataclasses.replace(run, base_steps=base_steps)
