@@ -123,8 +123,10 @@ def tracking_errors(pose, reference) -> tuple[float, float, float]:
 def at_axle(base, pose) -> tuple:
     """A base_link pose or reference ``(x, y, yaw[, v, omega])`` moved to the axle's midpoint
     (:meth:`wbc.robot.DiffDriveBase.axle_pose`), the point the laws steer."""
-    x, y, yaw = base.axle_pose(pose[:3])
-    return (float(x), float(y), float(yaw), *pose[3:])
+    # :func:`wbc.robot.axle_pose` in scalar arithmetic (this runs on every outer-loop tick)
+    x, y, yaw = float(pose[0]), float(pose[1]), float(pose[2])
+    d = base.axle_offset
+    return (x + d * math.cos(yaw), y + d * math.sin(yaw), yaw, *pose[3:])
 
 
 def kanayama_twist(pose, reference, gains: KanayamaGains) -> tuple[float, float]:
@@ -252,9 +254,17 @@ class BaseTracker:
         omega = w_r + g.kp_heading * e_h + g.ki_heading * st[1] + g.kd_heading * de_h
         return v, omega
 
+    def wheel_rates(self, v: float, omega: float) -> tuple[float, float]:
+        """The wheel joint rates (right, left) [rad/s] of the twist (v [m/s], omega [rad/s]):
+        :meth:`wbc.robot.DiffDriveBase.wheel_speeds` in scalar arithmetic."""
+        b = self.base
+        half = 0.5 * b.wheel_separation * omega
+        r = b.wheel_radius
+        return b.right_sign * ((v + half) / r), b.left_sign * ((v - half) / r)
+
     def saturate(self, v: float, omega: float) -> tuple[float, float]:
         """Scale (v, omega) so no wheel exceeds wheel_speed_max, keeping omega / v."""
-        w_r, w_l = self.base.wheel_speeds(v, omega)
+        w_r, w_l = self.wheel_rates(v, omega)
         peak = max(abs(w_r), abs(w_l))
         if peak > self._w_max:
             k = self._w_max / peak
@@ -264,6 +274,12 @@ class BaseTracker:
     # ----------------------------------------------------------------- command
     def command(self, t: float, state: State) -> np.ndarray:
         """Wheel torques (nv,) [N m], zeros elsewhere."""
+        tau = np.zeros(state.v.shape[0])
+        self.add_command(t, state, tau)
+        return tau
+
+    def add_command(self, t: float, state: State, tau: np.ndarray) -> None:
+        """Add the wheel torques of :meth:`command` to ``tau`` (nv,) in place."""
         q, v = state.q, state.v
         if self._finite_rate:
             tick = math.floor(t * self.rate_hz + 1e-9)
@@ -276,6 +292,6 @@ class BaseTracker:
             self.reference = ref
             self.twist_command = self.saturate(*self.twist(t, self.pose(q),
                                                            at_axle(self.base, ref)))
-            self.wheel_speed_ref = tuple(self.base.wheel_speeds(*self.twist_command))
-        return self.wheel_loop.command(t, v, self.wheel_speed_ref)
+            self.wheel_speed_ref = self.wheel_rates(*self.twist_command)
+        self.wheel_loop.add_command(t, v, self.wheel_speed_ref, tau)
 

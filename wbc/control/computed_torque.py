@@ -145,24 +145,45 @@ class ComputedTorque(JointController):
         self.check_reference(reference)
         self.reference = RateLimited(reference, rate_hz, reference_mode)
         self.uncontrolled_acceleration = uncontrolled_acceleration
-        damping = np.array(robot.damping, dtype=float)[self.idx_v]
-        self._damping = damping if compensate_damping else np.zeros_like(damping)
+        # Packed kernel arguments (numba's dispatch costs per array argument): per-joint
+        # floats (_jf rows), per-joint indices (_ji rows), S's sparse columns with each
+        # column's count and pivot row (_sp_i) and pivot value (_sp_f) appended; the attributes
+        # below are views into them.
+        n_c = self.joints.n
+        self._jf = np.zeros((_JF_ROWS, n_c))
+        self._jf[_JF_KP], self._jf[_JF_KD], self._jf[_JF_KI] = self.kp, self.kd, self.ki
+        self.kp, self.kd, self.ki = self._jf[_JF_KP], self._jf[_JF_KD], self._jf[_JF_KI]
+        self._jf[_JF_I_BOUND] = self._i_bound
+        self._i_bound = self._jf[_JF_I_BOUND]
+        if compensate_damping:
+            self._jf[_JF_DAMP] = np.array(robot.damping, dtype=float)[self.idx_v]
+        self._damping = self._jf[_JF_DAMP]
         lim = np.array(robot.effort_limit, dtype=float)[self.idx_v]
-        self._limit = lim if saturate else np.full_like(lim, np.inf)
+        self._jf[_JF_LIMIT] = lim if saturate else np.full_like(lim, np.inf)
+        self._limit = self._jf[_JF_LIMIT]
         # Reduced coordinates for the consistent estimate of the uncontrolled accelerations.
         reduced = ReducedCoordinates.of(robot)
         S = reduced.S
-        self._rows, self._vals, self._cnt = reduced.sparse_columns()
-        self._pivot = np.array(reduced.pivot, dtype=np.int64)
-        self._pivot_val = S[reduced.pivot, np.arange(S.shape[1])]
+        rows, vals, cnt = reduced.sparse_columns()
+        width = rows.shape[1]
+        self._sp_i = np.zeros((S.shape[1], width + 2), dtype=np.int64)
+        self._sp_i[:, :width], self._sp_i[:, width] = rows, cnt
+        self._sp_i[:, width + 1] = reduced.pivot
+        self._sp_f = np.zeros((S.shape[1], width + 1))
+        self._sp_f[:, :width] = vals
+        self._sp_f[:, width] = S[reduced.pivot, np.arange(S.shape[1])]
         col_of_v = {int(r): i for i, r in enumerate(reduced.pivot)}
-        self._C = np.array([col_of_v[int(iv)] for iv in self.idx_v], dtype=np.int64)
+        self._ji = np.zeros((_JI_ROWS, n_c), dtype=np.int64)
+        self._ji[_JI_IQ], self._ji[_JI_IV] = self.joints.idx_q, self.idx_v
+        self._ji[_JI_CONT] = self.joints.continuous
+        self._ji[_JI_C] = [col_of_v[int(iv)] for iv in self.idx_v]
+        self._C = self._ji[_JI_C]
         self._U = np.array(sorted(set(range(S.shape[1])) - set(self._C.tolist())),
                            dtype=np.int64)
         nU = self._U.shape[0]
         self._no_M = np.zeros((self.model.nv, self.model.nv))
-        self._A = np.zeros((nU, nU))
-        self._L = np.zeros((nU, nU))
+        self._AL = np.zeros((2, nU, nU))  # M_UU and its Cholesky factor
+        self._params = np.zeros(_P_ROWS)
         self.reset()
 
     def set_reference(self, reference) -> None:
@@ -176,111 +197,135 @@ class ComputedTorque(JointController):
         self.reference.reset()
         self._v_prev: np.ndarray | None = None  # v at the previous command
         self._t_prev: float | None = None  # time of the previous command [s]
-        self.last_error = np.zeros(self.joints.n)
+        jf = self._jf
+        jf[_JF_ERR] = jf[_JF_INTEGRAL] = jf[_JF_SATURATED] = 0.0
+        self.last_error = jf[_JF_ERR]
         self.last_acceleration = np.zeros(self.model.nv)  #: the ``a`` given to RNEA
-        self._integral = np.zeros(self.joints.n)
-        self._saturated = np.zeros(self.joints.n, dtype=np.bool_)
+        self._integral = jf[_JF_INTEGRAL]
+        self._saturated = jf[_JF_SATURATED]  # 1.0 where the last output saturated
 
     def command(self, t: float, state: State) -> np.ndarray:
         """Effort (nv,) with the controlled joints' entries set, zeros elsewhere."""
+        tau = np.zeros(state.v.shape[0])
+        self.add_command(t, state, tau)
+        return tau
+
+    def add_command(self, t: float, state: State, tau: np.ndarray) -> None:
+        """Add the effort of :meth:`command` to ``tau`` (nv,) in place (no allocation: what
+        :class:`~wbc.control.compose.Composite` calls)."""
         q, v = state.q, state.v
         (q_ref, v_ref, a_ref), age = self.reference.held(t)
         if self.reference.mode == "hold":
             age = 0.0
-        nv = v.shape[0]
-        j = self.joints
-        a = np.zeros(nv)
+        a = np.zeros(v.shape[0])
         v_seen, t_prev = self._v_prev, self._t_prev
+        params = self._params
+        params[_P_AGE] = age
+        params[_P_DT] = 0.0 if t_prev is None else t - t_prev
         if (self.uncontrolled_acceleration == "estimate" and v_seen is not None
                 and t_prev is not None and t > t_prev):
-            estimate = True
-            M = pin.crba(self.model, self.data, q)
-            inv_dt = 1.0 / (t - t_prev)
+            params[_P_ESTIMATE] = 1.0
+            M = pin.crba(self.model, self.data, q, pin.Convention.LOCAL)  # same M, faster
+            params[_P_INV_DT] = 1.0 / (t - t_prev)
             v_prev = v_seen
         else:
-            estimate = False
-            M, inv_dt, v_prev = self._no_M, 0.0, v
+            params[_P_ESTIMATE] = 0.0
+            M, v_prev = self._no_M, v
+            params[_P_INV_DT] = 0.0
         ok = _commanded_acceleration(
             q, v, np.asarray(q_ref, dtype=float), np.asarray(v_ref, dtype=float),
-            np.asarray(a_ref, dtype=float), age, j.idx_q, self.idx_v, j.continuous, self.kp,
-            self.kd, self.ki, self._integral, self._i_bound, self._saturated,
-            0.0 if t_prev is None else t - t_prev,
-            self.last_error, estimate, M, self._rows, self._vals, self._cnt, self._pivot,
-            self._pivot_val, self._U,
-            self._C, v_prev, inv_dt, self._A, self._L, a)
+            np.asarray(a_ref, dtype=float), M, v_prev, a, self._jf, self._ji, self._sp_i,
+            self._sp_f, self._U, self._AL, params)
         if not ok:
             raise InvalidInputError("ComputedTorque: the reduced mass matrix of the "
                                     "uncontrolled DOFs is not positive definite")
         self._v_prev, self._t_prev = v, t
         self.last_acceleration = a
         tau_full = pin.rnea(self.model, self.data, q, v, a)
-        tau = np.zeros(nv)
-        _select_torque(tau_full, v, self.idx_v, self._damping, self._limit, tau, self._saturated)
-        return tau
+        _select_torque(tau_full, v, tau, self._jf, self._ji)
+
+
+# Rows of the packed kernel arguments.
+_JF_KP, _JF_KD, _JF_KI, _JF_I_BOUND, _JF_INTEGRAL, _JF_ERR, _JF_DAMP, _JF_LIMIT, \
+    _JF_SATURATED = range(9)  # of _jf (n_c,) floats
+_JF_ROWS = 9
+_JI_IQ, _JI_IV, _JI_CONT, _JI_C = range(4)  # of _ji (n_c,) int64: q index, v index,
+_JI_ROWS = 4  # continuous (0/1), column of nu
+_P_AGE, _P_DT, _P_INV_DT, _P_ESTIMATE = range(4)  # entries of params
+_P_ROWS = 4
 
 
 @numba.njit(cache=True)
-def _commanded_acceleration(q, v, q0, v0, a0, age, idx_q, idx_v, continuous, kp, kd, ki,
-                            integral, i_bound, saturated, dt, err,
-                            estimate, M, rows, vals, cnt, pivot, pivot_val, U, C, v_prev, inv_dt,
-                            A, L, a):
+def _commanded_acceleration(q, v, q0, v0, a0, M, v_prev, a, jf, ji, sp_i, sp_f, U, AL, params):
     """The acceleration a (nv) given to RNEA.
 
     The reference is the held sample extrapolated by ``age`` [s]; a_c = a_ref + Kd (v_ref - v_c)
     + Kp e (e wrapped for continuous joints); the uncontrolled DOFs get 0 or, with
     ``estimate``, the consistent prediction of the module docstring. False if M_UU is not
-    positive definite.
+    positive definite. ``jf``, ``ji``, ``sp_i``, ``sp_f`` and ``params`` are the packed rows
+    named at the top of the module (``_JF_*``, ``_JI_*``, ``_P_*``).
     """
+    age = params[_P_AGE]
+    dt = params[_P_DT]
+    kp = jf[_JF_KP]
+    kd = jf[_JF_KD]
+    ki = jf[_JF_KI]
+    i_bound = jf[_JF_I_BOUND]
+    integral = jf[_JF_INTEGRAL]
+    err = jf[_JF_ERR]
+    saturated = jf[_JF_SATURATED]
+    idx_q = ji[_JI_IQ]
+    idx_v = ji[_JI_IV]
     n_c = idx_q.shape[0]
     a_c = np.empty(n_c)
     for i in range(n_c):
         q_ref = q0[i] + age * (v0[i] + 0.5 * age * a0[i])
         v_ref = v0[i] + age * a0[i]
-        e = joint_error(q_ref, q, idx_q[i], continuous[i])
+        e = joint_error(q_ref, q, idx_q[i], ji[_JI_CONT, i] != 0)
         err[i] = e
         iv = idx_v[i]
-        if ki[i] > 0.0 and dt > 0.0 and not saturated[i]:
+        if ki[i] > 0.0 and dt > 0.0 and saturated[i] == 0.0:
             integral[i] = min(max(integral[i] + dt * e, -i_bound[i]), i_bound[i])
         a_c[i] = a0[i] + kd[i] * (v_ref - v[iv]) + kp[i] * e + ki[i] * integral[i]
-    if not estimate:
+    if params[_P_ESTIMATE] == 0.0:
         for i in range(n_c):
             a[idx_v[i]] = a_c[i]
         return True
-    return _consistent_acceleration(M, rows, vals, cnt, pivot, pivot_val, U, C, v, v_prev,
-                                    inv_dt, a_c, A, L, a)
+    return _consistent_acceleration(M, sp_i, sp_f, U, ji[_JI_C], v, v_prev,
+                                    params[_P_INV_DT], a_c, AL[0], AL[1], a)
 
 
 @numba.njit(cache=True)
-def _mr(M, rows, vals, cnt, i, j):
-    """Entry (i, j) of S^T M S from S's sparse columns."""
+def _mr(M, sp_i, sp_f, cnt, i, j):
+    """Entry (i, j) of S^T M S from S's sparse columns (``sp_i`` rows, ``sp_f`` values)."""
     s = 0.0
-    for a in range(cnt[i]):
-        for b in range(cnt[j]):
-            s += vals[i, a] * vals[j, b] * M[rows[i, a], rows[j, b]]
+    for a in range(sp_i[i, cnt]):
+        for b in range(sp_i[j, cnt]):
+            s += sp_f[i, a] * sp_f[j, b] * M[sp_i[i, a], sp_i[j, b]]
     return s
 
 
 @numba.njit(cache=True)
-def _consistent_acceleration(M, rows, vals, cnt, pivot, pivot_val, U, C, v, v_prev, inv_dt,
-                             a_c, A, L, a):
+def _consistent_acceleration(M, sp_i, sp_f, U, C, v, v_prev, inv_dt, a_c, A, L, a):
     """Acceleration a = S (a_U, a_C), a_U = a_hat_U + M_UU^-1 M_UC (a_hat_C - a_C) (see the
     module docstring)."""
-    n = rows.shape[0]
+    n = sp_i.shape[0]
+    cnt = sp_i.shape[1] - 2  # the column of the counts; the pivot rows follow it
     a_hat = np.empty(n)
     for i in range(n):  # reduced rates from v, read at each column's pivot row
-        r = pivot[i]
-        a_hat[i] = (v[r] - v_prev[r]) * inv_dt / pivot_val[i]
+        r = sp_i[i, cnt + 1]
+        a_hat[i] = (v[r] - v_prev[r]) * inv_dt / sp_f[i, cnt]
     nU = U.shape[0]
     rhs = np.empty(nU)
     x = np.empty(nU)
     for ii in range(nU):
         for jj in range(ii + 1):
-            m = _mr(M, rows, vals, cnt, U[ii], U[jj])
+            m = _mr(M, sp_i, sp_f, cnt, U[ii], U[jj])
             A[ii, jj] = m
             A[jj, ii] = m
         s = 0.0
         for jj in range(C.shape[0]):
-            s += _mr(M, rows, vals, cnt, U[ii], C[jj]) * (a_hat[C[jj]] - a_c[jj])
+            s += _mr(M, sp_i, sp_f, cnt, U[ii], C[jj]) * (a_hat[C[jj]] - a_c[jj])
         rhs[ii] = s
     if nU > 0:
         if not cholesky(A, L):
@@ -294,15 +339,19 @@ def _consistent_acceleration(M, rows, vals, cnt, pivot, pivot_val, U, C, v, v_pr
     for r in range(a.shape[0]):
         a[r] = 0.0
     for i in range(n):
-        for k in range(cnt[i]):
-            a[rows[i, k]] += vals[i, k] * a_nu[i]
+        for k in range(sp_i[i, cnt]):
+            a[sp_i[i, k]] += sp_f[i, k] * a_nu[i]
     return True
 
 
 @numba.njit(cache=True)
-def _select_torque(tau_full, v, idx_v, damping, lim, tau, saturated):
+def _select_torque(tau_full, v, tau, jf, ji):
+    """Adds tau_c = sat(tau_full_c + D_c v_c) to ``tau``; flags the saturated joints."""
+    idx_v = ji[_JI_IV]
+    damping = jf[_JF_DAMP]
+    lim = jf[_JF_LIMIT]
     for i in range(idx_v.shape[0]):
         iv = idx_v[i]
         u = tau_full[iv] + damping[i] * v[iv]
-        saturated[i] = abs(u) >= lim[i]
-        tau[iv] = min(max(u, -lim[i]), lim[i])
+        jf[_JF_SATURATED, i] = 1.0 if abs(u) >= lim[i] else 0.0
+        tau[iv] += min(max(u, -lim[i]), lim[i])

@@ -78,14 +78,18 @@ class GripperController:
 
     def command(self, t: float, state: State) -> np.ndarray:
         """Finger forces as a full-model effort vector [N]."""
+        tau = np.zeros(self.robot.nv)
+        self.add_command(t, state, tau)
+        return tau
+
+    def add_command(self, t: float, state: State, tau: np.ndarray) -> None:
+        """Add the finger forces of :meth:`command` to ``tau`` (nv,) in place."""
         q = state.q[self.idx_q]
         qd = state.v[self.idx_v]
         force = self.kp * (0.5 * self.cmd.position - q) - self.kd * qd
         force = np.clip(force, -self.cmd.max_effort, self.cmd.max_effort)
         self.last_force = force
-        tau = np.zeros(self.robot.nv)
-        tau[self.idx_v] = force
-        return tau
+        tau[self.idx_v] += force
 
     def gap(self, q: np.ndarray) -> float:
         """Current gap between the pads [m] (:func:`wbc.grasp.pad_gap`)."""

@@ -110,8 +110,17 @@ class JointPID(JointController):
         self.gravity_feedforward = bool(gravity_feedforward)
         self.velocity_feedforward = bool(velocity_feedforward)
         self._no_gravity = np.zeros(self.model.nv)
-        self._i_bound = np.divide(self._i_max, self.ki, out=np.full_like(self.ki, np.inf),
-                                  where=self.ki > 0)
+        # Packed kernel arguments (numba's dispatch costs per array argument): per-joint
+        # floats (_jf rows) and indices (_ji rows); the attributes below are views into them.
+        jf = self._jf = np.zeros((_JF_ROWS, self.joints.n))
+        jf[_JF_KP], jf[_JF_KI], jf[_JF_KD], jf[_JF_LIMIT] = (self.kp, self.ki, self.kd,
+                                                             self._limit)
+        jf[_JF_I_BOUND] = np.divide(self._i_max, self.ki, out=np.full_like(self.ki, np.inf),
+                                    where=self.ki > 0)
+        self.kp, self.ki, self.kd = jf[_JF_KP], jf[_JF_KI], jf[_JF_KD]
+        self._limit, self._i_bound = jf[_JF_LIMIT], jf[_JF_I_BOUND]
+        self._ji = np.array([self.joints.idx_q, self.idx_v, self.joints.continuous],
+                            dtype=np.int64)
         self.reset()
 
     def set_reference(self, reference) -> None:
@@ -127,10 +136,12 @@ class JointPID(JointController):
 
     def reset(self) -> None:
         """Zero the integral and the filter; forget the held reference."""
-        self._integral = np.zeros(self.joints.n)
-        self._v_f: np.ndarray | None = None  # filtered joint rates
+        jf = self._jf
+        jf[_JF_INTEGRAL] = jf[_JF_V_F] = jf[_JF_ERR] = 0.0
+        self._integral = jf[_JF_INTEGRAL]
+        self._v_f: np.ndarray | None = None  # filtered joint rates (a view of _jf once set)
         self._t_prev: float | None = None  # time of the previous command [s]
-        self.last_error = np.zeros(self.joints.n)
+        self.last_error = jf[_JF_ERR]
         if self._base_reference is None:
             self.reference = None
         elif self.reference is not None:
@@ -138,6 +149,12 @@ class JointPID(JointController):
 
     def command(self, t: float, state: State) -> np.ndarray:
         """Effort (nv,) with the controlled joints' entries set, zeros elsewhere."""
+        tau = np.zeros(state.v.shape[0])
+        self.add_command(t, state, tau)
+        return tau
+
+    def add_command(self, t: float, state: State, tau: np.ndarray) -> None:
+        """Add the effort of :meth:`command` to ``tau`` (nv,) in place."""
         q, v = state.q, state.v
         if self.reference is None:  # hold where we are
             self.reference = RateLimited(Hold(self.joints.positions(q)), self._rate, self._mode)
@@ -145,28 +162,38 @@ class JointPID(JointController):
         dt = 0.0 if self._t_prev is None else t - self._t_prev
         self._t_prev = t
         if self._v_f is None:
-            self._v_f = v[self.idx_v]
+            self._v_f = self._jf[_JF_V_F]
+            self._v_f[:] = v[self.idx_v]
         alpha = 1.0 if self.derivative_filter == 0.0 else dt / (self.derivative_filter + dt)
         if self.gravity_feedforward:
             g = pin.computeGeneralizedGravity(self.model, self.data, q)
         else:
             g = self._no_gravity
-        tau = np.zeros(v.shape[0])
         _pid_kernel(q, v, np.asarray(q_ref, dtype=float), np.asarray(v_ref, dtype=float), g,
-                    self.joints.idx_q, self.idx_v, self.joints.continuous, self.kp, self.ki,
-                    self.kd, self._limit, self._i_bound, self._integral, self._v_f, self.last_error,
-                    dt, alpha, self.velocity_feedforward, tau)
-        return tau
+                    self._jf, self._ji, dt, alpha, self.velocity_feedforward, tau)
+
+
+# Rows of the packed kernel arguments.
+_JF_KP, _JF_KI, _JF_KD, _JF_LIMIT, _JF_I_BOUND, _JF_INTEGRAL, _JF_V_F, _JF_ERR = range(8)
+_JF_ROWS = 8  # of _jf (n,) floats; _ji rows: q index, v index, continuous (0/1)
 
 
 @numba.njit(cache=True)
-def _pid_kernel(q, v, q_ref, v_ref, g, idx_q, idx_v, continuous, kp, ki, kd, lim, i_bound,
-                integral, v_f, err, dt, alpha, velocity_ff, tau):
-    """The PID law of the module docstring for every joint; updates integral, v_f, err."""
-    for i in range(idx_q.shape[0]):
-        e = joint_error(q_ref[i], q, idx_q[i], continuous[i])
+def _pid_kernel(q, v, q_ref, v_ref, g, jf, ji, dt, alpha, velocity_ff, tau):
+    """The PID law of the module docstring for every joint, added to ``tau``; updates the
+    integral, the filtered rates and the errors (rows of ``jf``, named ``_JF_*``)."""
+    kp = jf[_JF_KP]
+    ki = jf[_JF_KI]
+    kd = jf[_JF_KD]
+    lim = jf[_JF_LIMIT]
+    i_bound = jf[_JF_I_BOUND]
+    integral = jf[_JF_INTEGRAL]
+    v_f = jf[_JF_V_F]
+    err = jf[_JF_ERR]
+    for i in range(ji.shape[1]):
+        e = joint_error(q_ref[i], q, ji[0, i], ji[2, i] != 0)
         err[i] = e
-        iv = idx_v[i]
+        iv = ji[1, i]
         v_f[i] += alpha * (v[iv] - v_f[i])
         rate = (v_ref[i] - v_f[i]) if velocity_ff else -v_f[i]
         u = kp[i] * e + kd[i] * rate + g[iv]
@@ -176,4 +203,4 @@ def _pid_kernel(q, v, q_ref, v_ref, g, idx_q, idx_v, continuous, kp, ki, kd, lim
             if not frozen:
                 integral[i] = min(max(integral[i] + dt * e, -i_bound[i]), i_bound[i])
         u += ki[i] * integral[i]
-        tau[iv] = min(max(u, -lim[i]), lim[i])
+        tau[iv] += min(max(u, -lim[i]), lim[i])

@@ -10,6 +10,7 @@ of each commanded rate the loop actually tracks, whichever controller commands t
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from wbc.errors import InvalidInputError
@@ -37,36 +38,46 @@ class WheelVelocityPI:
             raise InvalidInputError(f"robot {robot.name!r} has no differential-drive base")
         self.idx_v = np.array([robot.joint_v(robot.base.right_wheel).start,
                                robot.joint_v(robot.base.left_wheel).start], dtype=np.int64)
-        self._idx = [int(i) for i in self.idx_v]
-        self._tau_max = [float(x) for x in np.array(robot.effort_limit)[self.idx_v]]
-        self._kp, self._ki = float(kp), float(ki)
+        # [kp, ki, tau_max right, tau_max left, integral right, integral left] (one kernel
+        # argument)
+        self._buf = np.zeros(6)
+        self._buf[0], self._buf[1] = float(kp), float(ki)
+        self._buf[2:4] = np.array(robot.effort_limit, dtype=float)[self.idx_v]
         self.delivery = (1.0, 1.0)
         self.reset()
 
     def reset(self) -> None:
         """Zero the integrators."""
-        self._integral = [0.0, 0.0]
+        self._buf[4:6] = 0.0
         self._t_prev: float | None = None
 
     def command(self, t: float, v: np.ndarray, w_ref: tuple[float, float]) -> np.ndarray:
         """Wheel torques (nv,) [N m] toward the joint rates ``delivery * w_ref``, ``w_ref =
         (right, left)`` [rad/s] the commanded rates."""
-        dt = 0.0 if self._t_prev is None else t - self._t_prev
-        self._t_prev = t
         tau = np.zeros(v.shape[0])
-        for k in (0, 1):
-            i = self._idx[k]
-            tau[i] = _pi_step(w_ref[k] * self.delivery[k] - v[i], self._integral, k, dt,
-                              self._kp, self._ki, self._tau_max[k])
+        self.add_command(t, v, w_ref, tau)
         return tau
 
+    def add_command(self, t: float, v: np.ndarray, w_ref: tuple[float, float],
+                    tau: np.ndarray) -> None:
+        """Add the wheel torques of :meth:`command` to ``tau`` (nv,) in place."""
+        dt = 0.0 if self._t_prev is None else t - self._t_prev
+        self._t_prev = t
+        d_r, d_l = self.delivery
+        _pi_kernel(v, tau, self.idx_v, self._buf, dt, w_ref[0] * d_r, w_ref[1] * d_l)
 
-def _pi_step(err: float, integral: list, k: int, dt: float, kp: float, ki: float,
-             lim: float) -> float:
-    """One PI update with conditional-integration anti-windup; returns the saturated output."""
-    if dt > 0.0:
-        trial = kp * err + ki * (integral[k] + dt * err)
-        if not ((trial > lim and err > 0.0) or (trial < -lim and err < 0.0)):
-            integral[k] += dt * err
-    u = kp * err + ki * integral[k]
-    return lim if u > lim else (-lim if u < -lim else u)
+
+@numba.njit(cache=True)
+def _pi_kernel(v, tau, idx, buf, dt, w_right, w_left):
+    """Both wheels' PI updates with conditional-integration anti-windup, added to ``tau``."""
+    kp, ki = buf[0], buf[1]
+    for k in range(2):
+        i = idx[k]
+        err = (w_right if k == 0 else w_left) - v[i]
+        lim = buf[2 + k]
+        if dt > 0.0:
+            trial = kp * err + ki * (buf[4 + k] + dt * err)
+            if not ((trial > lim and err > 0.0) or (trial < -lim and err < 0.0)):
+                buf[4 + k] += dt * err
+        u = kp * err + ki * buf[4 + k]
+        tau[i] += lim if u > lim else (-lim if u < -lim else u)

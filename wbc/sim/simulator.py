@@ -65,10 +65,11 @@ Actuators, limits, payload
   the effort command or the state becomes NaN/inf or a rate exceeds ``SimOptions.max_speed``;
   the state stays the last good one and a log kept by the caller keeps what was recorded.
 
-Speed: the inner step is one Pinocchio CRBA, one nonLinearEffects, one numba kernel (M_r by index
-arithmetic on S's sparse columns, linearly implicit damping, Cholesky, solve, hard stops, guard)
-and one pin.integrate: 11 to 16 us for Fetch (nv = 17, n_nu = 14; more while stops are engaged)
-on the benchmark machine, against about 25 us for the dense NumPy formulation
+Speed: the inner step is one Pinocchio CRBA (local convention), one RNEA at zero acceleration
+(h; cheaper than nonLinearEffects), one numba kernel (M_r by index arithmetic on S's sparse
+columns, linearly implicit damping, Cholesky, solve, hard stops, guard) and one pin.integrate:
+about 10 us for Fetch (nv = 17, n_nu = 14; more while stops are engaged) on the benchmark
+machine, against about 25 us for the dense NumPy formulation
 (``S.T @ M @ S``, ``np.linalg.solve``) without hard stops or guard.
 
 Example:
@@ -95,6 +96,10 @@ from wbc.robot import BASE_JOINT, Robot
 from wbc.state import State
 
 __all__ = ["SimOptions", "Simulator"]
+
+# CRBA in local frames: the same M as the default (world) convention to round-off, in about
+# 70 % of the time (it skips the world-frame Jacobians nothing here reads).
+_LOCAL = pin.Convention.LOCAL
 
 # Status codes of the step kernel (numba reads module-level ints as compile-time constants).
 _STATUS_STOP_HIT = -1  # ok, and a hard stop was hit
@@ -349,6 +354,7 @@ class Simulator(PayloadMixin):
         self._params = np.array([self.options.dt, self.options.max_speed,
                                  float(self.options.hard_stops)])
         self._payload_original: dict[int, pin.Inertia] = {}
+        self._zero_v = np.zeros(nv)
         self.reset(q, v, t)
 
     # ----------------------------------------------------------------- state
@@ -448,8 +454,8 @@ class Simulator(PayloadMixin):
         if tau.shape != (model.nv,):
             raise InvalidInputError(f"Simulator.step: tau must have shape ({model.nv},), got "
                                     f"{tau.shape}")
-        M = pin.crba(model, data, q)
-        h = pin.nonLinearEffects(model, data, q, v)
+        M = pin.crba(model, data, q, _LOCAL)
+        h = pin.rnea(model, data, q, v, self._zero_v)  # h(q, v) = RNEA at zero acceleration
         out = np.empty(self._state_buf.shape[0])  # (nu, v) after the step
         status, index = _step_kernel(M, h, tau, self._state_buf, q, out, self._nv_buf,
                                      self._n_buf, self._nn_buf, self._rows, self._vals,
@@ -502,8 +508,8 @@ class Simulator(PayloadMixin):
         q = self._q if q is None else checks.finite_vector("Simulator.acceleration: q", q, nq)
         v = self._v if v is None else checks.finite_vector("Simulator.acceleration: v", v, nv)
         tau = checks.finite_vector("Simulator.acceleration: tau", tau, nv)
-        M = pin.crba(self.model, self.data, q)
-        h = pin.nonLinearEffects(self.model, self.data, q, v)
+        M = pin.crba(self.model, self.data, q, _LOCAL)
+        h = pin.rnea(self.model, self.data, q, v, self._zero_v)
         lim = self.effort_limit
         f = np.clip(np.asarray(tau, dtype=float), -lim, lim) - h - self._damp * v
         Mr = self.S.T @ M @ self.S
