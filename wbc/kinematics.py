@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 import pinocchio as pin
 
@@ -154,14 +155,26 @@ def lateral_velocity(robot: Robot, v: np.ndarray) -> float:
     return float(v[i + 1] + d * v[i + 2])
 
 
-def _arc_coefficients(theta: float) -> tuple[float, float]:
-    """``(sin(theta) / theta, (1 - cos(theta)) / theta)``, by their series below 1e-3 rad (the
-    direct quotients lose every digit of the second to cancellation there)."""
-    if abs(theta) < 1e-3:
-        t2 = theta * theta
-        return (1.0 - t2 / 6.0 * (1.0 - t2 / 20.0),
-                theta / 2.0 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0)))
-    return math.sin(theta) / theta, (1.0 - math.cos(theta)) / theta
+@numba.njit(cache=True)
+def _base_arc(q: np.ndarray, v: np.ndarray, dt: float, iq: int, iv: int,
+              q_new: np.ndarray) -> None:
+    """Overwrite q_new's base entries with the exact arc when 0 < |theta| < 1e-3 (integrate)."""
+    theta = v[iv + 2] * dt
+    if theta == 0.0 or abs(theta) >= 1e-3:
+        return  # Pinocchio's arc is exact to rounding there
+    t2 = theta * theta  # the series of sin(theta) / theta and (1 - cos(theta)) / theta
+    a = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0)
+    b = theta / 2.0 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0))
+    vx, vy = v[iv], v[iv + 1]
+    dx, dy = (a * vx - b * vy) * dt, (b * vx + a * vy) * dt  # in the base frame
+    c, s = q[iq + 2], q[iq + 3]
+    ct, st = math.cos(theta), math.sin(theta)
+    c2, s2 = c * ct - s * st, s * ct + c * st
+    norm = math.sqrt(c2 * c2 + s2 * s2)
+    q_new[iq] = q[iq] + c * dx - s * dy
+    q_new[iq + 1] = q[iq + 1] + s * dx + c * dy
+    q_new[iq + 2] = c2 / norm
+    q_new[iq + 3] = s2 / norm
 
 
 def integrate(robot: Robot, q: np.ndarray, v: np.ndarray, dt: float) -> np.ndarray:
@@ -171,22 +184,17 @@ def integrate(robot: Robot, q: np.ndarray, v: np.ndarray, dt: float) -> np.ndarr
     ``p += R(yaw) V(theta) (v_x, v_y) dt``, ``yaw += theta = omega dt``, with
     ``V = [[a, -b], [b, a]]``, ``a = sin(theta) / theta``, ``b = (1 - cos(theta)) / theta``.
     Pinocchio 4.1's planar integrate loses b to cancellation for small theta (a base turning at
-    2e-6 rad/s slid ~1e-11 m sideways per 5 ms step, 3e-9 m/s at the axle); here a and b come
-    from their series there, so an admissible v moves the axle along its heading to rounding.
+    2e-6 rad/s slid ~1e-11 m sideways per 5 ms step, 3e-9 m/s at the axle); for
+    0 < |theta| < 1e-3 the base is moved here with a and b from their series (above, and at 0,
+    Pinocchio's arc is exact to rounding), so an admissible v moves the axle along its heading
+    to rounding.
 
     Returns:
         The new q (nq,).
     """
     q_new = pin.integrate(robot.model, q, v * dt)
     if robot.base is not None:
-        iq, iv = robot.joint_q(BASE_JOINT).start, robot.joint_v(BASE_JOINT).start
-        x, y, c, s = q[iq:iq + 4]
-        vx, vy, w = v[iv:iv + 3]
-        theta = w * dt
-        a, b = _arc_coefficients(theta)
-        dx, dy = (a * vx - b * vy) * dt, (b * vx + a * vy) * dt  # in the base frame
-        ct, st = math.cos(theta), math.sin(theta)
-        c2, s2 = c * ct - s * st, s * ct + c * st
-        norm = math.hypot(c2, s2)
-        q_new[iq:iq + 4] = (x + c * dx - s * dy, y + s * dx + c * dy, c2 / norm, s2 / norm)
+        iq, iv = robot.base_indices
+        _base_arc(np.asarray(q, dtype=float), np.asarray(v, dtype=float), float(dt), iq, iv,
+                  q_new)
     return q_new

@@ -461,6 +461,12 @@ class Robot:
                                     "section in its robot.yaml)")
         return self.base
 
+    @cached_property
+    def base_indices(self) -> tuple[int, int]:
+        """``(iq, iv)``: where the planar base's (x, y, cos yaw, sin yaw) start in q and its
+        body twist (v_x, v_y, omega) in v."""
+        return self.joint_q(BASE_JOINT).start, self.joint_v(BASE_JOINT).start
+
     def base_pose(self, q: np.ndarray) -> np.ndarray:
         """``(x [m], y [m], yaw [rad])`` of base_link in the world."""
         sl = self.joint_q(BASE_JOINT)

@@ -275,10 +275,10 @@ def test_wbc_rows_track_a_short_path(robot):
         s = summarize(run, path, axle_point(robot))
         # Standing still would leave 5 cm of error at the end (and ~3 cm RMS).
         assert s["ee_rms_pos_err_m"] < 5e-3 and s["ee_rms_rot_err_rad"] < 1e-2, (level, s)
-        # nu cannot slide the wheels' contact line sideways: kinematically (nu integrated along
-        # the exact arc) to rounding; closed loop, measured per simulator step, to what the
-        # simulator's Pinocchio integrate drops for tiny turn rates (~1e-11 m per step).
-        assert s["max_lateral_velocity_mps"] < (1e-8 if closed_loop else 1e-11), (level, s)
+        # nu cannot slide the wheels' contact line sideways: integrated along the exact arc
+        # (kinematically by the bench, closed loop by the simulator, measured per step), the
+        # axle keeps to its heading to rounding.
+        assert s["max_lateral_velocity_mps"] < 1e-11, (level, closed_loop, s)
         assert run.notes["qp_solve_median_ms"] > 0
 
 

@@ -38,7 +38,7 @@ With the effort ``tau_k`` held over the step::
 
     (M_r(q_k) + dt S^T D S) nu_dot = S^T (sat(tau_k) - h(q_k, v_k) - D v_k)
     nu_{k+1} = nu_k + dt nu_dot
-    q_{k+1}  = pin.integrate(q_k, S nu_{k+1} dt)
+    q_{k+1}  = q_k (+) S nu_{k+1} dt      (wbc.kinematics.integrate: the base on its exact arc)
 
 ``D`` is the URDF's viscous joint damping (``tau_damp = -D v``), treated linearly implicitly (the
 ``dt S^T D S`` term, i.e. the damping force at ``v_{k+1}``) so stiff damping (the fingers: 100 N s/m
@@ -90,7 +90,7 @@ import pinocchio as pin
 from wbc import checks
 from wbc._linalg import cholesky, cholesky_solve
 from wbc.errors import InvalidInputError, SimulationDiverged
-from wbc.kinematics import ReducedCoordinates
+from wbc.kinematics import ReducedCoordinates, integrate
 from wbc.payload import PayloadMixin
 from wbc.robot import BASE_JOINT, Robot
 from wbc.state import State
@@ -462,7 +462,7 @@ class Simulator(PayloadMixin):
                                      self._cnt, self._lim_idx, self._lim_val, self._params)
         if status > _STATUS_OK:
             self._diverged(status, index, tau)
-        q_new = pin.integrate(model, q, self._v_step)
+        q_new = integrate(self.robot, q, self._v_step, 1.0)  # the base along its exact arc
         if status == _STATUS_STOP_HIT:  # a hard stop was hit: clamp those joints onto their limits
             _clamp_hits(q_new, self._lim_idx, self._lim_val)
         self._set_state(q_new, out)

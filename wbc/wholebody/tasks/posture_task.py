@@ -59,7 +59,7 @@ class PostureTask(Task):
 
     def set_target(self, positions, rates=None) -> None:
         """Aim at ``positions`` (n,) or {joint: position}, moving at ``rates`` (default 0)."""
-        if isinstance(positions, Mapping):
+        if not isinstance(positions, np.ndarray) and isinstance(positions, Mapping):
             missing = [j for j in self.joints if j not in positions]
             if missing:
                 raise InvalidInputError(f"PostureTask.set_target: no position for {missing}")

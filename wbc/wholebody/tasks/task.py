@@ -70,7 +70,9 @@ class Task(abc.ABC):
     def active(self) -> bool:
         """Whether any weight is nonzero (a task weighted 0 adds nothing to a QP's cost)."""
         w = self.weight
-        return bool(w != 0.0) if isinstance(w, float) else bool(np.any(w))
+        if isinstance(w, np.ndarray):
+            return bool(w.any())
+        return w != 0.0
 
     def terms(self, conf: Configuration) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """``(e, J, f)`` at conf: :meth:`error`, :meth:`jacobian`, :meth:`feedforward` (a task
