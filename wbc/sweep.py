@@ -24,7 +24,10 @@ Outputs in DIR:
   ``mean, p5, p50, p95``, and the throughput of this invocation; ``summary.md`` (the table) and
   ``sweep.png`` (the plot).
 
-Backends: ``local`` is a process pool of K workers on this machine; ``ray`` (the optional
+Backends: ``local`` is a process pool of K workers on this machine, forked from this process
+after one short unrecorded warm-up run (:func:`warm_up`: the runner's imports and every numba
+kernel loaded once, not once per worker; the invocation's ``wall_time_s`` starts after it and
+``warm_up_s`` reports it); ``ray`` (the optional
 ``ray`` extra) submits the same runs to a Ray cluster at ``--address``, or starts a local Ray
 instance bound to 127.0.0.1 with K CPUs when no address is given.
 """
@@ -49,7 +52,8 @@ from wbc.overrides import apply, format_value, split_assignment, with_overrides
 from wbc.scenario import Scenario
 
 __all__ = ["Distribution", "RunSpec", "Sweep", "execute", "parse_vary", "read_runs",
-           "replay_command", "run_seed", "summarise", "sweep", "table", "wilson", "write_summary"]
+           "replay_command", "run_seed", "summarise", "sweep", "table", "warm_up", "wilson",
+           "write_summary"]
 
 VARY_STREAM = 0x5EE9  # third word of a run's perturbation seed sequence
 MAX_RUNS = 1_000_000
@@ -225,14 +229,30 @@ def _run_metrics(report) -> dict[str, float]:
 
 
 # ------------------------------------------------------------------------------ backends
+WARM_UP_TIME = 0.05  # [s] simulated by the local backend's warm-up run (not recorded)
+
+
+def warm_up(spec: RunSpec) -> float:
+    """Prepare this process for runs like ``spec`` and return the wall time it took [s]:
+    import the runner and do one short unrecorded run (``sim.time_limit`` =
+    :data:`WARM_UP_TIME`), which loads every numba kernel a run calls from numba's cache
+    (about 1 to 3 s of CPU in a fresh process: numba's typing registry, then each kernel), the
+    robot and the scenario. The local backend calls it once before forking its workers, so they
+    all start warm instead of each paying it; its result is not a run of the sweep."""
+    t0 = time.perf_counter()
+    import wbc.cli.scenarios  # noqa: F401
+    import wbc.runner  # noqa: F401
+
+    execute(RunSpec(spec.scenario, -1, spec.seed,
+                    spec.overrides + (("sim.time_limit", WARM_UP_TIME),)))
+    return time.perf_counter() - t0
+
+
 def _local(specs: list[RunSpec], workers: int) -> Iterator[dict[str, Any]]:
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-    import wbc.cli.scenarios  # noqa: F401 - imported before the fork: workers start warm
-    import wbc.runner  # noqa: F401
-
-    ctx = multiprocessing.get_context("fork")
+    ctx = multiprocessing.get_context("fork")  # the workers inherit the warm-up (sweep())
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
         pending = {pool.submit(execute, s) for s in specs}
         try:
@@ -318,6 +338,8 @@ def sweep(definition: Sweep, out: Path, workers: int = 1, backend: str = "local"
     records = read_runs(runs_path)
     done = {r["index"] for r in records}
     todo = [definition.run(i) for i in range(definition.n) if i not in done]
+    # The local workers fork from this process: warm it first (imports, numba kernels), once.
+    setup = warm_up(todo[0]) if backend == "local" and todo else 0.0
     wall0 = time.perf_counter()
     source = (_local(todo, workers) if backend == "local"
               else _ray(todo, workers, address))
@@ -332,7 +354,7 @@ def sweep(definition: Sweep, out: Path, workers: int = 1, backend: str = "local"
     wall = time.perf_counter() - wall0
     summary = summarise(records, definition.n)
     summary["invocation"] = {"backend": backend, "workers": workers, "runs": len(todo),
-                             "wall_time_s": round(wall, 3),
+                             "wall_time_s": round(wall, 3), "warm_up_s": round(setup, 3),
                              "runs_per_s": round(len(todo) / wall, 5) if todo and wall > 0
                              else None}
     write_summary(summary, records, out, definition.source)
@@ -426,7 +448,7 @@ def table(summary: dict[str, Any]) -> str:
     if inv and inv.get("runs_per_s"):
         lines += ["", f"this invocation: {inv['runs']} runs in {inv['wall_time_s']:.1f} s on "
                       f"{inv['workers']} {inv['backend']} worker(s): {inv['runs_per_s']:.4g} "
-                      f"runs/s"]
+                      f"runs/s (after a {inv.get('warm_up_s', 0.0):.1f} s warm-up)"]
     return "\n".join(lines)
 
 

@@ -140,7 +140,7 @@ class SimOptions:
 # the step passes 14 arrays instead of 29: the same buffers, stacked).
 _NV_LIMIT, _NV_DAMP, _NV_TAU, _NV_STEP = range(4)  # rows of nv_buf (nv,)
 _N_RHS, _N_X = range(2)  # rows of n_buf (n,)
-_NN_MR, _NN_A, _NN_L = range(3)  # of nn_buf (n, n)
+_NN_MR, _NN_A, _NN_L, _NN_X = range(4)  # of nn_buf (n, n); _NN_X row l: M_r^-1 e_k of stop l
 _LIM_NU, _LIM_Q, _LIM_SIDE = range(3)  # rows of lim_idx (int64)
 _LIM_LO, _LIM_HI = range(2)  # rows of lim_val
 _P_DT, _P_MAX_SPEED, _P_HARD_STOPS = range(3)  # entries of params
@@ -179,6 +179,7 @@ def _step_kernel(M, h, tau_cmd, prev, q, out, nv_buf, n_buf, nn_buf, rows, vals,
     Mr = nn_buf[_NN_MR]
     A = nn_buf[_NN_A]
     L = nn_buf[_NN_L]
+    X = nn_buf[_NN_X]
     lim_nu = lim_idx[_LIM_NU]
     lim_q = lim_idx[_LIM_Q]
     side = lim_idx[_LIM_SIDE]
@@ -235,8 +236,10 @@ def _step_kernel(M, h, tau_cmd, prev, q, out, nv_buf, n_buf, nn_buf, rows, vals,
     any_hit = False
     if params[_P_HARD_STOPS] != 0.0:
         # Projected Gauss-Seidel over the stops: an impulse at one stop changes the others'
-        # rates, so sweep until no stop has a rate into it (restitution 0, no adhesion).
+        # rates, so sweep until no stop has a rate into it (restitution 0, no adhesion). Each
+        # stop's response M_r^-1 e_k is solved once per step (row l of X), not once per sweep.
         factored = False
+        solved = np.zeros(lim_nu.shape[0], dtype=np.bool_)
         for l in range(lim_nu.shape[0]):
             qp = q[lim_q[l]] + dt * nu_out[lim_nu[l]]
             side[l] = -1 if qp < lim_lo[l] else (1 if qp > lim_hi[l] else 0)
@@ -253,13 +256,16 @@ def _step_kernel(M, h, tau_cmd, prev, q, out, nv_buf, n_buf, nn_buf, rows, vals,
                 if not factored:  # the impulse sees the inertia alone (no dt S^T D S)
                     cholesky(Mr, L)
                     factored = True
+                xl = X[l]
+                if not solved[l]:
+                    for i in range(n):
+                        rhs[i] = 0.0
+                    rhs[k] = 1.0
+                    cholesky_solve(L, rhs, xl)
+                    solved[l] = True
+                lam = w / xl[k]
                 for i in range(n):
-                    rhs[i] = 0.0
-                rhs[k] = 1.0
-                cholesky_solve(L, rhs, x)
-                lam = w / x[k]
-                for i in range(n):
-                    nu_out[i] -= lam * x[i]
+                    nu_out[i] -= lam * xl[i]
                 nu_out[k] = 0.0
             if not changed:
                 break
@@ -318,7 +324,7 @@ class Simulator(PayloadMixin):
         # so writing one in place (a weak motor, a moved stop) is what the kernel reads.
         self._nv_buf = np.zeros((4, nv))
         self._n_buf = np.zeros((2, n))
-        self._nn_buf = np.zeros((3, n, n))
+        self._nn_buf = np.zeros((4, n, n))
         # Actuators: every v entry but the base's; limits.
         lim = self._nv_buf[_NV_LIMIT]
         lim[:] = np.array(robot.effort_limit, dtype=float)
