@@ -270,8 +270,7 @@ class WholeBodyController:
         tqp = self.torque_qp
         assert tqp is not None
         self.conf.update(state.q, state.v)
-        self._set_targets(t)
-        problem = tqp.build(self.conf, t, self._dt, self._set_targets)
+        problem = tqp.build(self.conf, t, self._dt, self._set_targets)  # it sets the targets
         self.nu_dot, tau = tqp.solve(problem, t)
         self.last_problem = problem
         self.nu = np.array(self.conf.nu)

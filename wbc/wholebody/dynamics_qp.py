@@ -122,23 +122,28 @@ class TorqueQP(PayloadMixin):
         """
         cols, n_a = self.columns, self.columns.size
         nu = conf.nu
-        tasks = [task for task in self.tasks if task.active]  # a zero weight adds nothing
-        # Drift of every task's e_dot at constant nu: moved configuration, targets at t + eps.
+        # Drift of every task's e_dot at constant nu: moved configuration, targets at t + eps
+        # (set first, so that the targets end at t: two settings per tick).
         q_eps = pin.integrate(conf.model, conf.q, self._S @ (nu * _EPS))
         if self._conf_eps is None:
             self._conf_eps = Configuration(self.robot, q_eps, conf.v)
         else:
             self._conf_eps.update(q_eps, conf.v)
         set_targets(t + _EPS)
-        rate_eps = [_rate(task.terms(self._conf_eps), nu) for task in tasks]
+        rate_eps = {id(task): _rate(task.terms(self._conf_eps), nu)
+                    for task in self.tasks if task.active}
         set_targets(t)
         H = self._H0.copy()
         g = np.zeros(H.shape[0])
         Hn, gn = H[:n_a, :n_a], g[:n_a]
-        for task, r_eps in zip(tasks, rate_eps, strict=True):
+        for task in self.tasks:
+            if not task.active:  # a zero weight adds nothing
+                continue
             terms = task.terms(conf)
             rate = _rate(terms, nu)
-            a = -self.kp * terms[0] - self.kd * rate - (r_eps - rate) / _EPS
+            # (a task the references switch on within eps has no drift from them this tick)
+            drift = (rate_eps.get(id(task), rate) - rate) / _EPS
+            a = -self.kp * terms[0] - self.kd * rate - drift
             w = task.weight
             J = terms[1][:, cols]
             Jw = w[:, None] * J if isinstance(w, np.ndarray) and w.ndim else w * J
