@@ -121,3 +121,38 @@ def test_bad_limit_options_are_refused(robot):
         JointPositionLimit(robot, gain=0.0)
     with pytest.raises(InvalidInputError, match="scale"):
         VelocityLimit(robot, scale=1.5)
+
+
+def test_a_row_that_does_not_bind_at_the_first_tick_stays_in_the_qp(robot):
+    """A limit row that is all zero at the first build (a distance pair beyond its influence
+    distance) keeps its place and binds when it becomes active; a row on inactive entries only
+    is left out."""
+    from wbc.wholebody.limits.limit import Limit
+    from wbc.wholebody.qp import VelocityQP
+    from wbc.wholebody.tasks import PostureTask
+
+    class _Switch(Limit):
+        rows = ("switch", "inactive_only")
+
+        def __init__(self, n):
+            self.on, self.n = False, n
+
+        def inequalities(self, conf, dt):
+            G = np.zeros((2, self.n))
+            G[1, self.n - 1] = 1.0  # only on the last entry of nu, which the QP leaves out
+            if self.on:
+                G[0, 2] = 1.0  # the first joint's rate <= 0.1
+            return G, np.array([0.1 if self.on else 1e6, 0.0])
+
+    conf = Configuration(robot, robot.pose("ready"))
+    n = conf.reduced.n
+    posture = PostureTask(robot, None, 1.0, 1.0)  # every joint asked to move at 0.5
+    posture.set_target(conf.joint_positions(posture.joints), np.full(len(posture.joints), 0.5))
+    limit = _Switch(n)
+    qp = VelocityQP([posture], [limit], n, columns=np.arange(n - 1))
+    p = qp.build(conf, 0.005)
+    assert p.rows == ("switch",)
+    assert qp.solve(p)[2] == pytest.approx(0.5, abs=1e-6)  # not binding
+    limit.on = True
+    p = qp.build(conf, 0.005)
+    assert qp.solve(p)[2] == pytest.approx(0.1, abs=1e-6)

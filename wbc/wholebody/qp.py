@@ -29,7 +29,9 @@ __all__ = ["LimitRows", "LimitStack", "VelocityQP"]
 
 class LimitRows:
     """The rows of each limit that act on the active entries of nu, found once per limit
-    (a limit's rows keep their structure tick to tick)."""
+    (a limit's rows keep their structure tick to tick): a row left out acts only on inactive
+    entries; an all-zero row is a row that does not bind this tick (the Limit contract: it keeps
+    its place, e.g. a distance pair beyond its influence distance) and is kept."""
 
     def __init__(self, columns: np.ndarray):
         self.columns = columns
@@ -39,7 +41,8 @@ class LimitRows:
         """``(row indices, row names)`` of the limit's rows on active entries."""
         cached = self._cache.get(id(limit))
         if cached is None or cached[0] is not limit:
-            keep = np.flatnonzero(np.any(G[:, self.columns] != 0.0, axis=1))
+            nonzero = G != 0.0
+            keep = np.flatnonzero(nonzero[:, self.columns].any(axis=1) | ~nonzero.any(axis=1))
             cached = (limit, keep, tuple(limit.rows[i] for i in keep))
             self._cache[id(limit)] = cached
         return cached[1], cached[2]
