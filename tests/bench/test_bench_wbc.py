@@ -13,7 +13,7 @@ import pytest
 
 import wbc.bench.wbc as bench_wbc
 from wbc.bench.drive_and_reach import (
-    GripperPath,
+    RATE_HZ,
     axle_point,
     drive_and_reach_path,
     start_configuration,
@@ -21,6 +21,7 @@ from wbc.bench.drive_and_reach import (
 from wbc.bench.tracking import TrackedRun, summarize
 from wbc.configuration import Configuration
 from wbc.errors import InvalidInputError
+from wbc.planning.cartesian import GripperPath, Segment
 from wbc.robot import load_robot
 
 HAS_RTB = importlib.util.find_spec("roboticstoolbox") is not None
@@ -39,8 +40,9 @@ def path(robot):
 def _short_path(robot) -> GripperPath:
     """Two 5 cm legs with 0.25 s ramps: 100 ticks each, the same shape as the benchmark's."""
     full = drive_and_reach_path(robot)
-    return GripperPath(full.T_world_start, full.legs / np.linalg.norm(full.legs, axis=1)[:, None]
-                       * 0.05, ramp_time=0.25)
+    p1 = full.T_start.translation + [0.05, 0.0, 0.0]
+    legs = [Segment(end=tuple(p1)), Segment(end=tuple(p1 + [0.0, 0.05, 0.0]))]
+    return GripperPath(full.T_start, legs, ramp=0.25)
 
 
 # ---------------------------------------------------------------------------------------- path
@@ -49,7 +51,7 @@ def test_path_legs_speed_and_rest(robot, path):
     assert np.allclose(path.position(0.0), T0.translation)
     assert np.allclose(path.position(path.duration), T0.translation + [3.0, 1.0, 0.0])
     assert path.duration == pytest.approx(3.0 / 0.2 + 1.0 + 1.0 / 0.2 + 1.0)
-    t = path.times()
+    t = path.times(RATE_HZ)
     assert t[1] - t[0] == pytest.approx(1 / 200) and t[-1] == pytest.approx(path.duration)
     speed = np.linalg.norm(path.velocity(t), axis=1)
     assert speed.max() == pytest.approx(0.2, abs=1e-12)
@@ -84,39 +86,18 @@ def test_path_continuous_and_consistent(path):
     assert np.linalg.norm(a, axis=1).max() == pytest.approx(0.375, rel=1e-3)
 
 
-def test_path_sample_is_the_array_profile(path):
-    """sample(t) (scalar arithmetic, every control tick) gives the array methods' pose and
-    twist at every time, before, inside and after the path, at the ramps' ends and the corner."""
-    ends = np.cumsum(path.durations)
-    t = np.r_[np.linspace(-0.5, path.duration + 0.5, 4001), path.times(), ends,
-              ends - path.ramp_time, ends[:-1] + path.ramp_time, path.ramp_time]
-    p, v = path.position(t), path.velocity(t)
-    for k, tk in enumerate(t):
-        T, twist = path.sample(tk)
-        np.testing.assert_allclose(T.translation, p[k], rtol=0, atol=1e-12)
-        np.testing.assert_allclose(twist, np.r_[v[k], 0.0, 0.0, 0.0], rtol=0, atol=1e-12)
-        np.testing.assert_array_equal(T.rotation, path.R_world_gripper)
-
-
-def test_path_rejects_bad_arguments(path):
-    with pytest.raises(InvalidInputError, match="speed"):
-        GripperPath(path.T_world_start, path.legs, speed=0.0)
-    with pytest.raises(InvalidInputError, match="legs"):
-        GripperPath(path.T_world_start, [[0.1, 0.0, 0.0]])  # shorter than V T_r = 0.2 m
-
-
 # ------------------------------------------------------------------------------ measurements
 def _run_from(path, p_gripper, R_gripper, p_base, R_base) -> TrackedRun:
-    n = path.times().size - 1
+    n = path.times(RATE_HZ).size - 1
     return TrackedRun.from_arrays(np.full(n, 1e-4), p_gripper, R_gripper, p_base, R_base)
 
 
 def test_summarize_measures_what_it_says(robot):
     path = _short_path(robot)
-    t = path.times()
+    t = path.times(RATE_HZ)
     n = t.size
     p_ref = path.position(t)
-    R = np.repeat(path.R_world_gripper[None], n, axis=0)
+    R = np.repeat(path.R_world_frame[None], n, axis=0)
     # A base driving straight ahead at 0.1 m/s while its axle slides left at 0.02 m/s.
     p_base = np.c_[0.1 * t, 0.02 * t, np.zeros(n)]
     I = np.repeat(np.eye(3)[None], n, axis=0)

@@ -23,11 +23,12 @@ from pathlib import Path
 
 import numpy as np
 
-from wbc.bench.drive_and_reach import GRIPPER_FRAME, GripperPath
+from wbc.bench.drive_and_reach import GRIPPER_FRAME, RATE_HZ
 from wbc.bench.tracking import TrackedRun
 from wbc.bench.urdf_axes import joints_about_z
 from wbc.configuration import Configuration
 from wbc.errors import WbcError
+from wbc.planning.cartesian import GripperPath
 from wbc.robot import BASE_JOINT, Robot
 
 __all__ = ["PLACO_PYTHON_ENV", "PlacoUnavailable", "placo_python", "placo_urdf", "run_placo"]
@@ -77,7 +78,7 @@ def _request(robot: Robot, path: GripperPath, q0: np.ndarray, urdf: Path, wheel_
     z_hub = m.jointPlacements[m.getJointId(base.right_wheel)].translation[2]
     T_world_surface = np.eye(4)
     T_world_surface[2, 3] = T_world_base.translation[2] + z_hub - r
-    t = path.times()
+    t = path.times(RATE_HZ)
     return {
         "urdf": str(urdf),
         "base_frame": "base_link",
@@ -87,10 +88,10 @@ def _request(robot: Robot, path: GripperPath, q0: np.ndarray, urdf: Path, wheel_
         "wheels": {"right": base.right_wheel, "left": base.left_wheel, "radius": r,
                    "T_world_surface": T_world_surface.tolist()},
         "wheel_mode": wheel_mode,
-        "dt": 1.0 / path.rate_hz,
+        "dt": 1.0 / RATE_HZ,
         "t": t.tolist(),
         "p": path.position(t).tolist(),
-        "R_world_gripper": path.R_world_gripper.tolist(),
+        "R_world_gripper": path.R_world_frame.tolist(),
     }
 
 

@@ -41,10 +41,11 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from wbc.bench.drive_and_reach import GRIPPER_FRAME, GripperPath, axle_point
+from wbc.bench.drive_and_reach import GRIPPER_FRAME, RATE_HZ, axle_point
 from wbc.bench.tracking import TrackedRun
 from wbc.configuration import Configuration
 from wbc.errors import WbcError
+from wbc.planning.cartesian import GripperPath
 from wbc.robot import Robot
 
 __all__ = ["VIRTUAL_JOINTS", "HolisticQP", "load_rtb_model", "rtb_urdf", "run_rtb_holistic"]
@@ -189,12 +190,12 @@ def run_rtb_holistic(robot: Robot, path: GripperPath, q0: np.ndarray) -> Tracked
     vel = robot.velocity_limit
     qd_max = np.array([lim.omega_max, lim.v_max]
                       + [float(vel[robot.joint_v(j)][0]) for j in names[2:]])
-    qp = HolisticQP(model, qd_max, 1.0 / path.rate_hz)
+    qp = HolisticQP(model, qd_max, 1.0 / RATE_HZ)
     x_axle, y_axle, _ = axle_point(robot)
     T_axle_base = pin.SE3(np.eye(3), np.array([-x_axle, -y_axle, 0.0]))
     T_world_axle = conf.frame_placement("base_link") * T_axle_base.inverse()
-    t = path.times()
-    n, dt = t.size - 1, 1.0 / path.rate_hz
+    t = path.times(RATE_HZ)
+    n, dt = t.size - 1, 1.0 / RATE_HZ
     p_goal = path.position(path.duration)
     tick, solve = np.empty(n), np.empty(n)
     out = {k: np.empty((n + 1, 3)) for k in ("pg", "pb")}

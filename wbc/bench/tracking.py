@@ -29,8 +29,9 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from wbc.bench.drive_and_reach import GripperPath
+from wbc.bench.drive_and_reach import RATE_HZ
 from wbc.errors import InvalidInputError
+from wbc.planning.cartesian import GripperPath
 
 __all__ = ["TrackedRun", "lateral_velocities", "summarize"]
 
@@ -114,17 +115,17 @@ def summarize(run: TrackedRun, path: GripperPath, p_base_axle: np.ndarray) -> di
     Raises:
         InvalidInputError: The run does not have one sample per tick of the path.
     """
-    t = path.times()
+    t = path.times(RATE_HZ)
     if run.n_ticks + 1 != t.size:
         raise InvalidInputError(f"summarize: the run has {run.n_ticks} ticks, the path "
                                 f"{t.size - 1}")
     p_err = np.linalg.norm(run.p_world_gripper[1:] - path.position(t[1:]), axis=1)
-    R_ref = path.R_world_gripper
+    R_ref = path.R_world_frame
     r_err = np.array([np.linalg.norm(pin.log3(R_ref.T @ R)) for R in run.R_world_gripper[1:]])
-    lat = lateral_velocities(run, 1.0 / path.rate_hz, p_base_axle)
+    lat = lateral_velocities(run, 1.0 / RATE_HZ, p_base_axle)
     extra = {}
     if run.base_steps is None:
-        lat_base = lateral_velocities(run, 1.0 / path.rate_hz, np.zeros(3))
+        lat_base = lateral_velocities(run, 1.0 / RATE_HZ, np.zeros(3))
     else:
         extra["max_lateral_velocity_per_tick_mps"] = float(np.abs(lat).max())
         p, R, h = run.base_steps

@@ -43,14 +43,16 @@ import numpy as np
 
 from wbc.bench.common import machine_info, write_json
 from wbc.bench.drive_and_reach import (
+    GRIPPER_FRAME,
+    RATE_HZ,
     START_POSITIONS,
-    GripperPath,
     axle_point,
     drive_and_reach_path,
     start_configuration,
 )
 from wbc.bench.tracking import TrackedRun, summarize
 from wbc.errors import WbcError
+from wbc.planning.cartesian import GripperPath
 from wbc.robot import Robot, load_robot
 
 __all__ = ["SOLVERS", "PeerUnavailable", "main", "run", "run_wbc"]
@@ -199,8 +201,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     robot = load_robot("fetch")
     path = drive_and_reach_path(robot)
-    print(f"drive-and-reach: {path.duration:g} s, {path.times().size - 1} ticks at "
-          f"{path.rate_hz:g} Hz", file=sys.stderr)
+    print(f"drive-and-reach: {path.duration:g} s, {path.times(RATE_HZ).size - 1} ticks at "
+          f"{RATE_HZ:g} Hz", file=sys.stderr)
     try:
         result = run(solvers, robot=robot, path=path, wheel_mode=args.placo_wheels,
                      closed_loop=not args.no_closed_loop, progress=True)
@@ -211,7 +213,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.json is not None:
         write_json(args.json, {
             "machine": machine_info(_PACKAGES),
-            "path": {**path.to_dict(), "start_configuration": START_POSITIONS},
+            "path": {**path.to_dict(), "frame": GRIPPER_FRAME, "rate_hz": RATE_HZ,
+                     "start_configuration": START_POSITIONS},
             **result,
         })
     return 1 if result["failed"] else 0

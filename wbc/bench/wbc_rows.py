@@ -30,10 +30,11 @@ import time
 
 import numpy as np
 
-from wbc.bench.drive_and_reach import GRIPPER_FRAME, GripperPath
+from wbc.bench.drive_and_reach import GRIPPER_FRAME, RATE_HZ
 from wbc.bench.tracking import TrackedRun
 from wbc.configuration import Configuration
 from wbc.kinematics import integrate
+from wbc.planning.cartesian import GripperPath
 from wbc.references import BaseReference, JointReference
 from wbc.robot import Robot
 from wbc.state import State
@@ -90,10 +91,10 @@ def run_wbc(robot: Robot, path: GripperPath, q0: np.ndarray, level: str = "veloc
     if controller_class(level) is None:
         raise ImportError(f"no {level}-level whole-body controller in wbc.wholebody")
     # Closed loop, the torque level's QP runs every simulator step (its torques held no longer).
-    rate_hz = 1.0 / SIM_DT if closed_loop and level == "torque" else path.rate_hz
+    rate_hz = 1.0 / SIM_DT if closed_loop and level == "torque" else RATE_HZ
     ctrl = _controller(robot, path, q0, level, rate_hz)
-    t = path.times()
-    n, dt = t.size - 1, 1.0 / path.rate_hz
+    t = path.times(RATE_HZ)
+    n, dt = t.size - 1, 1.0 / RATE_HZ
     rec = _Recorder(n + 1)
     conf = Configuration(robot, q0)
     rec.record(0, conf)
