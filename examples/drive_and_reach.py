@@ -24,7 +24,12 @@ import numpy as np
 
 import wbc
 import wbc.viz
-from wbc.bench.drive_and_reach import GRIPPER_FRAME, drive_and_reach_path, start_configuration
+from wbc.bench.drive_and_reach import (
+    GRIPPER_FRAME,
+    RATE_HZ,
+    drive_and_reach_path,
+    start_configuration,
+)
 from wbc.log import RunLog
 from wbc.references import BaseReference, JointReference
 from wbc.sim.simulator import SimOptions, Simulator
@@ -44,7 +49,7 @@ def main() -> dict:
     arm_ref = JointReference(joints, conf.joint_positions(joints))  # hold the start posture
     base_ref = BaseReference(conf.base_pose())  # (weightless under a gripper reference)
     controller = WholeBodyController(robot, arm_ref, base_ref,
-                                     {"level": "velocity", "rate_hz": path.rate_hz},
+                                     {"level": "velocity", "rate_hz": RATE_HZ},
                                      ee_frame=GRIPPER_FRAME)
     controller.set_ee_reference(path)
 

@@ -38,6 +38,7 @@ from wbc.sim.world_sim import SimulatedWorld
 from wbc.task.context import TaskContext
 from wbc.task.fsm import FAILED, StateMachine
 from wbc.task.pick_place import build_task
+from wbc.wholebody.controller import WholeBodyController
 
 LEFT_PADS = 1e-3  # [m] a held object with a pad farther than this off its surface is lost
 
@@ -169,7 +170,7 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
             crash = f"{type(exc).__name__}: {exc}"
             log.meta["error"] = crash
             log.save(run_dir / "log.npz")
-            write_json(_report(scenario, ctx, fsm, log, False, crash,
+            write_json(_report(scenario, ctx, fsm, controller, log, False, crash,
                                time.perf_counter() - wall0, state.t), run_dir)
         raise
     ctx.observe(state)
@@ -180,8 +181,8 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
     reason = None if success else (error or fsm.failure_reason or "unknown")
     log.meta["success"] = success
     log.meta["failure_reason"] = reason
-    report = _report(scenario, ctx, fsm, log, success, reason, time.perf_counter() - wall0,
-                     state.t)
+    report = _report(scenario, ctx, fsm, controller, log, success, reason,
+                     time.perf_counter() - wall0, state.t)
     result = RunResult(report=report, log=log, run_dir=run_dir, context=ctx)
     if run_dir is not None:
         write_outputs(result, run_dir)
@@ -250,7 +251,7 @@ def _record(log: RunLog, ctx: TaskContext, fsm: StateMachine, state, tau, state_
     log.record(t, state.q, state.v, tau, **channels)
 
 
-def _report(scenario: Scenario, ctx: TaskContext, fsm, log: RunLog, success: bool,
+def _report(scenario: Scenario, ctx: TaskContext, fsm, controller, log: RunLog, success: bool,
             reason: str | None, wall: float, t_end: float) -> RunReport:
     objects = {}
     for name in scenario.movable_objects():
@@ -261,10 +262,13 @@ def _report(scenario: Scenario, ctx: TaskContext, fsm, log: RunLog, success: boo
     fsm_rows = [{"state": tr.state, "t_start": round(tr.t_start, 4),
                  "t_end": None if tr.t_end is None else round(tr.t_end, 4),
                  "outcome": tr.outcome} for tr in fsm.log]
+    events = list(ctx.events)
+    if isinstance(controller.arm, WholeBodyController):  # QP ticks solved with slack
+        events = sorted(events + controller.arm.slack_events(), key=lambda e: e[0])
     return RunReport(scenario=str(scenario.path), robot=ctx.robot.name, seed=scenario.sim.seed,
                      success=success, failure_reason=reason, fsm=fsm_rows,
                      metrics=task_metrics(ctx, log), objects=objects, wall_time_s=wall,
-                     events=list(ctx.events), sim_time_s=t_end)
+                     events=events, sim_time_s=t_end)
 
 
 def write_outputs(result: RunResult, run_dir: Path) -> None:

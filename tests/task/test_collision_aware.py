@@ -105,7 +105,10 @@ def test_a_shelf_too_tight_for_the_wrist_fails_naming_the_board():
     approach = np.array([0.0, 1.0])
     T_grasp = targets.grasp_frame(world.objects["box_1"].T_world_object.translation, approach)
     T_pre = targets.offset(T_grasp, [-0.25, 0.0, 0.0])
-    reason = ctx.cartesian_path(T_pre, T_grasp)
+    pre = ctx.solve_ik(T_pre)
+    assert pre.success
+    _hold_at(ctx, pre.q)
+    reason = ctx.straight_motion(0.0, T_grasp, 0.15, label="grasp")
     assert isinstance(reason, str)
     assert "blocks the" in reason and ("shelf_a board@0.82" in reason
                                       or "shelf_a board@0.75" in reason), reason

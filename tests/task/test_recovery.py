@@ -18,6 +18,9 @@ class Ctx(SimpleNamespace):
     def note(self, t, text):
         self.notes.append(text)
 
+    def leave_task_space(self):
+        """No task-space path in these tests."""
+
 
 def test_no_ik_solution_retries_with_new_seeds_then_fails():
     calls = []
@@ -131,9 +134,9 @@ def test_a_blocked_approach_tries_other_base_placements_then_fails_naming_the_pa
     ctx = Ctx(targets={}, notes=[], placement_shift=0.0, placement_tries=0,
               robot=SimpleNamespace(end_effector="gripper_link"),
               T_world=lambda frame: pin.SE3.Identity())
-    blocked = ("no collision-free straight motion at s = 0.50: shelf_a board@0.82 blocks the "
-               "gripper_link")
-    ctx.cartesian_path = lambda T_a, T_b: blocked
+    blocked = ("no collision-free straight motion to the grasp pose: shelf_a board@0.82 blocks "
+               "the gripper_link (3 mm deep at t = 0.50 s)")
+    ctx.straight_motion = lambda t, T, speed, label: blocked
     state = pp.MoveStraight("pick/approach", {"replace": "pick/plan_base"},
                             lambda ctx: pin.SE3.Identity(), "grasp", replace_base=True)
     events, shifts = [], []
@@ -146,6 +149,7 @@ def test_a_blocked_approach_tries_other_base_placements_then_fails_naming_the_pa
     assert "shelf_a board@0.82 blocks the gripper_link" in ctx.reason
     # an unreachable (not blocked) target is not re-placed
     ctx.placement_tries = 0
-    ctx.cartesian_path = lambda T_a, T_b: "no IK solution along the straight line at s = 0.50"
+    ctx.straight_motion = lambda t, T, speed, label: ("no straight motion to the grasp pose: no "
+                                                      "IK solution along the path at s = 0.50")
     state.enter(ctx, 0.0)
     assert state.update(ctx, 0.0) == "fail"

@@ -762,6 +762,38 @@ class JointTrajectory:
         return cls._from_segments(names, t0, Bs, list(T))
 
     @classmethod
+    def from_samples(cls, joint_names: Sequence[str], t, q, v, a) -> JointTrajectory:
+        """The piecewise quintic through samples of a smooth motion (quintic Hermite): segment
+        k matches ``(q, v, a)`` at ``t[k]`` and ``t[k+1]``, so position, velocity and
+        acceleration are continuous at every sample.
+
+        Args:
+            joint_names: Names of the n joints.
+            t: ``(m + 1,)`` increasing sample times [s], m >= 1 (the trajectory starts at t[0]).
+            q: ``(m + 1, n)`` positions at the samples [rad | m].
+            v: ``(m + 1, n)`` velocities [rad/s | m/s].
+            a: ``(m + 1, n)`` accelerations [rad/s^2 | m/s^2].
+
+        Raises:
+            InvalidInputError: Bad names, shapes, non-finite values or times not increasing.
+        """
+        names = _names(joint_names)
+        n = len(names)
+        t = np.asarray(t, dtype=float)
+        arrays = [np.asarray(x, dtype=float) for x in (q, v, a)]
+        if t.ndim != 1 or t.size < 2 or np.any(np.diff(t) <= 0.0) or not np.all(np.isfinite(t)):
+            raise InvalidInputError(f"from_samples: t must be >= 2 finite increasing times, "
+                                    f"got {t!r}")
+        for name, x in zip("qva", arrays, strict=True):
+            if x.shape != (t.size, n) or not np.all(np.isfinite(x)):
+                raise InvalidInputError(f"from_samples: {name} must be finite of shape "
+                                        f"{(t.size, n)}, got {x.shape}")
+        q, v, a = arrays
+        Bs = [np.stack([q[k], v[k], a[k], q[k + 1], v[k + 1], a[k + 1]])
+              for k in range(t.size - 1)]
+        return cls._from_segments(names, float(t[0]), Bs, list(np.diff(t)))
+
+    @classmethod
     def _from_segments(cls, names, t0, Bs, Ts) -> JointTrajectory:
         coeffs = []
         for B, T in zip(Bs, Ts, strict=True):

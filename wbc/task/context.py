@@ -22,7 +22,9 @@ from wbc.configuration import Configuration
 from wbc.control.gripper import GripperController
 from wbc.errors import InvalidInputError
 from wbc.ik import solve as ik_solve
+from wbc.planning.cartesian import GripperPath
 from wbc.planning.grid import OccupancyGrid
+from wbc.planning.path_tracking import PathTrackingError, joint_trajectory_along
 from wbc.planning.quintic import JointTrajectory
 from wbc.references import BaseReference, FrameReference, JointReference
 from wbc.robot import ManipulationSpec, Robot
@@ -34,7 +36,7 @@ from wbc.world import World
 
 __all__ = ["StaticWorld", "TaskContext", "WorldInterface"]
 
-CARTESIAN_WAYPOINTS = 8  # IK points along a straight gripper motion
+STRAIGHT_MIN_DURATION = 0.5  # [s] of the shortest straight gripper motion
 JOINT_SCALE = 0.8  # slow-down of free joint motions
 IK_ITERATIONS = 4000  # per IK call (about 20 ms); the answer does not depend on wall time
 IK_TIMEOUT = 10.0  # [s] a safety net only
@@ -313,23 +315,82 @@ class TaskContext:
         self.arm_ref.set(traj)
         return None
 
-    def move_through(self, t: float, waypoints: list[np.ndarray], scale: float,
-                     label: str = "goal") -> str | None:
-        """Piecewise quintic through arm-joint waypoints (first = the reference's end), checked
-        for collisions (a straight gripper motion is not re-planned: it fails, naming the
-        blocking pair). Returns None or the reason."""
-        v_max, a_max = self.arm_limits(scale)
-        pts = [self.arm_ref.q_final] + [np.asarray(w) for w in waypoints]
-        traj = JointTrajectory.through(self.arm_joints, np.array(pts), v_max, a_max, t0=t)
+    def straight_motion(self, t: float, T_world_target: pin.SE3, speed: float,
+                        label: str = "goal") -> GripperPath | str:
+        """The gripper in a straight line to ``T_world_target`` (at its orientation), quintic
+        time scaling with peak speed ``speed`` [m/s] (:meth:`GripperPath.line`), from t [s].
+
+        With the whole-body controller (:attr:`task_space`) the path is handed to it through
+        :attr:`ee_ref`, from the gripper's measured pose; otherwise the arm chain follows it by
+        differential IK (:func:`wbc.planning.path_tracking.joint_trajectory_along`: a C2 joint
+        trajectory from the joint reference's end, the base and torso held), slowed if it
+        would exceed the joints' speed limits. Either way the joint motion that follows the
+        path with the base where it is now is checked for collisions (a straight motion is not
+        re-planned: it fails, naming the blocking pair).
+
+        Returns:
+            The path, or why there is no straight motion.
+        """
+        robot, ee = self.robot, self.robot.end_effector
+        if self.task_space:
+            q_full = np.array(self.state.q)  # the base and the joints where they are
+            q_tracked = None
+        else:
+            q_tracked = self.arm_ref.q_final
+            q_full = self.q_plan(q_tracked)
+        T_a = Configuration(robot, q_full).frame_placement(ee)
+        v_max, _ = self.arm_limits(1.0)
+        chain = robot.groups["arm"].joints
+        for _ in range(3):  # slow down until the joints keep within their speed limits
+            path = GripperPath.line(T_a, T_world_target, speed, t0=t,
+                                    min_duration=STRAIGHT_MIN_DURATION)
+            try:
+                traj = joint_trajectory_along(robot, q_full, self.arm_joints, chain, ee, path,
+                                              q_tracked=q_tracked)
+            except PathTrackingError as exc:
+                return f"no straight motion to the {label} pose: {exc}"
+            ratio = float(np.max(traj.peaks()[0] / v_max))
+            if ratio <= 1.0:
+                break
+            speed /= 1.05 * ratio
+        else:
+            return (f"no straight motion to the {label} pose within the joints' speed limits "
+                    f"(near a singularity?)")
         if self.collision is not None:
             self.sync_collision()
-            hit = motion_check.first_collision(self.collision, self.q_plan, self.robot, traj)
+            def q_of(q_tracked: np.ndarray) -> np.ndarray:
+                q = np.array(q_full)
+                for j, value in zip(self.arm_joints, q_tracked, strict=True):
+                    robot.set_joint(q, j, float(value))
+                return q
+
+            hit = motion_check.first_collision(self.collision, q_of, robot, traj)
             if hit is not None:
-                return (f"no collision-free straight motion to the {label}: {hit[1].pair[1]} "
-                        f"blocks the {hit[1].pair[0]} ({-hit[1].distance * 1000:.0f} mm deep "
-                        f"at t = {hit[0]:.2f} s)")
-        self.arm_ref.set(traj)
-        return None
+                return (f"no collision-free straight motion to the {label} pose: "
+                        f"{hit[1].pair[1]} blocks the {hit[1].pair[0]} "
+                        f"({-hit[1].distance * 1000:.0f} mm deep at t = {hit[0]:.2f} s)")
+        if self.task_space:
+            assert self.ee_ref is not None
+            self.ee_ref.set(path)
+        else:
+            self.arm_ref.set(traj)
+        return path
+
+    @property
+    def task_space(self) -> bool:
+        """Straight gripper motions go to the whole-body controller as task-space paths
+        (``control.arm: whole_body``, a gripper reference to hand them to)."""
+        return self.ee_ref is not None and self.scenario.control.arm == "whole_body"
+
+    def leave_task_space(self) -> None:
+        """If the gripper follows a task-space path: hold the joints and the base where they
+        are, and drop the path (the joint and base references rule again)."""
+        if self.ee_ref is None or self.ee_ref.path is None:
+            return
+        q = self.state.q
+        self.arm_ref.hold(np.array([self.robot.get_joint(q, j) for j in self.arm_joints]))
+        self.base_ref.hold(np.array(self.robot.base_pose(q)))
+        self.ee_ref.clear()
 
     # -------------------------------------------------------------- collision
     def sync_collision(self) -> None:
@@ -488,35 +549,6 @@ class TaskContext:
 
     def _final_of(self, joint: str) -> float:
         return float(self.arm_ref.q_final[self.arm_joints.index(joint)])
-
-    def cartesian_path(self, T_a: pin.SE3, T_b: pin.SE3) -> list[np.ndarray] | str:
-        """Arm waypoints (arm-joint vectors) along the straight line T_a -> T_b, or a reason
-        (naming the blocking pair when only collisions stand in the way)."""
-        waypoints: list[np.ndarray] = []
-        seed: np.ndarray | None = None
-        for s in np.linspace(0.0, 1.0, CARTESIAN_WAYPOINTS + 1)[1:]:
-            T = pin.SE3(T_a.rotation, (1 - s) * T_a.translation + s * T_b.translation)
-            result = self.solve_ik(T, q_seed_chain=seed,
-                                   margin=-motion_check.PENETRATION_TOLERANCE)
-            if not result.success:
-                blocker = self.ik_blocker(T, seed)
-                if blocker is not None:
-                    return (f"no collision-free straight motion at s = {s:.2f}: "
-                            f"{blocker.pair[1]} blocks the {blocker.pair[0]}")
-                return (f"no IK solution along the straight line at s = {s:.2f} "
-                        f"(position error {result.error_pos_m:.3f} m)")
-            if seed is not None and np.max(np.abs(result.q - seed)) > 0.5:
-                return "the straight-line motion needs a joint flip (IK branch change)"
-            seed = result.q
-            goal = self.chain_goal(result.q)
-            q_prev = waypoints[-1] if waypoints else self.arm_ref.q_final
-            w = np.array(q_prev, dtype=float)
-            for k, j in enumerate(self.arm_joints):
-                if j in goal:
-                    w[k] = unwrap_near(goal[j], q_prev[k]) if self.robot.is_continuous(j) \
-                        else goal[j]
-            waypoints.append(w)
-        return waypoints
 
     def arm_error(self) -> tuple[float, str]:
         """Largest |reference - measured| over the arm joints (wrapped for continuous) and the

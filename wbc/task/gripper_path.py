@@ -67,7 +67,4 @@ class FollowGripperPath(TaskState):
 
     def exit(self, ctx, t: float) -> None:
         """Hold the joints and the base where they are, then drop the task-space reference."""
-        q = ctx.state.q
-        ctx.arm_ref.hold(np.array([ctx.robot.get_joint(q, j) for j in ctx.arm_joints]))
-        ctx.base_ref.hold(np.array(ctx.conf.base_pose()))
-        ctx.ee_ref.clear()
+        ctx.leave_task_space()

@@ -47,6 +47,7 @@ from wbc.configuration import Configuration
 from wbc.grasp import grasp_check
 from wbc.planning.astar import NoPathError, plan_world
 from wbc.planning.base_path import plan_base_trajectory
+from wbc.planning.cartesian import GripperPath
 from wbc.robot import BASE_JOINT
 from wbc.scenario import Step
 from wbc.task import targets
@@ -57,7 +58,8 @@ from wbc.world import WorldObject
 
 STANDOFF_CLEARANCE = 0.08  # [m] on top of the inflated footprint, base to shelf face
 PLACE_CLEARANCE = 0.05  # [m] object bottom above a bin's walls when released
-CARTESIAN_SCALE = 0.35  # slow-down of straight gripper motions
+STRAIGHT_SPEED = 0.15  # [m/s] peak gripper speed of the straight motions (quintic)
+GRIPPER_TOLERANCE = (0.005, 0.02)  # [m], [rad] a task-space straight motion counts as done
 SETTLE_TIME = 0.25  # [s] after a trajectory ends before a motion counts as done
 MOTION_TOLERANCE = 0.02  # [rad | m] arm joint error at which a motion counts as done
 MOTION_GRACE = 3.0  # [s] after the end: give up waiting for the tolerance
@@ -104,6 +106,7 @@ class PlanBase(TaskState):
     def update(self, ctx: TaskContext, t: float) -> str | None:
         """Plan from the base's pose to ``goal_fn(ctx)`` (x [m], y [m], yaw [rad]) and set the
         base reference; event ``"planned"``, or ``"fail"`` if an end is blocked or no path."""
+        ctx.leave_task_space()
         try:
             goal = self.goal_fn(ctx)
         except ValueError as exc:
@@ -220,7 +223,9 @@ class ArmMotion(TaskState):
         raise NotImplementedError
 
     def enter(self, ctx: TaskContext, t: float) -> None:
-        """Plan the motion; a problem is reported by the first ``update``."""
+        """Leave task space (a joint motion starts where the joints are), plan the motion; a
+        problem is reported by the first ``update``."""
+        ctx.leave_task_space()
         self.problem = self.plan(ctx, t)
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
@@ -280,22 +285,52 @@ class MoveToPose(ArmMotion):
 
 
 class MoveStraight(ArmMotion):
-    """Straight-line gripper motion from its current target to ``target_fn`` (IK waypoints)."""
+    """Straight-line gripper motion from its pose to ``target_fn``, quintic time scaling
+    (:meth:`TaskContext.straight_motion`): a task-space path the whole-body controller tracks
+    (``control.arm: whole_body``), else the joint trajectory that follows it by differential
+    IK. Done ``SETTLE_TIME`` after the path's end with the gripper within
+    ``GRIPPER_TOLERANCE`` of the target (task space) or the joints within MOTION_TOLERANCE."""
 
     def __init__(self, name, transitions, target_fn, label: str, replace_base: bool = False):
         super().__init__(name, transitions, replace_base=replace_base)
         self.target_fn, self.label = target_fn, label
+        self.path: GripperPath | None = None
+
+    def enter(self, ctx: TaskContext, t: float) -> None:
+        """Plan the motion (the task-space path stays in force after this state: the gripper
+        holds its end, e.g. while the fingers close)."""
+        self.path = None
+        self.problem = self.plan(ctx, t)
 
     def plan(self, ctx: TaskContext, t: float) -> str | None:
-        """IK waypoints along the straight line from the gripper's pose to ``target_fn(ctx)``,
-        followed at CARTESIAN_SCALE times the arm joints' speed limits."""
-        T_a = ctx.T_world(ctx.robot.end_effector)
+        """The straight line from the gripper's pose to ``target_fn(ctx)`` at STRAIGHT_SPEED."""
         T_b = self.target_fn(ctx)
         ctx.targets[self.label] = T_b
-        waypoints = ctx.cartesian_path(T_a, T_b)
-        if isinstance(waypoints, str):
-            return waypoints
-        return ctx.move_through(t, waypoints, CARTESIAN_SCALE, label=f"{self.label} pose")
+        path = ctx.straight_motion(t, T_b, STRAIGHT_SPEED, label=self.label)
+        if isinstance(path, str):
+            return path
+        if ctx.task_space:
+            self.path = path
+        return None
+
+    def update(self, ctx: TaskContext, t: float) -> str | None:
+        """As :meth:`ArmMotion.update`; in task space the gripper's error against the path is
+        recorded (``ctx.gripper_errors``) and ends the motion."""
+        if self.path is None or self.problem is not None:
+            return super().update(ctx, t)
+        T = ctx.T_world(ctx.robot.end_effector)
+        e = pin.log6(self.path.sample(t)[0].actInv(T)).vector
+        e_pos, e_rot = float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
+        ctx.gripper_errors.append((t, e_pos, e_rot))
+        if t < self.path.t_end + SETTLE_TIME:
+            return None
+        if e_pos <= GRIPPER_TOLERANCE[0] and e_rot <= GRIPPER_TOLERANCE[1]:
+            return "done"
+        if t > self.path.t_end + MOTION_GRACE:
+            return ctx.fail(f"{self.name}: the gripper stayed {e_pos * 1000:.1f} mm / "
+                            f"{e_rot:.3f} rad from its target {MOTION_GRACE:g} s after the "
+                            f"path's end")
+        return None
 
 
 class MoveJoints(ArmMotion):

@@ -203,6 +203,33 @@ class WholeBodyController:
         if self.torque_qp is not None:
             self.torque_qp.clear_payload()
 
+    def slack_events(self) -> list[tuple[float, str]]:
+        """The ticks whose QP was infeasible and solved with slack (``on_infeasible: slack``,
+        :class:`~wbc.wholebody.solver.QPEvent`), as report events ``(t [s], text)``:
+        consecutive ticks (within 1.5 periods) with the same rows in conflict are one event
+        naming the rows, the span, the tick count and the largest violation."""
+        qp = self.torque_qp if self.torque_qp is not None else self.qp
+        out: list[tuple[float, str]] = []
+        run: list = []
+
+        def flush() -> None:
+            if run:
+                worst = max(e.max_violation for e in run)
+                span = (f"at t = {run[0].t:.3f} s" if len(run) == 1 else
+                        f"from t = {run[0].t:.3f} s to {run[-1].t:.3f} s ({len(run)} ticks)")
+                out.append((round(run[0].t, 4),
+                            f"whole-body QP infeasible {span}: solved with slack on "
+                            f"{', '.join(run[0].rows) or 'no named row'} (largest violation "
+                            f"{worst:.3g})"))
+
+        for e in qp.events:
+            if run and (e.rows != run[-1].rows or e.t - run[-1].t > 1.5 * self._dt):
+                flush()
+                run = []
+            run.append(e)
+        flush()
+        return out
+
     @property
     def base_twist(self) -> tuple[float, float]:
         """The base twist (v [m/s], omega [rad/s]) of the last QP answer (nu's first two)."""
