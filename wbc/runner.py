@@ -170,18 +170,20 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
             crash = f"{type(exc).__name__}: {exc}"
             log.meta["error"] = crash
             log.save(run_dir / "log.npz")
-            write_json(_report(scenario, ctx, fsm, controller, log, False, crash,
+            write_json(_report(scenario, ctx, fsm, log, False, crash,
                                time.perf_counter() - wall0, state.t), run_dir)
         raise
     ctx.observe(state)
     env.follow_gripper()
     _record(log, ctx, fsm, state, sim.tau_applied, state_index, force=True,
             base_cmd=getattr(controller, "base_twist", None))
+    if isinstance(controller.arm, WholeBodyController):  # QP ticks solved with slack
+        ctx.events = sorted(ctx.events + controller.arm.slack_events(), key=lambda e: e[0])
     success = fsm.succeeded and error is None
     reason = None if success else (error or fsm.failure_reason or "unknown")
     log.meta["success"] = success
     log.meta["failure_reason"] = reason
-    report = _report(scenario, ctx, fsm, controller, log, success, reason,
+    report = _report(scenario, ctx, fsm, log, success, reason,
                      time.perf_counter() - wall0, state.t)
     result = RunResult(report=report, log=log, run_dir=run_dir, context=ctx)
     if run_dir is not None:
@@ -251,7 +253,7 @@ def _record(log: RunLog, ctx: TaskContext, fsm: StateMachine, state, tau, state_
     log.record(t, state.q, state.v, tau, **channels)
 
 
-def _report(scenario: Scenario, ctx: TaskContext, fsm, controller, log: RunLog, success: bool,
+def _report(scenario: Scenario, ctx: TaskContext, fsm, log: RunLog, success: bool,
             reason: str | None, wall: float, t_end: float) -> RunReport:
     objects = {}
     for name in scenario.movable_objects():
@@ -262,13 +264,10 @@ def _report(scenario: Scenario, ctx: TaskContext, fsm, controller, log: RunLog, 
     fsm_rows = [{"state": tr.state, "t_start": round(tr.t_start, 4),
                  "t_end": None if tr.t_end is None else round(tr.t_end, 4),
                  "outcome": tr.outcome} for tr in fsm.log]
-    events = list(ctx.events)
-    if isinstance(controller.arm, WholeBodyController):  # QP ticks solved with slack
-        events = sorted(events + controller.arm.slack_events(), key=lambda e: e[0])
     return RunReport(scenario=str(scenario.path), robot=ctx.robot.name, seed=scenario.sim.seed,
                      success=success, failure_reason=reason, fsm=fsm_rows,
                      metrics=task_metrics(ctx, log), objects=objects, wall_time_s=wall,
-                     events=events, sim_time_s=t_end)
+                     events=list(ctx.events), sim_time_s=t_end)
 
 
 def write_outputs(result: RunResult, run_dir: Path) -> None:
