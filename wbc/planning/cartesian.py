@@ -23,6 +23,7 @@ ends), so position, velocity and acceleration are continuous everywhere:
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -35,6 +36,7 @@ from wbc.errors import InvalidInputError
 __all__ = ["TIMINGS", "GripperPath", "Segment"]
 
 TIMINGS = ("ramp", "quintic")
+_ZERO3 = np.zeros(3)
 
 
 @dataclass(frozen=True)
@@ -134,12 +136,13 @@ class GripperPath:
                 c[2] = p[2]
                 length = radius * abs(seg.angle)
                 p_end = c + _rot_z(seg.angle) @ r_vec
-                kind: tuple = ("arc", c, r_vec, radius, math.copysign(1.0, seg.angle))
+                kind: tuple = ("arc", tuple(c.tolist()), (float(r_vec[0]), float(r_vec[1])),
+                               radius, math.copysign(1.0, seg.angle))
             elif seg.end is not None:
                 p_end = np.array(seg.end, dtype=float)
                 length = float(np.linalg.norm(p_end - p))
                 u = (p_end - p) / length if length > 0 else np.zeros(3)
-                kind = ("line", p.copy(), u)
+                kind = ("line", tuple(p.tolist()), tuple(u.tolist()))
             else:
                 raise InvalidInputError(f"GripperPath: segment {k}: give an end or a centre")
             prof = _Profile(length, speed, ramp, timing)
@@ -148,6 +151,8 @@ class GripperPath:
             p = p_end
         self.t_end = t
         self.p_end = p
+        self._starts = [seg[0] for seg in self._segs]
+        self._R = np.array(T_start.rotation)
 
     @classmethod
     def line(cls, T_from: pin.SE3, T_to: pin.SE3, speed: float, t0: float = 0.0,
@@ -177,23 +182,26 @@ class GripperPath:
 
     # ------------------------------------------------------------------ sampling
     def _state(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(p, v, a) of the frame's origin at time t (world axes)."""
-        zero = np.zeros(3)
+        """(p, v, a) of the frame's origin at time t (world axes), in scalar arithmetic (it
+        runs every control tick)."""
         if not self._segs or t <= self.t0:
-            return np.array(self.T_start.translation, dtype=float), zero, zero.copy()
-        current = next((seg for seg in self._segs if t < seg[0] + seg[1].T), None)
-        if current is None:
-            return self.p_end.copy(), zero, zero.copy()
-        t_seg, prof, kind = current
+            return np.array(self.T_start.translation, dtype=float), np.zeros(3), np.zeros(3)
+        k = bisect.bisect_right(self._starts, t) - 1
+        t_seg, prof, kind = self._segs[k]
+        if t >= self.t_end:
+            return self.p_end.copy(), np.zeros(3), np.zeros(3)
         s, sd, sdd = prof(t - t_seg)
         if kind[0] == "line":
-            _, p0, u = kind
-            return p0 + s * u, sd * u, sdd * u
-        _, c, r_vec, radius, sign = kind
-        r_now = _rot_z(sign * s / radius) @ r_vec
-        z = np.array([0.0, 0.0, 1.0])
-        tangent = np.cross(z, r_now) * sign / radius  # unit tangent in the direction of travel
-        return c + r_now, sd * tangent, sdd * tangent - (sd * sd / radius ** 2) * r_now
+            _, (x, y, z), (ux, uy, uz) = kind
+            return (np.array((x + s * ux, y + s * uy, z + s * uz)),
+                    np.array((sd * ux, sd * uy, sd * uz)), np.array((sdd * ux, sdd * uy, sdd * uz)))
+        _, (cx, cy, cz), (rx, ry), radius, sign = kind
+        c, sn = math.cos(sign * s / radius), math.sin(sign * s / radius)
+        x, y = c * rx - sn * ry, sn * rx + c * ry  # r_now = R_z(theta) r_start
+        tx, ty = -y * sign / radius, x * sign / radius  # unit tangent: z x r_now, signed
+        w2 = sd * sd / (radius * radius)
+        return (np.array((cx + x, cy + y, cz)), np.array((sd * tx, sd * ty, 0.0)),
+                np.array((sdd * tx - w2 * x, sdd * ty - w2 * y, 0.0)))
 
     def _map(self, t, k: int) -> np.ndarray:
         if np.ndim(t) == 0:
@@ -224,7 +232,7 @@ class GripperPath:
         """``(T_world_frame, twist (6,))`` at time t [s] (held before t0 and after the end):
         the task-space reference interface of the whole-body controller."""
         p, v, _ = self._state(float(t))
-        return pin.SE3(self.T_start.rotation, p), np.r_[v, np.zeros(3)]
+        return pin.SE3(self._R, p), np.concatenate((v, _ZERO3))
 
     def to_dict(self) -> dict:
         """JSON-ready description (times [s], lengths [m], speeds [m/s])."""
