@@ -269,6 +269,11 @@ def parse(raw: Any, path: str = "<scenario>", base_dir: Path | None = None) -> S
         sim=_sim(r, top.get("sim")), output=_output(r, top.get("output")), raw=top)
     _check_budget(r, scenario)
     for i, step in enumerate(steps):
+        if (step.kind == "pick" and "on_the_move" in step.args
+                and scenario.control.arm != "whole_body"):
+            raise r.fail(f"task[{i}].pick.on_the_move", "a pick on the move needs the "
+                         f"whole-body controller (control.arm: whole_body), got "
+                         f"{scenario.control.arm!r}")
         if step.kind == "gripper_path" and scenario.control.arm != "whole_body":
             raise r.fail(f"task[{i}].gripper_path", "a task-space path needs the whole-body "
                          f"controller (control.arm: whole_body), got {scenario.control.arm!r}")
@@ -436,7 +441,7 @@ def _object(r: FieldReader, raw: Any, where: str) -> WorldObject:
 
 
 _STEP_FIELDS: dict[str, tuple[set[str], set[str]]] = {
-    "pick": ({"object", "effort"}, {"object"}),
+    "pick": ({"object", "effort", "on_the_move"}, {"object"}),
     "place": ({"zone"}, {"zone"}),
     "go_to": ({"pose"}, {"pose"}),
     "reach": ({"pose", "named", "torso"}, set()),
@@ -458,6 +463,12 @@ def _step(r: FieldReader, raw: Any, where: str) -> Step:
             # bounded by the robot's gripper (its max_effort) once the robot is known
             args["effort"] = r.number(args["effort"], f"{w}.effort", 0.0, MAX_FORCE,
                                       lo_open=True)
+        if "on_the_move" in args:  # the base rolls past the shelf during the grasp
+            m = r.mapping(args["on_the_move"], f"{w}.on_the_move", {"speed", "past"},
+                          {"speed"})
+            args["on_the_move"] = {
+                "speed": r.number(m["speed"], f"{w}.on_the_move.speed", 0.0, 0.5, lo_open=True),
+                "past": r.number(m.get("past", 0.8), f"{w}.on_the_move.past", 0.2, 10.0)}
     elif kind == "place":
         r.string(args["zone"], f"{w}.zone", max_len=MAX_NAME_CHARS)
     elif kind == "go_to":

@@ -254,3 +254,47 @@ def test_zmp_constraint_keeps_the_margin_the_free_motion_would_lose(robot, q_rea
     assert np.isnan(still)  # nothing computed before the first tick
     assert min(margins) >= required - 1e-6
     assert not ctrl.qp.events
+
+
+def test_slack_events_group_consecutive_ticks_for_the_report(robot, q_ready):
+    """Three consecutive infeasible ticks with the same rows are one report event naming the
+    rows, the span and the count; a later one is another."""
+    ctrl = _controller(robot, q_ready, on_infeasible="slack")
+    for t in (0.0, DT, 2 * DT, 1.0):
+        nu0 = np.zeros(ctrl.conf.reduced.n)
+        nu0[0] = robot.base.limits.v_max + 0.1
+        ctrl.nu = nu0
+        ctrl.update(t, State(t, q_ready, ctrl.conf.S @ nu0))
+    events = ctrl.slack_events()
+    assert [t for t, _ in events] == [0.0, 1.0]
+    assert "from t = 0.000 s to 0.010 s (3 ticks)" in events[0][1]
+    assert "nu_max[base_v]" in events[0][1] and "accel_min[base_v]" in events[0][1]
+    assert "at t = 1.000 s" in events[1][1] and "largest violation" in events[1][1]
+
+
+def test_a_run_reports_its_slack_events(tmp_path):
+    """A run whose QP is infeasible (the tuck's torso, 0.05 m up, starts inside a 0.2 m joint
+    margin its damper asks it to leave faster than 10 % of its speed limit allows) is solved
+    with slack and says so in report.json's events, once for the run of ticks."""
+    from wbc.runner import run
+    from wbc.scenario import load
+
+    path = tmp_path / "slack.yaml"
+    path.write_text("""version: 1
+name: slack
+robot: {name: fetch, start: {x: 2.0, y: 2.0, yaw: 0.0}, pose: tuck}
+world: {map: {size: [4.0, 4.0], resolution: 0.05}}
+task: [{reach: {named: tuck}}]
+control:
+  arm: whole_body
+  whole_body: {on_infeasible: slack, joint_limit_margin: 0.2, velocity_scale: 0.1}
+sim: {dt: 0.001, time_limit: 3.0, seed: 0}
+output: {plots: false, playback: false}
+""", encoding="utf-8")
+    result = run(load(path), tmp_path / "run")
+    slack = [text for _, text in result.report.events if text.startswith("whole-body QP")]
+    assert len(slack) == 1 and "solved with slack on q_min[torso_lift_joint]" in slack[0]
+    assert "(600 ticks)" in slack[0]  # every tick of the 3 s run at 200 Hz
+    import json
+    saved = json.loads((tmp_path / "run" / "report.json").read_text(encoding="utf-8"))
+    assert any(e["text"] == slack[0] for e in saved["events"])

@@ -794,6 +794,49 @@ class JointTrajectory:
         return cls._from_segments(names, float(t[0]), Bs, list(np.diff(t)))
 
     @classmethod
+    def concatenate(cls, trajectories: Sequence[JointTrajectory]) -> JointTrajectory:
+        """One trajectory of motions in time order over the same joints, each starting where
+        the previous one ends (at rest, or in the same state), the gaps between them holds.
+
+        Raises:
+            InvalidInputError: No motion, other joints, overlapping times, or a motion that
+                does not start where the previous one ended.
+        """
+        if not trajectories:
+            raise InvalidInputError("concatenate: no trajectories")
+        first = trajectories[0]
+        n = first.n_joints
+        breaks, coeffs = [0.0], []
+        t = first.t0
+        prev = None
+        for k, tr in enumerate(trajectories):
+            if tr.joint_names != first.joint_names:
+                raise InvalidInputError(f"concatenate: trajectory {k} moves other joints")
+            if prev is not None:
+                q0, v0, a0 = tr.sample(tr.t0)
+                if tr.t0 < t - 1e-9 or not (np.allclose(q0, prev.q_end, atol=1e-9)
+                                            and np.allclose(v0, prev.v_end, atol=1e-9)):
+                    raise InvalidInputError(f"concatenate: trajectory {k} starts before the "
+                                            "previous one ends or elsewhere")
+                if tr.t0 > t + 1e-12:  # a hold at the previous end
+                    if np.any(prev.v_end != 0.0) or np.any(prev.a_end != 0.0):
+                        raise InvalidInputError(f"concatenate: a gap before trajectory {k} "
+                                                "after a motion that does not end at rest")
+                    c = np.zeros((6, n))
+                    c[0] = prev.q_end
+                    coeffs.append(c)
+                    breaks.append(tr.t0 - first.t0)
+            for j in range(tr.coefficients.shape[0]):
+                coeffs.append(tr.coefficients[j])
+                breaks.append(tr.t0 - first.t0 + tr.breaks[j + 1])
+            t = tr.t_end
+            prev = tr
+        last = trajectories[-1]
+        return cls(joint_names=first.joint_names, t0=first.t0, breaks=np.array(breaks),
+                   coefficients=np.stack(coeffs), q_end=last.q_end, v_end=last.v_end,
+                   a_end=last.a_end)
+
+    @classmethod
     def _from_segments(cls, names, t0, Bs, Ts) -> JointTrajectory:
         coeffs = []
         for B, T in zip(Bs, Ts, strict=True):

@@ -299,7 +299,14 @@ class TaskContext:
         traj = JointTrajectory.quintic(self.arm_joints, q0, q1, v_max, a_max, t0=t)
         if self.collision is not None:
             self.sync_collision()
-            hit = motion_check.first_collision(self.collision, self.q_plan, self.robot, traj)
+            driving = self.base_ref.moving and t < self.base_ref.t_end
+            base_ref = self.base_ref
+            hit = motion_check.first_collision(
+                self.collision, self.q_plan, self.robot, traj,
+                base_at=(lambda tk: base_ref.sample(tk)[:3]) if driving else None)
+            if hit is not None and driving:  # no planning around a moving base
+                return (f"no collision-free motion to the {label} while the base drives: "
+                        f"{hit[1].pair[1]} blocks the {hit[1].pair[0]} at t = {hit[0]:.2f} s")
             if hit is not None:
                 lo, hi = self.arm_bounds(q0, q1)
                 planned, why = motion_check.plan_around(
@@ -341,6 +348,7 @@ class TaskContext:
         T_a = Configuration(robot, q_full).frame_placement(ee)
         v_max, _ = self.arm_limits(1.0)
         chain = robot.groups["arm"].joints
+        traj = None
         for _ in range(3):  # slow down until the joints keep within their speed limits
             path = GripperPath.line(T_a, T_world_target, speed, t0=t,
                                     min_duration=STRAIGHT_MIN_DURATION)
@@ -348,7 +356,13 @@ class TaskContext:
                 traj = joint_trajectory_along(robot, q_full, self.arm_joints, chain, ee, path,
                                               q_tracked=q_tracked)
             except PathTrackingError as exc:
-                return f"no straight motion to the {label} pose: {exc}"
+                if not self.task_space:
+                    return f"no straight motion to the {label} pose: {exc}"
+                # The whole-body QP also has the torso and the base (and joint-limit dampers):
+                # the arm alone is only the collision check's guess; the run's log is checked.
+                self.note(t, f"straight motion to the {label} pose: the arm alone {exc}; "
+                             "left to the whole-body controller")
+                break
             ratio = float(np.max(traj.peaks()[0] / v_max))
             if ratio <= 1.0:
                 break
@@ -356,7 +370,10 @@ class TaskContext:
         else:
             return (f"no straight motion to the {label} pose within the joints' speed limits "
                     f"(near a singularity?)")
-        if self.collision is not None:
+        # With the base driving under it (a pick on the move) the arm alone is no guess of
+        # what the QP does: the run's log is checked instead.
+        driving = self.task_space and self.base_ref.moving and t < self.base_ref.t_end
+        if self.collision is not None and traj is not None and not driving:
             self.sync_collision()
             def q_of(q_tracked: np.ndarray) -> np.ndarray:
                 q = np.array(q_full)
@@ -373,6 +390,7 @@ class TaskContext:
             assert self.ee_ref is not None
             self.ee_ref.set(path)
         else:
+            assert traj is not None
             self.arm_ref.set(traj)
         return path
 
@@ -383,13 +401,15 @@ class TaskContext:
         return self.ee_ref is not None and self.scenario.control.arm == "whole_body"
 
     def leave_task_space(self) -> None:
-        """If the gripper follows a task-space path: hold the joints and the base where they
-        are, and drop the path (the joint and base references rule again)."""
+        """If the gripper follows a task-space path: hold the joints where they are, the base
+        too unless it follows a trajectory, and drop the path (the joint and base references
+        rule again)."""
         if self.ee_ref is None or self.ee_ref.path is None:
             return
         q = self.state.q
         self.arm_ref.hold(np.array([self.robot.get_joint(q, j) for j in self.arm_joints]))
-        self.base_ref.hold(np.array(self.robot.base_pose(q)))
+        if not self.base_ref.moving:  # a base on its way (a pick on the move) keeps going
+            self.base_ref.hold(np.array(self.robot.base_pose(q)))
         self.ee_ref.clear()
 
     # -------------------------------------------------------------- collision
@@ -456,14 +476,15 @@ class TaskContext:
         return dict(zip(self.robot.groups["arm"].joints, q_chain, strict=True))
 
     def solve_ik(self, T_world_target: pin.SE3, q_seed_chain: np.ndarray | None = None,
-                 random_seed: bool = False, margin: float | None = motion_check.PLAN_MARGIN):
+                 random_seed: bool = False, margin: float | None = motion_check.PLAN_MARGIN,
+                 torso: float | None = None):
         """IK of the arm chain (arm_base -> end effector) for a world target, with the base and
         torso where the references will hold them; with a collision checker and a ``margin``
         [m], only answers that keep that margin from everything count (None: unchecked).
         Bounded by iterations, not wall time, so a run stays a pure function of (scenario,
-        seed)."""
+        seed). ``torso`` [m]: plan with the torso there instead (a lift still to come)."""
         robot = self.robot
-        q_plan = self._q_plan_base()
+        q_plan = self._q_plan_base(torso)
         T_world_base = Configuration(robot, q_plan).frame_placement(robot.arm_base)
         T_base_target = T_world_base.inverse() * T_world_target
         if q_seed_chain is None:
@@ -480,11 +501,13 @@ class TaskContext:
                         seed=int(self.rng.integers(2**31)), max_iterations=IK_ITERATIONS,
                         valid=valid)
 
-    def _q_plan_base(self) -> np.ndarray:
-        """The observed q with the base and the torso where their references end."""
+    def _q_plan_base(self, torso: float | None = None) -> np.ndarray:
+        """The observed q with the base and the torso where their references end (the torso at
+        ``torso`` [m] when given)."""
         q_plan = np.array(self.state.q)
         if self.torso_joint is not None:
-            self.robot.set_joint(q_plan, self.torso_joint, self._final_of(self.torso_joint))
+            self.robot.set_joint(q_plan, self.torso_joint,
+                                 self._final_of(self.torso_joint) if torso is None else torso)
         return self.robot.with_base_pose(q_plan, *self.base_ref.pose_final)
 
     def ik_blocker(self, T_world_target: pin.SE3, q_seed_chain: np.ndarray | None = None):

@@ -34,6 +34,7 @@ STEP_M = 0.01  # [m] largest displacement of any point of the robot between two 
 PENETRATION_TOLERANCE = 0.001  # [m] contact deeper than this is a collision
 PLAN_MARGIN = 0.01  # [m] clearance the planner keeps when start and goal allow it
 DENSE = 400  # samples per trajectory second before the 1 deg / 1 cm resampling
+BASE_STEP_S = 0.005  # [s] between the checks of a motion while the base drives
 VIA_STEP = 0.05  # [rad | m] planned waypoints are subdivided to this so the spline hugs them
 
 
@@ -66,7 +67,9 @@ def sample_times(robot: Robot, traj: JointTrajectory) -> np.ndarray:
 
 def first_collision(checker: CollisionChecker, q_of: Callable[[np.ndarray], np.ndarray],
                     robot: Robot, traj: JointTrajectory,
-                    margin: float = -PENETRATION_TOLERANCE) -> tuple[float, Clearance] | None:
+                    margin: float = -PENETRATION_TOLERANCE,
+                    base_at: Callable[[float], tuple] | None = None
+                    ) -> tuple[float, Clearance] | None:
     """The first (time, closest pair) along ``traj`` closer than ``margin``, or None.
 
     Args:
@@ -75,12 +78,21 @@ def first_collision(checker: CollisionChecker, q_of: Callable[[np.ndarray], np.n
         robot: The robot.
         traj: The motion.
         margin: Required clearance [m] (default: penetration up to 1 mm accepted).
+        base_at: For an arm motion while the base drives: the base pose (x [m], y [m],
+            yaw [rad]) at a time [s] (e.g. the first three of a BaseReference's sample); the
+            motion is then also checked every ``BASE_STEP_S`` [s] (at 1 m/s, 5 mm).
     """
     times = sample_times(robot, traj)
+    if base_at is not None:  # the base moves too: at least every BASE_STEP_S
+        times = np.union1d(times, np.arange(traj.t_end - traj.duration, traj.t_end,
+                                            BASE_STEP_S))
     q_tracked = np.asarray(traj.sample(times)[0])
     conf = Configuration(robot, q_of(q_tracked[0]))
     for t, qt in zip(times, q_tracked, strict=True):
-        conf.update(q_of(qt))
+        q = q_of(qt)
+        if base_at is not None:
+            q = robot.with_base_pose(q, *base_at(float(t)))
+        conf.update(q)
         hit = checker.colliding(conf, margin)
         if hit is not None:
             return float(t), hit

@@ -42,23 +42,25 @@ from dataclasses import replace
 import numpy as np
 import pinocchio as pin
 
-from wbc.angles import wrap_angle
+from wbc.angles import unwrap_near, wrap_angle
 from wbc.configuration import Configuration
 from wbc.grasp import grasp_check
 from wbc.planning.astar import NoPathError, plan_world
 from wbc.planning.base_path import plan_base_trajectory
 from wbc.planning.cartesian import GripperPath
+from wbc.planning.quintic import JointTrajectory
 from wbc.robot import BASE_JOINT
 from wbc.scenario import Step
-from wbc.task import targets
-from wbc.task.context import TaskContext
+from wbc.task import motion_check, on_the_move, targets
+from wbc.task.context import JOINT_SCALE, TaskContext
 from wbc.task.fsm import DONE, StateMachine, TaskState
 from wbc.task.gripper_path import FollowGripperPath
 from wbc.world import WorldObject
 
 STANDOFF_CLEARANCE = 0.08  # [m] on top of the inflated footprint, base to shelf face
 PLACE_CLEARANCE = 0.05  # [m] object bottom above a bin's walls when released
-STRAIGHT_SPEED = 0.15  # [m/s] peak gripper speed of the straight motions (quintic)
+STRAIGHT_SPEED = 0.15  # [m/s] peak gripper speed of the straight motions (quintic), joint
+STRAIGHT_SPEED_TASK_SPACE = 0.25  # [m/s] ... tracked in task space by the whole-body QP
 GRIPPER_TOLERANCE = (0.005, 0.02)  # [m], [rad] a task-space straight motion counts as done
 SETTLE_TIME = 0.25  # [s] after a trajectory ends before a motion counts as done
 MOTION_TOLERANCE = 0.02  # [rad | m] arm joint error at which a motion counts as done
@@ -97,11 +99,19 @@ class CheckStatus(TaskState):
 
 
 class PlanBase(TaskState):
-    """A* on the inflated grid to a goal pose, then a drivable, time-parameterised path."""
+    """A* on the inflated grid to a goal pose, then a drivable, time-parameterised path.
 
-    def __init__(self, name, transitions, goal_fn):
+    Under whole-body control (:attr:`TaskContext.task_space`) the arm may move while the base
+    drives (:func:`_arm_while_driving`): ``arm_start(ctx)`` gives joint goals reached at the
+    drive's start (e.g. the stow), ``arm_end(ctx)`` goals reached as the base arrives (the
+    pre-grasp, the pre-place); each returns ``{joint: position}`` or why not (then the states
+    after the drive do it at rest).
+    """
+
+    def __init__(self, name, transitions, goal_fn, arm_start=None, arm_end=None):
         super().__init__(name, transitions)
         self.goal_fn = goal_fn
+        self.arm_start, self.arm_end = arm_start, arm_end
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
         """Plan from the base's pose to ``goal_fn(ctx)`` (x [m], y [m], yaw [rad]) and set the
@@ -126,14 +136,96 @@ class PlanBase(TaskState):
         except NoPathError as exc:
             return ctx.fail(f"{self.name}: {exc}")
         base = ctx.robot.mobile_base()
-        traj = plan_base_trajectory(grid, start, goal, result.path_world, base.limits, t0=t,
-                                    axle_offset=base.axle_offset)
+
+        def drive(t0: float):
+            return plan_base_trajectory(grid, start, goal, result.path_world, base.limits,
+                                        t0=t0, axle_offset=base.axle_offset)
+
+        traj = drive(t)
         ctx.base_ref.set(traj)
+        if ctx.task_space and (self.arm_start or self.arm_end):
+            traj = _arm_while_driving(ctx, t, drive, self.arm_start, self.arm_end)
         ctx.base_plans.append(traj)
         ctx.astar_results.append(result)
         ctx.note(t, f"base route planned: {result.cost_m:.2f} m, {traj.duration:.1f} s, "
                     f"{result.nodes_expanded} nodes expanded")
         return "planned"
+
+
+def _arm_while_driving(ctx: TaskContext, t: float, drive, arm_start, arm_end):
+    """The arm's motions while the base drives (:class:`PlanBase`); returns the base trajectory
+    (``drive(t0)`` plans it from t0 [s]; already set in ``ctx.base_ref``).
+
+    Each motion is a quintic of the tracked joints checked for collisions with the base where
+    its trajectory has it at every instant (:func:`motion_check.first_collision` with
+    ``base_at``). The start motion begins now, from the joint reference's current state; if it
+    collides while the base drives, the base waits for it. The end motion is timed to end as
+    the base arrives; if that collides it starts later (half its duration before the arrival,
+    then at the arrival), and is left to the states after the drive if every try collides.
+    """
+    robot, joints = ctx.robot, ctx.arm_joints
+    traj = ctx.base_ref.trajectory
+    v_max, a_max = ctx.arm_limits(JOINT_SCALE)
+    q0, v0, a0 = (np.array(x) for x in ctx.arm_ref.sample(t))
+    parts: list[JointTrajectory] = []
+
+    def with_goal(q: np.ndarray, goal: dict[str, float]) -> np.ndarray:
+        q1 = q.copy()
+        for k, j in enumerate(joints):
+            if j in goal:
+                q1[k] = unwrap_near(goal[j], q[k]) if robot.is_continuous(j) else goal[j]
+        return q1
+
+    def clear(motion: JointTrajectory) -> bool:
+        if ctx.collision is None:
+            return True
+        ctx.sync_collision()
+        base_ref = ctx.base_ref
+        hit = motion_check.first_collision(ctx.collision, ctx.q_plan, robot, motion,
+                                           base_at=lambda tk: base_ref.sample(tk)[:3])
+        return hit is None
+
+    q = q0
+    if arm_start is not None:
+        goal = arm_start(ctx)
+        if isinstance(goal, str):
+            ctx.note(t, f"arm while driving: {goal}")
+        else:
+            q1 = with_goal(q0, goal)
+            first = JointTrajectory.quintic(joints, q0, q1, v_max, a_max, t0=t, v0=v0, a0=a0)
+            if not clear(first):
+                traj = drive(first.t_end)
+                ctx.base_ref.set(traj)
+                ctx.note(t, f"the arm's first motion ({first.duration:.1f} s) would collide "
+                            "while the base drives: the base waits for it")
+            parts.append(first)
+            q = q1
+    if arm_end is not None:
+        goal = arm_end(ctx)
+        if isinstance(goal, str):
+            ctx.note(t, f"arm while driving: {goal}")
+        else:
+            q2 = with_goal(q, goal)
+            t_free = parts[-1].t_end if parts else t
+            T2 = JointTrajectory.quintic(joints, q, q2, v_max, a_max).duration
+            tries = (traj.t_end - T2, traj.t_end - T2 / 2, traj.t_end)
+            if not parts and np.any(v0 != 0.0):  # the arm still moves: continue from now
+                tries = (t,)
+            for t_start in tries:
+                last = JointTrajectory.quintic(joints, q, q2, v_max, a_max,
+                                               t0=max(t_start, t_free),
+                                               v0=None if parts else v0,
+                                               a0=None if parts else a0)
+                if clear(last):
+                    parts.append(last)
+                    ctx.note(t, f"the arm moves {traj.t_end - last.t0:.1f} s before the "
+                                "base arrives")
+                    break
+            else:
+                ctx.note(t, "the arm's motion would collide while the base drives: it waits")
+    if parts:
+        ctx.arm_ref.set(JointTrajectory.concatenate(parts))
+    return traj
 
 
 class Navigate(TaskState):
@@ -303,10 +395,12 @@ class MoveStraight(ArmMotion):
         self.problem = self.plan(ctx, t)
 
     def plan(self, ctx: TaskContext, t: float) -> str | None:
-        """The straight line from the gripper's pose to ``target_fn(ctx)`` at STRAIGHT_SPEED."""
+        """The straight line from the gripper's pose to ``target_fn(ctx)`` at STRAIGHT_SPEED
+        (STRAIGHT_SPEED_TASK_SPACE under whole-body control)."""
         T_b = self.target_fn(ctx)
         ctx.targets[self.label] = T_b
-        path = ctx.straight_motion(t, T_b, STRAIGHT_SPEED, label=self.label)
+        speed = STRAIGHT_SPEED_TASK_SPACE if ctx.task_space else STRAIGHT_SPEED
+        path = ctx.straight_motion(t, T_b, speed, label=self.label)
         if isinstance(path, str):
             return path
         if ctx.task_space:
@@ -333,6 +427,38 @@ class MoveStraight(ArmMotion):
         return None
 
 
+class Pass(MoveStraight):
+    """A pick on the move (:mod:`wbc.task.on_the_move`): the base sets off on its pass along
+    the shelf and the gripper rides along to the pre-grasp from ``target_fn``, where it comes
+    to rest in the world while the base rolls on; done as :class:`MoveStraight`."""
+
+    def __init__(self, name, transitions, target_fn, speed: float, past: float):
+        super().__init__(name, transitions, target_fn, "pre_grasp")
+        self.speed, self.past = speed, past
+
+    def plan(self, ctx: TaskContext, t: float) -> str | None:
+        """The pass from time t [s]; None, or why there is none."""
+        if not ctx.task_space:
+            return "a pick on the move needs the whole-body controller (control.arm: whole_body)"
+        T_pre = self.target_fn(ctx)
+        ctx.targets[self.label] = T_pre
+        path = on_the_move.plan_pass(ctx, t, T_pre, self.speed, self.past)
+        if isinstance(path, str):
+            return path
+        self.path = path
+        return None
+
+
+class FinishPass(Navigate):
+    """The end of a pick on the move: the arm holds its pose relative to the base (out of
+    task space) while the base ends its pass; done as :class:`Navigate`."""
+
+    def enter(self, ctx: TaskContext, t: float) -> None:
+        """Leave task space (the base keeps its trajectory)."""
+        super().enter(ctx, t)
+        ctx.leave_task_space()
+
+
 class MoveJoints(ArmMotion):
     """Joint motion to named joint positions from ``goal_fn``."""
 
@@ -352,10 +478,12 @@ class Grasp(TaskState):
 
     CLOSE_TIME = 1.5  # [s] at most to close
 
-    def __init__(self, name, transitions, obj_name: str, effort: float):
+    def __init__(self, name, transitions, obj_name: str, effort: float,
+                 regrasp_tries: int = REGRASP_TRIES):
         super().__init__(name, transitions)
         self.obj_name, self.effort = obj_name, effort
         self.regrasps = 0
+        self.regrasp_tries = regrasp_tries
 
     def enter(self, ctx: TaskContext, t: float) -> None:
         """Start closing the gripper with ``effort`` [N]."""
@@ -374,7 +502,7 @@ class Grasp(TaskState):
         obj = ctx.world.objects[self.obj_name]
         if not ctx.env.in_contact(self.obj_name):
             problem = ctx.env.contact_problem(self.obj_name)
-            if self.regrasps < REGRASP_TRIES:
+            if self.regrasps < self.regrasp_tries:
                 self.regrasps += 1
                 gripper.open()
                 ctx.look_again.add(self.obj_name)  # at the next approach, clear of it
@@ -382,7 +510,7 @@ class Grasp(TaskState):
                             f"re-grasping")
                 return "regrasp"
             return ctx.fail(f"{self.name}: the grasp of {self.obj_name!r} failed "
-                            f"{REGRASP_TRIES + 1} times: {problem}")
+                            f"{self.regrasps + 1} times: {problem}")
         check = grasp_check(obj, gripper.squeeze_force())
         if not check.holds:
             return ctx.fail(f"{self.name}: {check.reason} (raise the step's effort or the "
@@ -442,10 +570,15 @@ def build_task(ctx: TaskContext) -> StateMachine:
     """States of the scenario's task steps, chained by their transitions."""
     seq: list[TaskState] = [CheckStatus("check_status")]
     counts: dict[str, int] = {}
-    for step in ctx.scenario.task:
+    steps = ctx.scenario.task
+    for k, step in enumerate(steps):
         counts[step.kind] = counts.get(step.kind, 0) + 1
         prefix = step.kind if counts[step.kind] == 1 else f"{step.kind}{counts[step.kind]}"
-        seq.extend(_states_of(step, prefix, ctx))
+        # Under whole-body control a pick followed by a place stows on the way to the zone.
+        stow_driving = (ctx.task_space and step.kind == "pick" and k + 1 < len(steps)
+                        and steps[k + 1].kind == "place")
+        after_pick = k > 0 and steps[k - 1].kind == "pick"
+        seq.extend(_states_of(step, prefix, ctx, stow_driving, after_pick))
     # Chain: each state's success events lead to the next state.
     for k, state in enumerate(seq):
         nxt = seq[k + 1].name if k + 1 < len(seq) else DONE
@@ -454,11 +587,12 @@ def build_task(ctx: TaskContext) -> StateMachine:
     return StateMachine.of(seq)
 
 
-def _states_of(step: Step, p: str, ctx: TaskContext) -> list[TaskState]:
+def _states_of(step: Step, p: str, ctx: TaskContext, stow_driving: bool = False,
+               after_pick: bool = False) -> list[TaskState]:
     if step.kind == "pick":
-        return _pick_states(step, p, ctx)
+        return _pick_states(step, p, ctx, stow_driving)
     if step.kind == "place":
-        return _place_states(step, p)
+        return _place_states(step, p, ctx.task_space and after_pick)
     if step.kind == "gripper_path":
         a = step.args
         return [FollowGripperPath(f"{p}/follow", {}, a["segments"], a.get("speed", 0.2),
@@ -475,7 +609,9 @@ def _states_of(step: Step, p: str, ctx: TaskContext) -> list[TaskState]:
     return [*states, _reach_state(step, p)]
 
 
-def _pick_states(step: Step, p: str, ctx: TaskContext) -> list[TaskState]:
+def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = False
+                 ) -> list[TaskState]:
+    """The pick's states; ``stow_driving``: no stow state (the next place's drive stows)."""
     name = step.args["object"]
     effort = step.args.get("effort", ctx.scenario.control.grasp_effort)
     if effort is None:  # the gripper's own limit (robot.yaml gripper.max_effort)
@@ -544,8 +680,33 @@ def _pick_states(step: Step, p: str, ctx: TaskContext) -> list[TaskState]:
         lift = z + ctx.manipulation.shoulder_above_object - shoulder.translation[2]
         return {torso: float(np.clip(lift, lo[i] + 0.02, hi[i] - 0.01))}
 
+    def pre_grasp_goal(ctx: TaskContext) -> dict[str, float] | str:
+        """Torso and arm at the pre-grasp (planned while the base drives there)."""
+        torso = torso_height(ctx)
+        result = ctx.solve_ik(T_pre(ctx), torso=next(iter(torso.values()), None))
+        if not result.success:
+            return "no collision-free pre-grasp answer from the goal pose yet"
+        return {**torso, **ctx.chain_goal(result.q)}
+
+    if "on_the_move" in step.args:  # the base rolls past the shelf during the grasp
+        move = step.args["on_the_move"]
+        return [
+            MoveJoints(f"{p}/raise_torso", {}, torso_height),
+            MoveToPose(f"{p}/pre_grasp", {"retry": f"{p}/pre_grasp"},
+                       lambda ctx: on_the_move.side_pose(ctx, T_pre(ctx)), "side_pre_grasp",
+                       gripper_open=True),
+            Pass(f"{p}/pass", {}, T_pre, move["speed"], move["past"]),
+            MoveStraight(f"{p}/approach", {}, T_grasp, "grasp"),
+            Grasp(f"{p}/grasp", {}, name, effort, regrasp_tries=0),  # no going back: the
+            MoveStraight(f"{p}/lift", {}, T_lift, "lift"),              # base has moved on
+            MoveStraight(f"{p}/retreat", {}, T_retreat, "retreat"),
+            FinishPass(f"{p}/finish_pass", {}),
+            MoveToPose(f"{p}/stow", {"retry": f"{p}/stow"}, _stow_pose, "stow"),
+        ]
+    stow = [] if stow_driving else [
+        MoveToPose(f"{p}/stow", {"retry": f"{p}/stow"}, _stow_pose, "stow")]
     return [
-        PlanBase(f"{p}/plan_base", {}, standoff),
+        PlanBase(f"{p}/plan_base", {}, standoff, arm_end=pre_grasp_goal),
         Navigate(f"{p}/navigate", {"replan": f"{p}/plan_base"}),
         MoveJoints(f"{p}/raise_torso", {}, torso_height),
         MoveToPose(f"{p}/pre_grasp", {"retry": f"{p}/pre_grasp", "replace": f"{p}/plan_base"},
@@ -555,7 +716,7 @@ def _pick_states(step: Step, p: str, ctx: TaskContext) -> list[TaskState]:
         Grasp(f"{p}/grasp", {"regrasp": f"{p}/pre_grasp"}, name, effort),
         MoveStraight(f"{p}/lift", {}, T_lift, "lift"),
         MoveStraight(f"{p}/retreat", {}, T_retreat, "retreat"),
-        MoveToPose(f"{p}/stow", {"retry": f"{p}/stow"}, _stow_pose, "stow"),
+        *stow,
     ]
 
 
@@ -570,7 +731,17 @@ def _stow_pose(ctx: TaskContext) -> pin.SE3:
     return T_world_base * pin.SE3(np.eye(3), p_base_stow)
 
 
-def _place_states(step: Step, p: str) -> list[TaskState]:
+def _ik_goal(ctx: TaskContext, T_world_target: pin.SE3, label: str) -> dict[str, float] | str:
+    """The arm chain's IK answer for a target from the base's goal pose, or why none."""
+    result = ctx.solve_ik(T_world_target)
+    if not result.success:
+        return f"no collision-free {label} answer from the goal pose"
+    return ctx.chain_goal(result.q)
+
+
+def _place_states(step: Step, p: str, stow_driving: bool = False) -> list[TaskState]:
+    """The place's states; ``stow_driving``: the drive to the zone starts with the stow (the
+    pick before had none)."""
     zone_name = step.args["zone"]
 
     def standoff(ctx: TaskContext) -> np.ndarray:
@@ -597,8 +768,24 @@ def _place_states(step: Step, p: str) -> list[TaskState]:
     def tuck(ctx: TaskContext) -> dict[str, float]:
         return dict(ctx.robot.poses["tuck"])
 
+    def stow_goal(ctx: TaskContext) -> dict[str, float] | str:
+        return _ik_goal(ctx, _stow_pose(ctx), "stow")
+
+    def pre_place_goal(ctx: TaskContext) -> dict[str, float] | str:
+        """The pre-place, with the torso already where the tuck after the release wants it
+        when the arm reaches the pre-place from there (less to do at the zone), else where it
+        is."""
+        torso = ctx.torso_joint
+        tuck_torso = ctx.robot.poses["tuck"].get(torso) if torso is not None else None
+        if tuck_torso is not None:
+            result = ctx.solve_ik(T_above_pre(ctx), torso=tuck_torso)
+            if result.success:
+                return {torso: tuck_torso, **ctx.chain_goal(result.q)}
+        return _ik_goal(ctx, T_above_pre(ctx), "pre-place")
+
     return [
-        PlanBase(f"{p}/plan_base", {}, standoff),
+        PlanBase(f"{p}/plan_base", {}, standoff, arm_start=stow_goal if stow_driving else None,
+                 arm_end=pre_place_goal),
         Navigate(f"{p}/navigate", {"replan": f"{p}/plan_base"}),
         MoveToPose(f"{p}/pre_place", {"retry": f"{p}/pre_place"}, T_above_pre, "pre_place"),
         MoveStraight(f"{p}/place", {}, T_place, "place"),

@@ -1,0 +1,96 @@
+"""A pick on the move: the base rolls past the shelf while the gripper takes the object.
+
+``pick: {object: NAME, on_the_move: {speed: v, past: d}}`` (whole-body control only). The base
+starts at rest beside the shelf's open face, heading along it, before the object; the states
+(:mod:`wbc.task.pick_place`) are
+
+    raise_torso -> pre_grasp (at rest: the gripper at the pre-grasp pose shifted back along the
+    heading, ``LEAD`` ahead of base_link) -> pass (:func:`plan_pass`) -> approach -> grasp ->
+    lift -> retreat -> finish_pass (the arm holds its pose relative to the base, which stops at
+    the pass's end) -> stow (at rest)
+
+:func:`plan_pass` sets, from time t [s]:
+
+* the base: a straight drive along its heading at ``v`` [m/s] to ``d`` [m] past the object
+  (:func:`wbc.planning.base_path.plan_base_trajectory` with ``v_max = v``), followed by the
+  whole-body controller's base task (``control.whole_body.base_position_weight`` > 0) while the
+  gripper has a task-space path, by its base tracking otherwise;
+* the gripper: a world line from where it is to the pre-grasp pose, ramped at the same speed v
+  (:class:`~wbc.planning.cartesian.GripperPath`, ``timing="ramp"``, ramp ``RAMP``): it rides
+  along with the base and comes to rest at the pre-grasp while the base rolls on; the approach,
+  the grasp (the gripper held still in the world while the fingers close), the lift and the
+  retreat follow while the base keeps rolling under the arm.
+
+Frames: world (REP-103); the pass's heading ``h = (cos yaw, sin yaw)`` of the base at the start.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pinocchio as pin
+
+from wbc.planning.base_path import plan_base_trajectory
+from wbc.planning.cartesian import GripperPath, Segment
+
+__all__ = ["LEAD", "RAMP", "plan_pass", "side_pose"]
+
+LEAD = 0.20  # [m] the gripper ahead of base_link along the heading at the pass's start
+CLEAR = 0.10  # [m] the gripper back from the pre-grasp along its approach axis before the pass
+RAMP = 1.0  # [s] of the gripper's speed ramps on its way to the pre-grasp
+
+
+def _heading(ctx) -> np.ndarray:
+    yaw = float(ctx.base_pose()[2])
+    return np.array([np.cos(yaw), np.sin(yaw), 0.0])
+
+
+def side_pose(ctx, T_world_pre: pin.SE3) -> pin.SE3:
+    """The pre-grasp pose moved back along the base's heading to ``LEAD`` ahead of base_link
+    and ``CLEAR`` back along its approach axis (clear of the shelves it rides past): where the
+    gripper waits, relative to the base, before the pass (not moved along the heading when the
+    object is not that far ahead: :func:`plan_pass` then says so)."""
+    h = _heading(ctx)
+    p = T_world_pre.translation
+    back = float(h @ (p - np.r_[ctx.base_pose()[:2], 0.0])) - LEAD
+    p_side = p - max(back, 0.0) * h - CLEAR * T_world_pre.rotation[:, 0]
+    return pin.SE3(T_world_pre.rotation, p_side)
+
+
+def plan_pass(ctx, t: float, T_world_pre: pin.SE3, speed: float, past: float
+              ) -> GripperPath | str:
+    """The base's pass and the gripper's way to the pre-grasp (module docstring), set in
+    ``ctx.base_ref`` and ``ctx.ee_ref`` from time t [s]; returns the gripper path, or why not.
+    """
+    h = _heading(ctx)
+    start = np.array(ctx.base_pose())
+    p_pre = T_world_pre.translation
+    ahead = float(h @ (p_pre - np.r_[start[:2], 0.0]))
+    if ahead <= LEAD:
+        return (f"the pre-grasp is {ahead:.2f} m ahead of the base: a pick on the move needs "
+                f"it more than {LEAD:.2f} m ahead along the base's heading")
+    goal = start.copy()
+    goal[:2] += (ahead + past) * h[:2]
+    grid = ctx.grid_inflated()
+    for name, pose in (("start", start), ("end", goal)):
+        if not grid.contains_world(pose[:2]) or not grid.is_free_world(pose[:2]):
+            return (f"the pass's {name} ({pose[0]:.2f}, {pose[1]:.2f}) is blocked or outside the "
+                    f"map once inflated by {ctx.inflation:.2f} m")
+    line = np.linspace(start[:2], goal[:2], max(2, int(np.ceil((ahead + past) / 0.05)) + 1))
+    if not all(grid.is_free_world(p) for p in line):
+        return "the pass's straight line along the shelf is blocked"
+    base = ctx.robot.mobile_base()
+    limits = replace(base.limits, v_max=min(speed, base.limits.v_max))
+    traj = plan_base_trajectory(grid, start, goal, line, limits, t0=t,
+                                axle_offset=base.axle_offset)
+    ctx.base_ref.set(traj)
+    ctx.base_plans.append(traj)
+    T_now = ctx.T_world(ctx.robot.end_effector)
+    path = GripperPath(pin.SE3(T_world_pre.rotation, T_now.translation),
+                       [Segment(end=tuple(p_pre))], speed=speed, ramp=RAMP, t0=t, timing="ramp")
+    ctx.ee_ref.set(path)
+    ctx.note(t, f"pass: the base drives {ahead + past:.2f} m at {limits.v_max:.2f} m/s "
+                f"({traj.duration:.1f} s), the gripper reaches the pre-grasp in "
+                f"{path.duration:.1f} s")
+    return path
