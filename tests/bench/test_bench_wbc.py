@@ -124,7 +124,7 @@ def test_summarize_measures_a_simulated_run_per_step(robot):
     step about the axle): per step it never slides; over a 5 ms tick the arcs' chord does not
     match one twist, so the per-tick figure shows an apparent slip (kept apart)."""
     path = _short_path(robot)
-    n = path.times().size
+    n = path.times(RATE_HZ).size
     steps, h = 5, 1e-3
     d = axle_point(robot)[0]  # base_link d behind the axle: the axle rolls, base_link slides
     rng = np.random.default_rng(3)
@@ -138,8 +138,8 @@ def test_summarize_measures_a_simulated_run_per_step(robot):
         p_steps.append(T.translation.copy())
         R_steps.append(T.rotation.copy())
     p_steps, R_steps = np.array(p_steps), np.array(R_steps)
-    t = path.times()
-    run = _run_from(path, path.position(t), np.repeat(path.R_world_gripper[None], n, axis=0),
+    t = path.times(RATE_HZ)
+    run = _run_from(path, path.position(t), np.repeat(path.R_world_frame[None], n, axis=0),
                     p_steps[::steps], R_steps[::steps])
     s = summarize(dataclasses.replace(run, base_steps=(p_steps, R_steps, h)), path,
                   axle_point(robot))

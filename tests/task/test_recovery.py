@@ -131,7 +131,7 @@ def test_an_arm_that_cannot_reach_its_goal_fails_naming_the_joint():
 
 
 def test_a_blocked_approach_tries_other_base_placements_then_fails_naming_the_part():
-    ctx = Ctx(targets={}, notes=[], placement_shift=0.0, placement_tries=0,
+    ctx = Ctx(targets={}, notes=[], placement_shift=0.0, placement_tries=0, task_space=False,
               robot=SimpleNamespace(end_effector="gripper_link"),
               T_world=lambda frame: pin.SE3.Identity())
     blocked = ("no collision-free straight motion to the grasp pose: shelf_a board@0.82 blocks "
