@@ -57,7 +57,9 @@ world:
       wall_height: 0.15
 
 task:                           # <= 100 steps, executed in order by the pick-and-place machine
-  - pick: {object: box_1}       # optional: effort (0, gripper max_effort] N per finger
+  - pick: {object: box_1}       # optional: effort (0, gripper max_effort] N per finger; and
+  # (control.arm: whole_body only) on_the_move: {speed: (0, 0.5] m/s, past: [0.2, 10] m (0.8)}:
+  # the base rolls past the shelf while the gripper grasps (see pick_on_the_move.yaml)
   # also: go_to: {pose: {x, y, yaw}} (inside the map, the robot's footprint clear of obstacles,
   # shelves and zones) and reach: {pose: [x, y, z, roll, pitch, yaw]} (not inside a solid) or
   # reach: {named: tuck}, with an optional torso: [0, 1] m, and (control.arm: whole_body only)

@@ -3,6 +3,7 @@
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from contact_check import check_zone_claims, pad_penetration
@@ -93,6 +94,23 @@ def test_demo_tracks_well_and_never_slips_sideways(demo):
     assert tracking["base_rms_cross_track_m"] < 0.02
     assert tracking["base_final_pos_err_m"] < 0.01
     assert tracking["max_lateral_velocity_mps"] < 1e-9
+
+
+def test_demo_straight_motions_have_smooth_joint_accelerations(demo):
+    """The straight gripper motions are straight lines with a quintic time scaling followed by
+    differential IK: each arm joint's reference acceleration rises and falls a few times, it
+    does not swing at every via point (IK waypoints gave 14-15 sign changes per motion)."""
+    result = demo[0]
+    a, t = result.log.channel("a_ref"), result.log.t
+    straight = ("pick/approach", "pick/lift", "pick/retreat", "place/place", "place/retreat")
+    rows = [row for row in result.report.fsm if row["state"] in straight]
+    assert len(rows) == len(straight)
+    for row in rows:
+        during = (t >= row["t_start"]) & (t <= row["t_end"])
+        for j in range(a.shape[1]):
+            x = a[during, j]
+            big = x[np.abs(x) > 0.05 * max(np.abs(x).max(), 1e-6)]
+            assert np.count_nonzero(np.diff(np.sign(big))) <= 4, (row["state"], j)
 
 
 def test_demo_run_directory(demo):

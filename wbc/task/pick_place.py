@@ -6,10 +6,21 @@ A scenario's task is a list of steps; each becomes a run of states, named ``<ste
     check_status
     pick:  plan_base -> navigate -> raise_torso -> pre_grasp -> approach -> grasp -> lift
            -> retreat -> stow
-    place: plan_base -> navigate -> place -> release -> retreat -> tuck
+    place: plan_base -> navigate -> pre_place -> place -> release -> retreat -> tuck
     go_to: plan_base -> navigate
     reach: [raise_torso ->] reach
     done
+
+The straight gripper motions (approach, lift, retreat, place, the retreat after a release) are
+straight lines with a quintic time scaling (:class:`MoveStraight`). Under whole-body control
+(``control.arm: whole_body``) they are task-space paths the QP tracks, and the arm moves while
+the base drives (:class:`PlanBase`'s ``arm_start`` / ``arm_end``): the torso and the pre-grasp
+arrive with the base, a pick followed by a place has no stow state (the drive to the zone
+starts with it) and the pre-place arrives with the base. A pick on the move
+(``pick: {object, on_the_move: {speed, past}}``, :mod:`wbc.task.on_the_move`) is
+
+    pick:  raise_torso -> pre_grasp -> pass -> approach -> grasp -> lift -> retreat
+           -> finish_pass -> stow
 
 Every state asks the planners for a plan and hands it to the controllers through the switchable
 references of :mod:`wbc.references`; the controllers and the simulator run underneath at
@@ -144,7 +155,7 @@ class PlanBase(TaskState):
         traj = drive(t)
         ctx.base_ref.set(traj)
         if ctx.task_space and (self.arm_start or self.arm_end):
-            traj = _arm_while_driving(ctx, t, drive, self.arm_start, self.arm_end)
+            traj = _arm_while_driving(ctx, t, traj, drive, self.arm_start, self.arm_end)
         ctx.base_plans.append(traj)
         ctx.astar_results.append(result)
         ctx.note(t, f"base route planned: {result.cost_m:.2f} m, {traj.duration:.1f} s, "
@@ -152,9 +163,10 @@ class PlanBase(TaskState):
         return "planned"
 
 
-def _arm_while_driving(ctx: TaskContext, t: float, drive, arm_start, arm_end):
+def _arm_while_driving(ctx: TaskContext, t: float, traj, drive, arm_start, arm_end):
     """The arm's motions while the base drives (:class:`PlanBase`); returns the base trajectory
-    (``drive(t0)`` plans it from t0 [s]; already set in ``ctx.base_ref``).
+    (``traj``, already set in ``ctx.base_ref``, or ``drive(t0)``: the same planned from t0 [s]
+    when the base has to wait for the arm).
 
     Each motion is a quintic of the tracked joints checked for collisions with the base where
     its trajectory has it at every instant (:func:`motion_check.first_collision` with
@@ -164,7 +176,6 @@ def _arm_while_driving(ctx: TaskContext, t: float, drive, arm_start, arm_end):
     then at the arrival), and is left to the states after the drive if every try collides.
     """
     robot, joints = ctx.robot, ctx.arm_joints
-    traj = ctx.base_ref.trajectory
     v_max, a_max = ctx.arm_limits(JOINT_SCALE)
     q0, v0, a0 = (np.array(x) for x in ctx.arm_ref.sample(t))
     parts: list[JointTrajectory] = []
@@ -208,7 +219,7 @@ def _arm_while_driving(ctx: TaskContext, t: float, drive, arm_start, arm_end):
             q2 = with_goal(q, goal)
             t_free = parts[-1].t_end if parts else t
             T2 = JointTrajectory.quintic(joints, q, q2, v_max, a_max).duration
-            tries = (traj.t_end - T2, traj.t_end - T2 / 2, traj.t_end)
+            tries: tuple[float, ...] = (traj.t_end - T2, traj.t_end - T2 / 2, traj.t_end)
             if not parts and np.any(v0 != 0.0):  # the arm still moves: continue from now
                 tries = (t,)
             for t_start in tries:
@@ -772,15 +783,6 @@ def _place_states(step: Step, p: str, stow_driving: bool = False) -> list[TaskSt
         return _ik_goal(ctx, _stow_pose(ctx), "stow")
 
     def pre_place_goal(ctx: TaskContext) -> dict[str, float] | str:
-        """The pre-place, with the torso already where the tuck after the release wants it
-        when the arm reaches the pre-place from there (less to do at the zone), else where it
-        is."""
-        torso = ctx.torso_joint
-        tuck_torso = ctx.robot.poses["tuck"].get(torso) if torso is not None else None
-        if tuck_torso is not None:
-            result = ctx.solve_ik(T_above_pre(ctx), torso=tuck_torso)
-            if result.success:
-                return {torso: tuck_torso, **ctx.chain_goal(result.q)}
         return _ik_goal(ctx, T_above_pre(ctx), "pre-place")
 
     return [
