@@ -196,44 +196,54 @@ def _arm_while_driving(ctx: TaskContext, t: float, traj, drive, arm_start, arm_e
                                            base_at=lambda tk: base_ref.sample(tk)[:3])
         return hit is None
 
-    q = q0
-    if arm_start is not None:
-        goal = arm_start(ctx)
-        if isinstance(goal, str):
+    def goal_of(goal_fn) -> dict[str, float] | None:
+        goal = None if goal_fn is None else goal_fn(ctx)
+        if isinstance(goal, str):  # left to the states after the drive
             ctx.note(t, f"arm while driving: {goal}")
-        else:
-            q1 = with_goal(q0, goal)
-            first = JointTrajectory.quintic(joints, q0, q1, v_max, a_max, t0=t, v0=v0, a0=a0)
-            if not clear(first):
-                traj = drive(first.t_end)
-                ctx.base_ref.set(traj)
+            return None
+        return goal
+
+    q = q0
+    goal = goal_of(arm_start)
+    if goal is not None:
+        q1 = with_goal(q0, goal)
+        first = JointTrajectory.quintic(joints, q0, q1, v_max, a_max, t0=t, v0=v0, a0=a0)
+        ok = clear(first)
+        if not ok:
+            traj = drive(first.t_end)
+            ctx.base_ref.set(traj)  # before its start it holds the start pose: the motion is
+            ok = clear(first)       # checked again with the base at rest
+            if ok:
                 ctx.note(t, f"the arm's first motion ({first.duration:.1f} s) would collide "
                             "while the base drives: the base waits for it")
+            else:
+                traj = drive(t)
+                ctx.base_ref.set(traj)
+                ctx.note(t, "the arm's first motion collides even with the base at rest: "
+                            "left out")
+        if ok:
             parts.append(first)
             q = q1
-    if arm_end is not None:
-        goal = arm_end(ctx)
-        if isinstance(goal, str):
-            ctx.note(t, f"arm while driving: {goal}")
+    goal = goal_of(arm_end)
+    if goal is not None:
+        q2 = with_goal(q, goal)
+        t_free = parts[-1].t_end if parts else t
+        T2 = JointTrajectory.quintic(joints, q, q2, v_max, a_max).duration
+        tries: tuple[float, ...] = (traj.t_end - T2, traj.t_end - T2 / 2, traj.t_end)
+        if not parts and np.any(v0 != 0.0):  # the arm still moves: continue from now
+            tries = (t,)
+        for t_start in tries:
+            last = JointTrajectory.quintic(joints, q, q2, v_max, a_max,
+                                           t0=max(t_start, t_free),
+                                           v0=None if parts else v0,
+                                           a0=None if parts else a0)
+            if clear(last):
+                parts.append(last)
+                ctx.note(t, f"the arm moves {traj.t_end - last.t0:.1f} s before the "
+                            "base arrives")
+                break
         else:
-            q2 = with_goal(q, goal)
-            t_free = parts[-1].t_end if parts else t
-            T2 = JointTrajectory.quintic(joints, q, q2, v_max, a_max).duration
-            tries: tuple[float, ...] = (traj.t_end - T2, traj.t_end - T2 / 2, traj.t_end)
-            if not parts and np.any(v0 != 0.0):  # the arm still moves: continue from now
-                tries = (t,)
-            for t_start in tries:
-                last = JointTrajectory.quintic(joints, q, q2, v_max, a_max,
-                                               t0=max(t_start, t_free),
-                                               v0=None if parts else v0,
-                                               a0=None if parts else a0)
-                if clear(last):
-                    parts.append(last)
-                    ctx.note(t, f"the arm moves {traj.t_end - last.t0:.1f} s before the "
-                                "base arrives")
-                    break
-            else:
-                ctx.note(t, "the arm's motion would collide while the base drives: it waits")
+            ctx.note(t, "the arm's motion would collide while the base drives: it waits")
     if parts:
         ctx.arm_ref.set(JointTrajectory.concatenate(parts))
     return traj
