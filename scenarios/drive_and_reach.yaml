@@ -43,6 +43,8 @@ control:
     level: velocity             # velocity | torque (inverse dynamics on the reduced model)
     ee_gain: 20.0               # [1/s] gripper pose task
     posture_weight: 0.01        # the arm's start pose as a regulariser: the base carries the rest
+    # collision_avoidance: true  # velocity dampers keep every link (and a held object) >=
+    #                           # collision_safety (0.01 m) off the world; see warehouse_pick.yaml
   rate_hz: 200                  # one QP per 5 ms tick; the joint and wheel loops run at 1 kHz
 
 sim:

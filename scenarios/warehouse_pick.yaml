@@ -82,6 +82,12 @@ control:
   #   tracking_weight: 1.0      # joint and base plans followed when the gripper has none
   #   velocity_scale: 1.0       # fraction of the joint, base and wheel speed limits used
   #   on_infeasible: raise      # raise (error naming the constraints) | slack (report event)
+  #   collision_avoidance: false  # true: velocity dampers keep every link and the held object
+  #                             # off the world (the robot + world + held-object collision model)
+  #   collision_gain: 5.0       # [1/s] a distance d shrinks at most at gain (d - safety)
+  #   collision_safety: 0.01    # [m] the distance the dampers keep, >= 0
+  #   collision_influence: 0.10 # [m] a pair's damper acts below this distance, > safety
+  #   collision_recovery_speed: 0.05  # [m/s] backing away when closer than safety, > 0
   base: kanayama                # pid | kanayama
   rate_hz: 200                  # trajectory streaming rate [1, 1000] Hz (joint loops run every
                                 # sim step)

@@ -92,10 +92,16 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
         gripper = GripperController(robot)
         gripper.set_command(gripper.gap(q0), gripper.limit)
     ee_ref = FrameReference()  # the gripper's task-space reference (whole-body control)
+    # With perception error the task's collision checks (and the whole-body QP's distance
+    # dampers) see its belief (objects where it last saw them, TaskContext.sync_collision),
+    # not the world's truth.
+    perceives = faults is not None and any(faults.spec.object_pose_sigma)
+    checker = CollisionChecker(robot, scenario.world() if perceives else world)
     controller = build_controller(robot, arm_ref, base_ref, gripper, arm=scenario.control.arm,
                                   base=scenario.control.base, gains=scenario.control.gains,
                                   rate_hz=scenario.control.rate_hz,
-                                  whole_body=scenario.control.whole_body, ee_ref=ee_ref)
+                                  whole_body=scenario.control.whole_body, ee_ref=ee_ref,
+                                  collision=checker)
     wheels = controller.wheel_loop if faults is not None else None
     conf = Configuration(robot, q0)  # the robot's FK at the latest measured state
     # The world's contacts see the true state: its own FK when the sensors are noisy.
@@ -104,15 +110,11 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
     sensors = faults if noisy else None
     env = SimulatedWorld(world, sim, env_conf, payload_listeners=[controller.arm],
                          faults=faults)
-    # With perception error the task's collision checks see its belief (objects where it last
-    # saw them, TaskContext.sync_collision), not the world's truth.
-    perceives = faults is not None and any(faults.spec.object_pose_sigma)
-    checker_world = scenario.world() if perceives else world
     ctx = TaskContext(robot=robot, scenario=scenario, env=env, grid=grid,
                       arm_joints=arm_joints, arm_ref=arm_ref, base_ref=base_ref,
                       gripper=gripper, rng=np.random.default_rng(scenario.sim.seed),
                       conf=conf, state=sim.state,
-                      collision=CollisionChecker(robot, checker_world), ee_ref=ee_ref)
+                      collision=checker, ee_ref=ee_ref)
     fsm = build_task(ctx)
     ctx.fsm = fsm
     log = RunLog(decimation=max(1, int(round(1.0 / (scenario.sim.log_rate_hz * sim_dt)))),

@@ -41,11 +41,11 @@ def test_rows_are_the_distance_rates(setup):
     for _ in range(60):
         conf = Configuration(robot, _near_shelf(robot, rng))
         G, h = limit.inequalities(conf, 0.005)
-        found = checker.link_clearances(conf, limit.links)
+        found = checker.link_clearances(conf, limit.links, ("world",))
         nu = rng.normal(size=conf.reduced.n) * 0.2
         dt = 1e-3  # GJK answers carry ~1e-6 m of noise: a smaller step drowns the rate in it
         q2 = pin.integrate(robot.model, conf.q, conf.S @ nu * dt)
-        after = checker.link_clearances(Configuration(robot, q2), limit.links)
+        after = checker.link_clearances(Configuration(robot, q2), limit.links, ("world",))
         for row, link in enumerate(limit.links):
             c = found[link]
             if h[row] >= INACTIVE:

@@ -440,10 +440,13 @@ class CollisionChecker:
         return not any(self._first_closer(lb, self._slices[kind], margin)
                        for kind in kinds if kind in self._slices)
 
-    def link_clearances(self, conf_or_q, links) -> dict[str, Clearance]:
-        """Each link's closest pair with the world (its shapes against every part; the held
-        object's against the world under the name ``"held <object>"``), for distance
-        constraints: link name -> :class:`Clearance` (the link first in the pair).
+    def link_clearances(self, conf_or_q, links, kinds: tuple[str, ...] = ("world", "grip")
+                        ) -> dict[str, Clearance]:
+        """Each link's closest pair with the world (its shapes against the parts of the given
+        kinds: ``"world"`` alone leaves the gripper's links free to touch the objects they
+        grasp; the held object's against the world under the name ``"held <object>"``, while
+        it is held), for distance constraints: link name -> :class:`Clearance` (the link
+        first in the pair).
 
         Raises:
             KeyError: A link without a collision shape.
@@ -452,7 +455,7 @@ class CollisionChecker:
             if not link.startswith("held ") and link not in self._link_pairs:
                 raise KeyError(f"link {link!r} has no collision shape; links with one: "
                                f"{', '.join(sorted(self._link_pairs))}")
-        lb = self._bounds(conf_or_q, ("world", "grip", "held"))
+        lb = self._bounds(conf_or_q, (*kinds, "held"))
         out = {}
         for link in links:
             if link.startswith("held "):
@@ -461,7 +464,9 @@ class CollisionChecker:
                 s = self._slices["held"]
                 out[link] = self._closest_of(lb, np.arange(s.start, s.stop))
             else:
-                out[link] = self._closest_of(lb, self._link_pairs[link])
+                c = self._closest_of(lb, self._link_pairs[link])
+                if np.isfinite(c.distance):
+                    out[link] = c
         return out
 
 

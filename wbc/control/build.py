@@ -101,7 +101,7 @@ def build_controller(robot: Robot, arm_ref, base_ref, gripper: GripperController
                      gains: Mapping[str, Any] | None = None,
                      rate_hz: float = 200.0,
                      whole_body: WholeBodyOptions | None = None,
-                     ee_ref=None) -> RobotController:
+                     ee_ref=None, collision=None) -> RobotController:
     """The robot's controllers over its references.
 
     Args:
@@ -118,6 +118,9 @@ def build_controller(robot: Robot, arm_ref, base_ref, gripper: GripperController
         whole_body: Options of ``arm="whole_body"`` (:class:`WholeBodyOptions`).
         ee_ref: The gripper's task-space reference under ``arm="whole_body"`` (a
             :class:`~wbc.references.FrameReference`); ignored by the other laws.
+        collision: The collision checker of the robot in its world, for the whole-body
+            QP's distance dampers (``whole_body.collision_avoidance``); ignored by the other
+            laws.
 
     Raises:
         InvalidInputError: An unknown law.
@@ -131,7 +134,8 @@ def build_controller(robot: Robot, arm_ref, base_ref, gripper: GripperController
                                   ki=ct.get("ki"), rate_hz=rate_hz)
     elif arm == "whole_body":
         options = dataclasses.replace(whole_body or WholeBodyOptions(), rate_hz=rate_hz)
-        wb = WholeBodyController(robot, arm_ref, base_ref, options, gains=gains)
+        wb = WholeBodyController(robot, arm_ref, base_ref, options, gains=gains,
+                                 collision=collision)
         wb.set_ee_reference(ee_ref)
         return RobotController(wb, None, gripper)
     elif arm == "pid":

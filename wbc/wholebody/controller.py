@@ -14,7 +14,9 @@ Velocity level (``level: velocity``). Every tick (``rate_hz``, one QP per contro
   ``tracking_weight`` and the controller follows the joint and base plans, with one they are
   regularisers;
 * joint-range centring (optional), and the limits: joint positions (velocity dampers), joint,
-  base and wheel speeds, base accelerations
+  base and wheel speeds, base accelerations, optionally the ZMP and (``collision_avoidance``)
+  the distances of the arm's links and the held object to the world (velocity dampers on
+  their closest pairs, :class:`~wbc.wholebody.limits.CollisionDistanceLimit`)
 
 gives nu = (v, omega, joint rates) over the base and the reference's joints (the gripper's
 fingers stay with the gripper controller). The base enters through its admissible directions S
@@ -49,6 +51,7 @@ from wbc.wholebody._joints import JointReader, joint_columns
 from wbc.wholebody.dynamics_qp import TorqueQP
 from wbc.wholebody.limits import (
     BaseAccelerationLimit,
+    CollisionDistanceLimit,
     JointPositionLimit,
     VelocityLimit,
     WheelSpeedLimit,
@@ -62,6 +65,20 @@ from wbc.wholebody.tasks.task import Task
 from wbc.wholebody.zmp import SupportPolygon, zmp_margin
 
 __all__ = ["WholeBodyController"]
+
+
+def _collision_limit(checker, o: WholeBodyOptions) -> CollisionDistanceLimit:
+    """The distance dampers of the options: every link with a collision shape (the base's
+    too: the QP moves it) and every object, whose row acts while it is held."""
+    if checker is None:
+        raise InvalidInputError("whole_body.collision_avoidance: the controller needs the "
+                                "collision model of the robot in its world (collision=...)")
+    model = checker.robot.model
+    shaped = {model.frames[g.parentFrame].name for g in checker.robot.geometry[1].geometryObjects}
+    links = tuple(f.name for f in model.frames if f.type == pin.FrameType.BODY and f.name in shaped)
+    held = tuple(f"held {name}" for name in sorted(checker.world.objects))
+    return CollisionDistanceLimit(checker, links + held, o.collision_gain, o.collision_safety,
+                                  o.collision_influence, o.collision_recovery_speed)
 
 
 class _IntegratedReference:
@@ -91,6 +108,11 @@ class WholeBodyController:
         ee_frame: The gripper frame of the pose task (default ``robot.end_effector``).
         gains: Overrides of the robot.yaml gains of the low-level loops
             (``computed_torque: {kp, kd, ki}``, ``wheel_velocity: {kp, ki}``).
+        collision: The collision checker of the robot in its world (keep it synced: objects,
+            grasp); required by ``collision_avoidance``.
+
+    Raises:
+        InvalidInputError: No mobile base, or ``collision_avoidance`` without a checker.
 
     Attributes:
         qp: The :class:`~wbc.wholebody.qp.VelocityQP` (its tasks, limits and events).
@@ -102,7 +124,7 @@ class WholeBodyController:
     """
 
     def __init__(self, robot: Robot, arm_ref, base_ref, options=None, *,
-                 ee_frame: str | None = None, gains=None):
+                 ee_frame: str | None = None, gains=None, collision=None):
         if robot.base is None:
             raise InvalidInputError(f"WholeBodyController: robot {robot.name!r} has no mobile "
                                     "base")
@@ -131,6 +153,8 @@ class WholeBodyController:
                   WheelSpeedLimit(robot, o.velocity_scale), BaseAccelerationLimit(robot)]
         if o.zmp:
             limits.append(ZMPLimit(robot, o.zmp_margin))
+        if o.collision_avoidance:
+            limits.append(_collision_limit(collision, o))
         self._polygon = (SupportPolygon(robot.base.support_polygon)
                          if robot.base.support_polygon else None)
         self._zmp_data = robot.model.createData()

@@ -48,6 +48,16 @@ class WholeBodyOptions:
         kp: Torque level: task-space stiffness [1/s^2] (damping kd = 2 sqrt(kp)).
         zmp: Keep the zero-moment point inside the support polygon (a QP constraint).
         zmp_margin: Distance the ZMP keeps from the polygon's edges with ``zmp`` [m].
+        collision_avoidance: Keep the arm's links, the gripper and the held object off the
+            world (robot + world + held object collision model): a velocity damper on each
+            link's closest pair (:class:`~wbc.wholebody.limits.CollisionDistanceLimit`).
+        collision_gain: The dampers' rate [1/s]: a distance d may shrink at most at
+            ``collision_gain (d - collision_safety)``.
+        collision_safety: The distance the dampers keep [m].
+        collision_influence: The distance below which a pair's damper acts [m]
+            (> collision_safety).
+        collision_recovery_speed: Largest speed asked of a link closer than the safety
+            distance, to back away [m/s] (> 0).
     """
 
     level: str = "velocity"
@@ -69,6 +79,11 @@ class WholeBodyOptions:
     kp: float = 400.0
     zmp: bool = False
     zmp_margin: float = 0.02
+    collision_avoidance: bool = False
+    collision_gain: float = 5.0
+    collision_safety: float = 0.01
+    collision_influence: float = 0.10
+    collision_recovery_speed: float = 0.05
 
     def __post_init__(self) -> None:
         if self.level not in LEVELS:
@@ -77,15 +92,18 @@ class WholeBodyOptions:
         if self.on_infeasible not in INFEASIBLE_MODES:
             raise InvalidInputError(f"whole_body.on_infeasible: expected one of "
                                     f"{', '.join(INFEASIBLE_MODES)}, got {self.on_infeasible!r}")
-        if not isinstance(self.zmp, bool):
-            raise InvalidInputError(f"whole_body.zmp: expected true or false, got {self.zmp!r}")
+        for flag in ("zmp", "collision_avoidance"):
+            if not isinstance(getattr(self, flag), bool):
+                raise InvalidInputError(f"whole_body.{flag}: expected true or false, got "
+                                        f"{getattr(self, flag)!r}")
         for f in fields(self):
-            if f.name in ("level", "on_infeasible", "zmp"):
+            if f.name in ("level", "on_infeasible", "zmp", "collision_avoidance"):
                 continue
             value = getattr(self, f.name)
             ok = (isinstance(value, (int, float, np.floating)) and not isinstance(value, bool)
                   and np.isfinite(value) and value >= 0)
-            if f.name in ("rate_hz", "kp", "velocity_scale", "joint_limit_gain"):
+            if f.name in ("rate_hz", "kp", "velocity_scale", "joint_limit_gain",
+                          "collision_gain", "collision_recovery_speed"):
                 ok = ok and value > 0
             if f.name == "velocity_scale":
                 ok = ok and value <= 1
@@ -94,6 +112,10 @@ class WholeBodyOptions:
                                         f"(> 0 for rates, gains and scales; scale <= 1), got "
                                         f"{value!r}")
             object.__setattr__(self, f.name, float(value))
+        if self.collision_influence <= self.collision_safety:
+            raise InvalidInputError(f"whole_body.collision_influence: expected more than "
+                                    f"collision_safety ({self.collision_safety} m), got "
+                                    f"{self.collision_influence} m")
 
     @classmethod
     def from_mapping(cls, raw: Mapping[str, Any] | None, where: str = "control.whole_body"

@@ -1,7 +1,8 @@
 """Collision avoidance as velocity dampers on the closest pairs (distance constraints).
 
 For each monitored link (and the held object), its closest pair with the world at distance d
-(:meth:`wbc.collision.CollisionChecker.link_clearances`), with p the link's closest point and n
+(:meth:`wbc.collision.CollisionChecker.link_clearances`; the gripper's links against the fixed
+world only: they may touch the object they grasp), with p the link's closest point and n
 the unit normal from the link toward the obstacle (coal's), the distance changes at
 
     d_dot = -n^T v_p,     v_p = (J_lin - [p - o]_x J_ang) S nu
@@ -81,7 +82,7 @@ class CollisionDistanceLimit(Limit):
         n_nu = conf.reduced.n
         G = np.zeros((len(self.links), n_nu))
         h = np.full(len(self.links), INACTIVE)
-        found = self.checker.link_clearances(conf, self.links)
+        found = self.checker.link_clearances(conf, self.links, ("world",))
         ee = self.checker.robot.end_effector
         for row, link in enumerate(self.links):
             c = found.get(link)
