@@ -100,8 +100,10 @@ def bench_queries(n: int = 2000, seed: int = 0) -> dict:
     return out
 
 
-def bench_demo() -> dict:
-    """The demo with the checker's methods and the report's clearance metric timed apart."""
+def bench_demo(repeat: int = 1) -> dict:
+    """The demo with the checker's methods and the report's clearance metric timed apart, and
+    without any check; ``repeat`` runs of each, alternating (the shared machine's load varies):
+    the fastest of each."""
     from wbc import metrics, scenario
     from wbc.collision import checker as checker_module
     from wbc.runner import run
@@ -129,22 +131,30 @@ def bench_demo() -> dict:
     originals = {name: getattr(cls, name) for name in names}
     original_metric = metrics.clearance
     s = scenario.load(DEMO)
-    for name, fn in originals.items():
-        setattr(cls, name, timed(fn, "checks"))
-    metrics.clearance = timed(original_metric, "metric")
-    try:
-        t0 = time.perf_counter()
-        result = run(s)
-        wall = time.perf_counter() - t0
-    finally:
+    walls, walls_without, costs = [], [], []
+    for _ in range(max(1, repeat)):
+        spent.update(checks=0.0, metric=0.0, calls=0, depth=0)
         for name, fn in originals.items():
-            setattr(cls, name, fn)
-        metrics.clearance = original_metric
+            setattr(cls, name, timed(fn, "checks"))
+        metrics.clearance = timed(original_metric, "metric")
+        try:
+            t0 = time.perf_counter()
+            result = run(s)
+            walls.append(time.perf_counter() - t0)
+        finally:
+            for name, fn in originals.items():
+                setattr(cls, name, fn)
+            metrics.clearance = original_metric
+        costs.append(dict(spent))
+        wall_without, sim_without = _run_without_checks(s)
+        walls_without.append(wall_without)
+    spent = min(costs, key=lambda c: c["checks"] + c["metric"])
+    wall, wall_without = min(walls), min(walls_without)
     frames = result.log
     planned = [text for _, text in result.context.events if "collides" in text]
-    wall_without = _run_without_checks(s)
     return {"success": result.report.success, "run_wall_s": wall,
-            "run_wall_no_checks_s": wall_without,
+            "run_wall_no_checks_s": wall_without, "repeat": max(1, repeat),
+            "sim_time_s": float(frames.t[-1]), "sim_time_no_checks_s": sim_without,
             "task_checks_s": spent["checks"], "checker_calls": spent["calls"],
             "clearance_metric_s": spent["metric"], "frames": len(frames),
             "min_clearance_m": result.report.metrics.get("min_clearance_m", {}),
@@ -156,8 +166,9 @@ class _NoTrace:
         return {}
 
 
-def _run_without_checks(s) -> float:
-    """Wall time [s] of the scenario run with no collision checker and no clearance metric."""
+def _run_without_checks(s) -> tuple[float, float]:
+    """(wall time [s], simulated time [s]) of the scenario run with no collision checker and
+    no clearance metric."""
     from wbc import metrics, runner
 
     original_checker, original_metric = runner.CollisionChecker, metrics.clearance
@@ -165,8 +176,8 @@ def _run_without_checks(s) -> float:
     metrics.clearance = lambda robot, world, log: _NoTrace()
     try:
         t0 = time.perf_counter()
-        runner.run(s)
-        return time.perf_counter() - t0
+        result = runner.run(s)
+        return time.perf_counter() - t0, float(result.log.t[-1])
     finally:
         runner.CollisionChecker, metrics.clearance = original_checker, original_metric
 
@@ -180,6 +191,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="seed of the configurations")
     parser.add_argument("--demo", action="store_true",
                         help="also run the demo with the checks timed (about a minute)")
+    parser.add_argument("--repeat", type=int, default=1,
+                        help="--demo: runs with and without the checks, alternating (default 1)")
     parser.add_argument("--json", type=Path, default=None, help="write the results to this file")
     args = parser.parse_args(argv)
     if args.n < 1:
@@ -196,13 +209,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{name:30s} {q['median_us']:11.1f} {q['median_cpu_us']:9.1f} {q['mean_us']:10.1f} "
               f"{q['per_second']:11.0f}")
     if args.demo:
-        demo = bench_demo()
+        demo = bench_demo(args.repeat)
         data["demo"] = demo
         print(f"demo: {'success' if demo['success'] else 'FAILED'}, run {demo['run_wall_s']:.1f} s "
               f"wall; the task's checks {demo['task_checks_s']:.2f} s ({demo['checker_calls']} "
               f"calls), the report's clearance metric {demo['clearance_metric_s']:.2f} s over "
-              f"{demo['frames']} frames; without any check the run takes "
-              f"{demo['run_wall_no_checks_s']:.1f} s")
+              f"{demo['frames']} frames ({demo['sim_time_s']:.1f} s simulated); without any "
+              f"check the run takes {demo['run_wall_no_checks_s']:.1f} s "
+              f"({demo['sim_time_no_checks_s']:.1f} s simulated); fastest of {demo['repeat']}")
     if args.json is not None:
         write_json(args.json, data)
     return 0
