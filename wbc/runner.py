@@ -241,8 +241,9 @@ def _record(log: RunLog, ctx: TaskContext, fsm: StateMachine, state, tau, state_
     channels = {"q_ref": np.asarray(q_ref), "v_ref": np.asarray(v_ref),
                 "a_ref": np.asarray(a_ref), "base_ref": np.array([x, y, yaw, v_b, w_b]),
                 "wheel_speed": wheels, "held": np.array([0.0 if ctx.held is None else 1.0]),
+                # the held object's index in meta["objects"] (the logged ones), -1: none
                 "held_index": np.array([-1.0 if ctx.held is None
-                                        else float(sorted(ctx.world.objects).index(ctx.held))]),
+                                        else float(log.meta["objects"].index(ctx.held))]),
                 "state_index": np.array([-1.0 if fsm.current is None
                                          else float(state_index.get(fsm.current, -1))]),
                 "gripper_force": np.array([ctx.gripper.squeeze_force() if ctx.gripper else 0.0])}

@@ -130,8 +130,9 @@ def test_an_arm_that_cannot_reach_its_goal_fails_naming_the_joint():
     assert "stayed 0.310 rad | m from its goal (worst: shoulder_lift_joint" in ctx.reason
 
 
-def test_a_blocked_approach_tries_other_base_placements_then_fails_naming_the_part():
-    ctx = Ctx(targets={}, notes=[], placement_shift=0.0, placement_tries=0, task_space=False,
+def test_a_blocked_approach_tries_other_base_placements_and_directions_then_fails_naming_it():
+    ctx = Ctx(targets={}, notes=[], placement_shift=0.0, placement_tries=0, approach_yaw=0.0,
+              task_space=False,
               robot=SimpleNamespace(end_effector="gripper_link"),
               T_world=lambda frame: pin.SE3.Identity())
     blocked = ("no collision-free straight motion to the grasp pose: shelf_a board@0.82 blocks "
@@ -139,13 +140,16 @@ def test_a_blocked_approach_tries_other_base_placements_then_fails_naming_the_pa
     ctx.straight_motion = lambda t, T, speed, label: blocked
     state = pp.MoveStraight("pick/approach", {"replace": "pick/plan_base"},
                             lambda ctx: pin.SE3.Identity(), "grasp", replace_base=True)
-    events, shifts = [], []
-    for _ in range(len(pp.PLACEMENT_SHIFTS) + 1):
+    events, tried = [], []
+    for _ in range(len(pp.REPLACEMENTS) + 1):
         state.enter(ctx, 0.0)
         events.append(state.update(ctx, 0.0))
-        shifts.append(ctx.placement_shift)
-    assert events == ["replace"] * len(pp.PLACEMENT_SHIFTS) + ["fail"]
-    assert shifts[:-1] == list(pp.PLACEMENT_SHIFTS)
+        tried.append((ctx.placement_shift, ctx.approach_yaw))
+    assert events == ["replace"] * len(pp.REPLACEMENTS) + ["fail"]
+    # first the base shifted along the shelf, then the approach turned either way
+    assert tried[:-1] == [(s, 0.0) for s in pp.PLACEMENT_SHIFTS] + [
+        (0.0, a) for a in pp.APPROACH_YAWS]
+    assert any("approaching turned" in text for text in ctx.notes)
     assert "shelf_a board@0.82 blocks the gripper_link" in ctx.reason
     # an unreachable (not blocked) target is not re-placed
     ctx.placement_tries = 0

@@ -186,6 +186,7 @@ class TaskContext:
     inflation_extra: float = 0.0
     placement_shift: float = 0.0  # [m] of a pick's base along the shelf's face (replacements)
     placement_tries: int = 0
+    approach_yaw: float = 0.0  # [rad] a pick's approach turned from the shelf's normal
     _grid_inflated: OccupancyGrid | None = None
     _inflated_for: float | None = None
 

@@ -34,7 +34,9 @@ their own rates. Failures go to a recovery where one makes sense:
   the object was in the gripper;
 * a part of the world blocks a pick's pre-grasp or approach (every IK answer collides, or the
   straight motion does) -> another base placement, shifted along the shelf's face
-  (``PLACEMENT_SHIFTS``), then FAILED naming the blocking part;
+  (``PLACEMENT_SHIFTS``), then another approach direction, turned about the vertical within
+  the shelf's opening (``APPROACH_YAWS``, the base on the turned line through the object),
+  then FAILED naming the blocking part;
 
 and otherwise to FAILED with the reason (an unreachable object, a slip, no path...).
 
@@ -87,6 +89,10 @@ REGRASP_TRIES = 2
 INFLATION_STEP = 0.05  # [m] extra inflation per replan
 PLACEMENT_SHIFTS = (0.10, -0.10)  # [m] along a shelf's face: other base placements of a pick
 # whose approach a part of the world blocks (the extended arm stays outside the shelf)
+APPROACH_YAWS = (0.35, -0.35)  # [rad] then other approach directions, turned from the normal
+# (the gripper comes in obliquely through the opening, the base on the turned line)
+REPLACEMENTS = tuple((shift, 0.0) for shift in PLACEMENT_SHIFTS) \
+    + tuple((0.0, yaw) for yaw in APPROACH_YAWS)  # (shift [m], approach yaw [rad]), in order
 
 
 # ==================================================================== states
@@ -344,19 +350,22 @@ class ArmMotion(TaskState):
     def update(self, ctx: TaskContext, t: float) -> str | None:
         """Event ``"done"`` once the reference ended and the arm is within MOTION_TOLERANCE
         [rad]; if planning failed: ``"retry"`` (a new IK seed), ``"replace"`` (a part of the
-        world blocks the motion: another base placement, ``PLACEMENT_SHIFTS``) or ``"fail"``."""
+        world blocks the motion: another base placement or approach, ``REPLACEMENTS``) or
+        ``"fail"``."""
         if self.problem is not None:
             if self.retry_ik and self.tries < IK_TRIES:
                 self.tries += 1
                 ctx.note(t, f"{self.name}: {self.problem}; retrying with a new IK seed")
                 return "retry"
             if (self.replace_base and "blocks the" in self.problem
-                    and ctx.placement_tries < len(PLACEMENT_SHIFTS)):
-                ctx.placement_shift = PLACEMENT_SHIFTS[ctx.placement_tries]
+                    and ctx.placement_tries < len(REPLACEMENTS)):
+                ctx.placement_shift, ctx.approach_yaw = REPLACEMENTS[ctx.placement_tries]
                 ctx.placement_tries += 1
                 self.tries = 0
-                ctx.note(t, f"{self.name}: {self.problem}; moving the base "
-                            f"{ctx.placement_shift:+.2f} m along the shelf")
+                ctx.note(t, f"{self.name}: {self.problem}; " + (
+                    f"moving the base {ctx.placement_shift:+.2f} m along the shelf"
+                    if ctx.approach_yaw == 0.0 else
+                    f"approaching turned {ctx.approach_yaw:+.2f} rad from the shelf's normal"))
                 return "replace"
             return ctx.fail(f"{self.name}: {self.problem}")
         if t < ctx.arm_ref.t_end + SETTLE_TIME:
@@ -538,6 +547,7 @@ class Grasp(TaskState):
                             f"scenario's control.grasp_effort)")
         ctx.env.attach(self.obj_name)
         ctx.placement_shift, ctx.placement_tries = 0.0, 0  # the next pick starts in line
+        ctx.approach_yaw = 0.0
         ctx.note(t, f"grasped {self.obj_name!r}: friction {check.friction_force:.1f} N for "
                     f"{check.required_force:.1f} N needed")
         return "grasped"
@@ -648,8 +658,9 @@ def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = Fals
 
     def approach_dir(ctx: TaskContext) -> np.ndarray:
         shelf = shelf_of(ctx)
-        if shelf is not None:
-            return -np.array([np.cos(shelf.yaw), np.sin(shelf.yaw)])
+        if shelf is not None:  # into the shelf, turned by the approach yaw of a replacement
+            a = shelf.yaw + np.pi + ctx.approach_yaw
+            return np.array([np.cos(a), np.sin(a)])
         p_obj = ctx.object_pose(name).translation[:2]
         d = p_obj - ctx.base_pose()[:2]
         return d / np.linalg.norm(d)
@@ -660,7 +671,8 @@ def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = Fals
         shelf = shelf_of(ctx)
         clearance = ctx.inflation + STANDOFF_CLEARANCE
         if shelf is not None:
-            pose = targets.shelf_standoff(shelf, obj, ctx.manipulation.reach_distance, clearance)
+            pose = targets.shelf_standoff(shelf, obj, ctx.manipulation.reach_distance, clearance,
+                                          ctx.approach_yaw)
             along = np.array([-np.sin(shelf.yaw), np.cos(shelf.yaw)])  # the shelf's local +y
             pose[:2] += ctx.placement_shift * along
             return pose

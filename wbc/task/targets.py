@@ -41,21 +41,24 @@ def lifted(T_world_frame: pin.SE3, dz: float) -> pin.SE3:
     return pin.SE3(T_world_frame.rotation, T_world_frame.translation + np.array([0.0, 0.0, dz]))
 
 
-def shelf_standoff(shelf: Shelf, obj: WorldObject, reach: float, clearance: float
-                   ) -> np.ndarray:
-    """Base pose in front of a shelf's open side, facing it, in line with the object.
+def shelf_standoff(shelf: Shelf, obj: WorldObject, reach: float, clearance: float,
+                   yaw: float = 0.0) -> np.ndarray:
+    """Base pose in front of a shelf's open side, facing the object.
 
-    The base stands on the outward normal n of the shelf's open side through the object, at a
-    horizontal distance ``reach`` [m] from the object, but never closer to the shelf's front face
-    than ``clearance`` [m] (footprint radius + margin).
+    The base stands on the outward normal n of the shelf's open side through the object (turned
+    by ``yaw`` [rad] about the vertical for an oblique approach), at a horizontal distance
+    ``reach`` [m] from the object, but never closer to the shelf's front face than
+    ``clearance`` [m] (footprint radius + margin).
     """
     n = np.array([np.cos(shelf.yaw), np.sin(shelf.yaw)])
     p_obj = obj.T_world_object.translation[:2]
     front = np.asarray(shelf.center_xy) + n * 0.5 * shelf.size[0]
     depth_in = float(np.dot(front - p_obj, n))  # how far the object sits behind the front face
-    distance = max(reach, depth_in + clearance)
-    p_base = p_obj + n * distance
-    return np.array([p_base[0], p_base[1], np.arctan2(-n[1], -n[0])])
+    c, s = np.cos(yaw), np.sin(yaw)
+    ray = np.array([c * n[0] - s * n[1], s * n[0] + c * n[1]])
+    distance = max(reach, (depth_in + clearance) / max(c, 1e-3))
+    p_base = p_obj + ray * distance
+    return np.array([p_base[0], p_base[1], np.arctan2(-ray[1], -ray[0])])
 
 
 def zone_standoff(zone: DropZone, grid_inflated: OccupancyGrid, p_world_from: np.ndarray,
