@@ -16,7 +16,8 @@ straight lines with a quintic time scaling (:class:`MoveStraight`). Under whole-
 (``control.arm: whole_body``) they are task-space paths the QP tracks, and the arm moves while
 the base drives (:class:`PlanBase`'s ``arm_start`` / ``arm_end``): the torso and the pre-grasp
 arrive with the base, a pick followed by a place has no stow state (the drive to the zone
-starts with it) and the pre-place arrives with the base. A pick on the move
+starts with it) and the pre-place arrives with the base, the torso lowered as far toward the
+tuck's height as the pre-place allows. A pick on the move
 (``pick: {object, on_the_move: {speed, past}}``, :mod:`wbc.task.on_the_move`) is
 
     pick:  raise_torso -> pre_grasp -> pass -> approach -> grasp -> lift -> retreat
@@ -87,6 +88,7 @@ IK_TRIES = 3
 REPLAN_TRIES = 2
 REGRASP_TRIES = 2
 INFLATION_STEP = 0.05  # [m] extra inflation per replan
+TORSO_STEP = 0.05  # [m] between the torso heights a pre-place while driving tries
 PLACEMENT_SHIFTS = (0.10, -0.10)  # [m] along a shelf's face: other base placements of a pick
 # whose approach a part of the world blocks (the extended arm stays outside the shelf)
 APPROACH_YAWS = (0.35, -0.35)  # [rad] then other approach directions, turned from the normal
@@ -805,6 +807,15 @@ def _place_states(step: Step, p: str, stow_driving: bool = False) -> list[TaskSt
         return _ik_goal(ctx, _stow_pose(ctx), "stow")
 
     def pre_place_goal(ctx: TaskContext) -> dict[str, float] | str:
+        """The pre-place with the torso as low as it allows, from the tuck's height up in
+        TORSO_STEP steps to where it is (less left for the tuck after the release)."""
+        torso = ctx.torso_joint
+        if torso is not None and torso in ctx.robot.poses.get("tuck", {}):
+            now = float(ctx.arm_ref.q_final[ctx.arm_joints.index(torso)])
+            for h in np.arange(ctx.robot.poses["tuck"][torso], now, TORSO_STEP):
+                result = ctx.solve_ik(T_above_pre(ctx), torso=float(h))
+                if result.success:
+                    return {torso: float(h), **ctx.chain_goal(result.q)}
         return _ik_goal(ctx, T_above_pre(ctx), "pre-place")
 
     return [
