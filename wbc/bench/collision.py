@@ -169,17 +169,15 @@ class _NoTrace:
 def _run_without_checks(s) -> tuple[float, float]:
     """(wall time [s], simulated time [s]) of the scenario run with no collision checker and
     no clearance metric."""
+    from unittest import mock
+
     from wbc import metrics, runner
 
-    original_checker, original_metric = runner.CollisionChecker, metrics.clearance
-    runner.CollisionChecker = lambda robot, world: None
-    metrics.clearance = lambda robot, world, log: _NoTrace()
-    try:
+    with (mock.patch.object(runner, "CollisionChecker", lambda robot, world: None),
+          mock.patch.object(metrics, "clearance", lambda robot, world, log: _NoTrace())):
         t0 = time.perf_counter()
         result = runner.run(s)
         return time.perf_counter() - t0, float(result.log.t[-1])
-    finally:
-        runner.CollisionChecker, metrics.clearance = original_checker, original_metric
 
 
 def main(argv: list[str] | None = None) -> int:
