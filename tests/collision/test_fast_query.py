@@ -128,3 +128,13 @@ def test_objects_moved_in_place_are_where_the_world_says(robot):
     assert checker.sync()
     _check(checker, robot, q, rng, "moved")
     assert checker.clearances(conf)["grip"].pair[1] == "o1"
+
+
+def test_a_wrong_q_is_refused_naming_what_was_expected(robot):
+    from wbc.errors import InvalidInputError
+
+    checker = CollisionChecker(robot, load(DEMO).world())
+    with pytest.raises(InvalidInputError, match="q must be"):
+        checker.clearance(np.zeros(3))
+    with pytest.raises(InvalidInputError, match="finite"):
+        checker.is_clear(np.full(robot.model.nq, np.nan))

@@ -55,6 +55,7 @@ import pinocchio as pin
 from wbc.collision.allowed_pairs import adjacent
 from wbc.collision.world_parts import WorldPart, object_shape, world_parts
 from wbc.configuration import Configuration
+from wbc.errors import InvalidInputError
 from wbc.robot import Robot
 from wbc.world import World
 
@@ -331,15 +332,16 @@ class CollisionChecker:
         return {kind: s.stop - s.start for kind, s in self._slices.items()
                 if kind != "held" or self.held is not None}
 
-    def _conf(self, conf_or_q) -> Configuration:
-        if isinstance(conf_or_q, Configuration):
-            return conf_or_q
-        return Configuration(self.robot, conf_or_q)
-
     def _bounds(self, conf_or_q, kinds) -> np.ndarray:
         """Place the shapes at the configuration; the lower bound of every pair of the given
         kinds (module docstring), +inf for the other pairs."""
-        q = conf_or_q.q if isinstance(conf_or_q, Configuration) else conf_or_q
+        if isinstance(conf_or_q, Configuration):
+            q = conf_or_q.q
+        else:
+            q = np.asarray(conf_or_q, dtype=float)
+            if q.shape != (self._nq,) or not np.all(np.isfinite(q)):
+                raise InvalidInputError(f"CollisionChecker: q must be {self._nq} finite numbers "
+                                        f"(the full model's configuration), got shape {q.shape}")
         qc = self._q_centre
         qc[:self._nq] = q
         model, data = self._centre_model, self._centre_data
