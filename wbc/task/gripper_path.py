@@ -32,7 +32,10 @@ class FollowGripperPath(TaskState):
         self.path: GripperPath | None = None
 
     def enter(self, ctx, t: float) -> None:
-        """Build the path from the gripper's pose now and hand it to the controller."""
+        """Build the path from the gripper's pose now and hand it to the controller (the
+        collision model first brought up to date: the whole-body QP's distance dampers see
+        the grasp and the objects where they are now)."""
+        ctx.sync_collision()
         T0 = ctx.conf.frame_placement(ctx.robot.end_effector)
         yaw = float(ctx.conf.base_pose()[2])
         c, s = np.cos(yaw), np.sin(yaw)
