@@ -90,7 +90,7 @@ import pinocchio as pin
 from wbc import checks
 from wbc._linalg import cholesky, cholesky_solve
 from wbc.errors import InvalidInputError, SimulationDiverged
-from wbc.kinematics import ReducedCoordinates, integrate
+from wbc.kinematics import ReducedCoordinates, _base_arc
 from wbc.payload import PayloadMixin
 from wbc.robot import BASE_JOINT, Robot
 from wbc.state import State
@@ -361,6 +361,11 @@ class Simulator(PayloadMixin):
                                  float(self.options.hard_stops)])
         self._payload_original: dict[int, pin.Inertia] = {}
         self._zero_v = np.zeros(nv)
+        self._nv_shape = (nv,)
+        self._n = n
+        self._dt = self.options.dt
+        self._base_iq, self._base_iv = (robot.base_indices if robot.base is not None
+                                        else (-1, -1))
         self.reset(q, v, t)
 
     # ----------------------------------------------------------------- state
@@ -450,30 +455,37 @@ class Simulator(PayloadMixin):
             SimulationDiverged: NaN/inf in the command or the state, or a rate beyond
                 ``options.max_speed``. The state is left at the last good step.
         """
-        model, data, q, v = self.model, self.data, self._q, self._v
+        model, data, q = self.model, self.data, self._q
         if type(tau) is not np.ndarray or tau.dtype != np.float64:
             try:
                 tau = np.asarray(tau, dtype=float)
             except (TypeError, ValueError):
                 raise InvalidInputError(f"Simulator.step: tau must be {model.nv} numbers, got "
                                         f"{type(tau).__name__}") from None
-        if tau.shape != (model.nv,):
+        if tau.shape != self._nv_shape:
             raise InvalidInputError(f"Simulator.step: tau must have shape ({model.nv},), got "
                                     f"{tau.shape}")
         M = pin.crba(model, data, q, _LOCAL)
-        h = pin.rnea(model, data, q, v, self._zero_v)  # h(q, v) = RNEA at zero acceleration
+        h = pin.rnea(model, data, q, self._v, self._zero_v)  # h(q, v): RNEA at zero acceleration
         out = np.empty(self._state_buf.shape[0])  # (nu, v) after the step
         status, index = _step_kernel(M, h, tau, self._state_buf, q, out, self._nv_buf,
                                      self._n_buf, self._nn_buf, self._rows, self._vals,
                                      self._cnt, self._lim_idx, self._lim_val, self._params)
         if status > _STATUS_OK:
             self._diverged(status, index, tau)
-        q_new = integrate(self.robot, q, self._v_step, 1.0)  # the base along its exact arc
+        # q (+) v_step: wbc.kinematics.integrate (the base along its exact arc), its two parts
+        # called directly with the base's indices cached
+        v_step = self._v_step
+        q_new = pin.integrate(model, q, v_step)
+        if self._base_iq >= 0:
+            _base_arc(q, v_step, 1.0, self._base_iq, self._base_iv, q_new)
         if status == _STATUS_STOP_HIT:  # a hard stop was hit: clamp those joints onto their limits
             _clamp_hits(q_new, self._lim_idx, self._lim_val)
-        self._set_state(q_new, out)
+        n = self._n
+        self._q, self._state_buf = q_new, out
+        self._nu, self._v = out[:n], out[n:]
         self._k += 1
-        self._state = State(self._t0 + self._k * self.options.dt, q_new, self._v)
+        self._state = State(self._t0 + self._k * self._dt, q_new, self._v)
         return self._state
 
     def _set_state(self, q: np.ndarray, nu_v: np.ndarray) -> None:
