@@ -51,6 +51,25 @@ def test_a_pool_sweep_writes_every_run_and_each_replays_alone(short_scenario, tm
         sweep(definition(short_scenario, 4), out, resume=True)
 
 
+def test_the_local_warm_up_loads_the_kernels_the_workers_inherit(short_scenario, tmp_path):
+    # A fresh process: nothing compiled or loaded; after warm_up the simulator's and the
+    # controllers' kernels are (a forked worker inherits them), and nothing was recorded.
+    code = f"""
+from wbc.sweep import RunSpec, warm_up
+from wbc.sim import simulator
+from wbc.control import computed_torque, wheel_velocity
+kernels = [simulator._step_kernel, computed_torque._commanded_acceleration,
+           wheel_velocity._pi_kernel]
+assert not any(k.signatures for k in kernels)
+assert warm_up(RunSpec({str(short_scenario)!r}, 0, 7, ())) > 0
+assert all(k.signatures for k in kernels), [k.__name__ for k in kernels if not k.signatures]
+"""
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=tmp_path, timeout=300)
+    summary = sweep(definition(short_scenario, 2), tmp_path / "s", workers=1)
+    assert summary["invocation"]["warm_up_s"] > 0
+    assert sorted(r["index"] for r in read_runs(tmp_path / "s" / "runs.jsonl")) == [0, 1]
+
+
 def test_failed_runs_are_printed_with_their_replay_command(short_scenario, tmp_path, capsys):
     code = wbc_main(["sweep", str(short_scenario), "--n", "2", "--out", str(tmp_path / "s"),
                      "--set", "sim.time_limit=0.3", "--quiet"])

@@ -302,6 +302,10 @@ class Simulator(PayloadMixin):
     """
 
     _state: State | None  # the current state; None after a reset until first read
+    _q: np.ndarray  # configuration (nq,)
+    _state_buf: np.ndarray  # (nu, v) stacked; _nu and _v are views of it
+    _nu: np.ndarray
+    _v: np.ndarray
 
     def __init__(self, robot: Robot, q: np.ndarray | None = None, v: np.ndarray | None = None,
                  options: SimOptions | None = None, t: float = 0.0):
