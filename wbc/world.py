@@ -243,6 +243,19 @@ class World:
     objects: dict[str, WorldObject] = field(default_factory=dict)
     zones: dict[str, DropZone] = field(default_factory=dict)
     _cells: dict | None = field(default=None, init=False, repr=False, compare=False)
+    _revision: int = field(default=0, init=False, repr=False, compare=False)
+    _moved: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    # ------------------------------------------------------------------ what moved
+    @property
+    def revision(self) -> int:
+        """A counter of :meth:`set_object_pose` calls (see :meth:`moved_since`)."""
+        return self._revision
+
+    def moved_since(self, revision: int) -> list[str]:
+        """The objects moved after ``revision`` (a past :attr:`revision`): a reader of the
+        world (a collision scene) updates only these, whatever the world holds."""
+        return [name for name, r in self._moved.items() if r > revision]
 
     # ------------------------------------------------------------------ object index
     def _cell(self, p_world: np.ndarray) -> tuple[int, int]:
@@ -322,6 +335,8 @@ class World:
                 self._cells[old].discard(name)
                 self._cells.setdefault(new, set()).add(name)
         self.objects[name] = replace(self.objects[name], T_world_object=T_world_object)
+        self._revision += 1
+        self._moved[name] = self._revision
 
     def zone_of(self, name: str) -> str | None:
         """The drop zone that holds the object (:meth:`DropZone.holds`: footprint inside the

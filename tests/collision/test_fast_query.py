@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 import wbc
-from wbc.collision import KINDS, CollisionChecker
+from wbc.collision import CollisionChecker
 from wbc.configuration import Configuration
 from wbc.scenario import load
 from wbc.scenarios import __file__ as _scenarios
@@ -50,49 +50,59 @@ def _random_world(rng) -> World:
                  shelves=shelves, objects=objects, zones=zones)
 
 
-def _brute_force(checker: CollisionChecker, conf: Configuration):
-    """Every pair's distance on a fresh GeometryData (no warm start shared with the checker):
-    pair index -> distance."""
-    data = pin.GeometryData(checker._geom)
-    pin.updateGeometryPlacements(checker.robot.model, conf.data, checker._geom, data)
-    return np.array([pin.computeDistance(checker._geom, data, k).min_distance
-                     for k in range(len(checker._pair_names))])
+def _brute_force(ref: CollisionChecker, conf: Configuration):
+    """Every pair's distance of a checker whose scene holds every part, on a fresh
+    GeometryData (no warm start shared with it): pair index -> distance."""
+    ref.clearance(conf)  # places its scene: every part of the world
+    assert ref._scene_all
+    data = pin.GeometryData(ref._geom)
+    pin.updateGeometryPlacements(ref.robot.model, conf.data, ref._geom, data)
+    return np.array([pin.computeDistance(ref._geom, data, k).min_distance
+                     for k in range(len(ref._pair_names))])
 
 
-def _assert_same(checker, got, d_all, pairs, what):
-    """``got`` is the brute-force minimum of ``pairs``: the same distance, and the same pair
-    unless another is within the GJK tolerance of it."""
+def _assert_same(ref, got, d_all, pairs, what):
+    """``got`` is the brute-force minimum of ``pairs`` (of ``ref``): the same distance, and the
+    same pair unless another is within the GJK tolerance of it."""
     d = d_all[pairs]
     k = int(np.argmin(d))
     assert got.distance == pytest.approx(d[k], abs=GJK), what
-    ties = {checker._pair_names[p] for p, dp in zip(pairs, d, strict=True) if dp <= d[k] + GJK}
+    ties = {ref._pair_names[p] for p, dp in zip(pairs, d, strict=True) if dp <= d[k] + GJK}
     assert got.pair in ties, (what, got.pair, ties)
 
 
-def _check(checker, robot, q, rng, what):
+def _full(robot, world):
+    """The reference: a checker whose scene is the whole world."""
+    return CollisionChecker(robot, world, scene_margin=np.inf)
+
+
+def _check(checker, ref, robot, q, rng, what):
     conf = Configuration(robot, q)
-    d_all = _brute_force(checker, conf)
+    d_all = _brute_force(ref, conf)
+    names, kinds = ref._pair_names, ref._kind_of
     for kind, c in checker.clearances(conf).items():
-        s = checker._slices[kind]
-        _assert_same(checker, c, d_all, np.arange(s.start, s.stop), f"{what} {kind}")
-    present = [k for k in KINDS if k in checker.n_pairs and checker.n_pairs[k]]
-    every = np.concatenate([np.arange(checker._slices[k].start, checker._slices[k].stop)
-                            for k in present])
-    _assert_same(checker, checker.clearance(conf), d_all, every, f"{what} all")
+        pairs = np.array([k for k in range(len(names)) if kinds[k] == kind])
+        _assert_same(ref, c, d_all, pairs, f"{what} {kind}")
+    every = np.arange(len(names))
+    _assert_same(ref, checker.clearance(conf), d_all, every, f"{what} all")
     for margin in (0.0, 0.01, float(rng.uniform(0.0, 0.2))):
-        assert checker.is_clear(conf, margin) == bool(d_all[every].min() >= margin), what
+        assert checker.is_clear(conf, margin) == bool(d_all.min() >= margin), what
     links = ["gripper_link", "elbow_flex_link", "base_link"]
     found = checker.link_clearances(conf, links)
-    names = checker._pair_names
+    near = checker.link_clearances(conf, links, max_distance=0.3)
     for link in links:
-        pairs = np.array([k for k in range(checker._n_world)
-                          if names[k][0] == link and checker._kind_of[k] != "held"])
-        _assert_same(checker, found[link], d_all, pairs, f"{what} link {link}")
+        pairs = np.array([k for k in range(ref._n_world)
+                          if names[k][0] == link and kinds[k] != "held"])
+        _assert_same(ref, found[link], d_all, pairs, f"{what} link {link}")
+        if d_all[pairs].min() <= 0.3 - GJK:
+            _assert_same(ref, near[link], d_all, pairs, f"{what} link {link} within 0.3 m")
+        elif d_all[pairs].min() > 0.3 + GJK:
+            assert link not in near, what
 
 
 def test_the_demo_world_many_configurations(robot):
     world = load(DEMO).world()
-    checker = CollisionChecker(robot, world)
+    checker, ref = CollisionChecker(robot, world), _full(robot, world)
     shelf = world.shelves["shelf_a"]
     rng = np.random.default_rng(7)
     for i in range(150):
@@ -100,33 +110,37 @@ def test_the_demo_world_many_configurations(robot):
         q = robot.with_base_pose(q, shelf.center_xy[0] + rng.uniform(-0.3, 0.3),
                                  shelf.center_xy[1] - rng.uniform(0.5, 0.9),
                                  np.pi / 2 + rng.uniform(-0.5, 0.5))
-        _check(checker, robot, q, rng, f"demo {i}")
+        _check(checker, ref, robot, q, rng, f"demo {i}")
 
 
 def test_random_worlds_holding_and_not(robot):
     rng = np.random.default_rng(11)
     for w in range(6):
         world = _random_world(rng)
-        checker = CollisionChecker(robot, world)
+        checker, ref = CollisionChecker(robot, world), _full(robot, world)
         for i in range(25):
             q = robot.with_base_pose(robot.random_configuration(rng), *rng.uniform(-0.3, 0.3, 2),
                                      rng.uniform(-np.pi, np.pi))
             if i == 12:  # hold o0 where it is relative to the gripper now
                 checker.attach_at("o0", Configuration(robot, q))
-                assert checker.n_pairs["held"] > 0
-            _check(checker, robot, q, rng, f"world {w} conf {i}")
+                ref.attach_at("o0", Configuration(robot, q))
+                assert ref.n_pairs["held"] > 0
+            _check(checker, ref, robot, q, rng, f"world {w} conf {i}")
 
 
 def test_objects_moved_in_place_are_where_the_world_says(robot):
     rng = np.random.default_rng(3)
     world = _random_world(rng)
-    checker = CollisionChecker(robot, world)
+    checker, ref = CollisionChecker(robot, world), _full(robot, world)
     q = robot.with_base_pose(robot.pose("ready"), 0.0, 0.0, 0.0)
     conf = Configuration(robot, q)
+    checker.clearance(conf)
+    ref.clearance(conf)
     T_world_gripper = conf.frame_placement("gripper_link")
     world.set_object_pose("o1", T_world_gripper * pin.SE3(np.eye(3), np.array([0.3, 0, 0])))
     assert checker.sync()
-    _check(checker, robot, q, rng, "moved")
+    assert ref.sync()
+    _check(checker, ref, robot, q, rng, "moved")
     assert checker.clearances(conf)["grip"].pair[1] == "o1"
 
 
@@ -138,3 +152,29 @@ def test_a_wrong_q_is_refused_naming_what_was_expected(robot):
         checker.clearance(np.zeros(3))
     with pytest.raises(InvalidInputError, match="finite"):
         checker.is_clear(np.full(robot.model.nq, np.nan))
+
+
+def test_a_big_world_costs_what_is_near(robot):
+    """A hall of 2,000 stored boxes: along a drive through it the local scene holds a small
+    part of the world, and every answer is still the whole world's."""
+    rng = np.random.default_rng(5)
+    objects = {}
+    for k in range(2000):
+        x, y = -20.0 + 0.5 * (k % 80), 0.9 + 0.5 * (k // 80) * (1 if k % 2 else -1)
+        objects[f"b{k}"] = WorldObject(f"b{k}", "box", (0.06, 0.06, 0.16), 0.5, 0.6,
+                                       pin.SE3(np.eye(3), np.array([x, y, 0.3 + 0.4 * (k % 3)])))
+    world = World(size_xy=(44.0, 30.0), origin_xy=(-22.0, -15.0), objects=objects)
+    checker, ref = CollisionChecker(robot, world), _full(robot, world)
+    for i, x in enumerate(np.linspace(-19.0, 19.0, 12)):
+        q = robot.with_base_pose(robot.random_configuration(rng), x, rng.uniform(-0.2, 0.2),
+                                 rng.uniform(-np.pi, np.pi))
+        _check(checker, ref, robot, q, rng, f"hall {i}")
+        assert sum(checker.n_pairs.values()) < 0.1 * sum(ref.n_pairs.values())
+    far = world.objects["b0"].T_world_object  # an object moved into the scene is seen
+    T_world_gripper = Configuration(robot, q).frame_placement("gripper_link")
+    world.set_object_pose("b0", T_world_gripper * pin.SE3(np.eye(3), np.array([0.2, 0, 0])))
+    checker.sync()
+    ref.sync()
+    assert checker.clearances(q)["grip"].pair[1] == "b0"
+    _check(checker, ref, robot, q, rng, "b0 brought in")
+    assert far is not world.objects["b0"].T_world_object

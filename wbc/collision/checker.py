@@ -32,6 +32,17 @@ all-pairs answer (pairs within ``TIE_TOLERANCE`` of it are measured too, ties go
 pair index as in ``pin.computeDistances``). A margin test (:meth:`CollisionChecker.is_clear`)
 measures only the pairs whose bound is below the margin and stops at the first one closer.
 
+Local scene. Only the parts near the robot are in the GeometryModel: the static parts whose
+bounding sphere reaches within R of a scene centre A on the floor (under the base when the
+scene was built) and the objects whose centre is within R + r_obj (r_obj: the largest object's
+bounding radius) of A horizontally (the world's object index: the cost depends on the objects
+nearby, not on how many the world holds). Every part left out lies farther than R from A, and
+every point of the robot within rho = max_s |c_s - A| + r_s of it, so a pair left out is at
+least g = R - rho apart: an answer at or below g is the all-parts answer. A query whose answer
+is above g (or finds no pair) grows R (doubling, up to every part) and asks again; a scene the
+robot comes within ``SCENE_SLACK`` of leaving is rebuilt around it, R = rho + scene_margin.
+With 10,000 stored boxes a query costs what it costs among the boxes nearby.
+
 The world's objects move: :meth:`CollisionChecker.sync` reads their poses from the world (the
 task calls it before it checks a motion; the parts are moved in place); :meth:`attach` /
 :meth:`detach` follow the grasp.
@@ -63,6 +74,8 @@ __all__ = ["KINDS", "Clearance", "CollisionChecker", "bounding_radius"]
 
 KINDS = ("world", "grip", "held", "self")
 TIE_TOLERANCE = 1e-6  # [m] pairs whose bound is this close above the best are measured too
+SCENE_MARGIN = 1.0  # [m] the local scene reaches this far beyond the robot when built
+SCENE_SLACK = 0.5  # [m] the scene is rebuilt when the robot comes this close to its edge
 
 
 @dataclass(frozen=True)
@@ -135,7 +148,10 @@ class CollisionChecker:
         grip_links: The end effector's link and the finger links (they touch what they grasp).
     """
 
-    def __init__(self, robot: Robot, world: World):
+    def __init__(self, robot: Robot, world: World, scene_margin: float = SCENE_MARGIN):
+        if not scene_margin > SCENE_SLACK:
+            raise InvalidInputError(f"scene_margin must be > {SCENE_SLACK} m (SCENE_SLACK), "
+                                    f"got {scene_margin!r}")
         self.robot = robot
         self.world = world
         self.held: str | None = None
@@ -146,6 +162,19 @@ class CollisionChecker:
         self._link_of = [model.frames[g.parentFrame].name
                          for g in self._robot_geom.geometryObjects]
         self.grip_links = self._gripper_links()
+        self._scene_margin = float(scene_margin)
+        self._static_parts = world_parts(world, objects=False)
+        centres = [p.T_world_part.act(_local_box(p.shape)[0]) for p in self._static_parts]
+        self._static_centre = np.array(centres).reshape(-1, 3)
+        self._static_radius = np.array([bounding_radius(p.shape) for p in self._static_parts])
+        self._object_radius = max((bounding_radius(object_shape(o))
+                                   for o in world.objects.values()), default=0.0)
+        self._scene_centre = np.zeros(3)  # A, on the floor
+        self._scene_radius = -np.inf  # R [m]: an empty scene until the first query places it
+        self._scene_all = False
+        self._guarantee = -np.inf  # g [m]: answers at or below it are exact
+        self._grow = False  # the next query grows the scene
+        self._synced = world.revision
         self._build()
 
     # ------------------------------------------------------------------ building
@@ -166,10 +195,11 @@ class CollisionChecker:
         """The scene: moving shapes (robot, held object) first, then the world's parts; the
         pairs of every kind, in KINDS order; the bounds' constant arrays."""
         model, robot_objs = self.robot.model, self._robot_geom.geometryObjects
-        parts = [p for p in world_parts(self.world) if p.name != self.held]
+        parts = [p for p in self._scene_parts() if p.name != self.held]
         self._parts = parts
-        self._object_poses = {n: o.T_world_object.homogeneous.copy()
-                              for n, o in self.world.objects.items()}
+        self._object_poses = {p.name: p.T_world_part.homogeneous.copy()
+                              for p in parts if p.movable}
+        self._object_names = set(self.world.objects)
         geom = pin.GeometryModel()
         for g in robot_objs:
             geom.addGeometryObject(pin.GeometryObject(g))
@@ -212,8 +242,7 @@ class CollisionChecker:
             for i, j in by_kind[kind]:
                 jj = j if kind == "self" else n_m + j
                 geom.addCollisionPair(pin.CollisionPair(i, jj))
-                names.append((moving[i], geom.geometryObjects[jj].name if kind != "self"
-                              else moving[j]))
+                names.append((moving[i], parts[j].name if kind != "self" else moving[j]))
                 a.append(i)
                 b.append(j)
             self._slices[kind] = slice(k, k + len(by_kind[kind]))
@@ -228,6 +257,66 @@ class CollisionChecker:
         self._link_pairs = {link: np.flatnonzero(links == link)
                             for link in set(self._link_of)}
         self._data = pin.GeometryData(geom)
+
+    def _scene_parts(self) -> list[WorldPart]:
+        """The static parts and the objects of the scene (module docstring), objects last."""
+        A, R = self._scene_centre, self._scene_radius
+        if self._scene_all:
+            statics = self._static_parts
+            names = list(self.world.objects)
+        elif R < 0.0:  # not placed yet
+            statics, names = [], []
+        else:
+            near = np.linalg.norm(self._static_centre - A, axis=1) - self._static_radius <= R
+            statics = [p for p, k in zip(self._static_parts, near, strict=True) if k]
+            names = self.world.objects_near(A, R + self._object_radius)
+        objects = [WorldPart(n, object_shape(self.world.objects[n]),
+                             self.world.objects[n].T_world_object, movable=True) for n in names]
+        return [*statics, *objects]
+
+    def _place_scene(self, centres: np.ndarray, grow: bool = False) -> None:
+        """Keep, move or grow the local scene for moving shapes with these centres (n, 3) [m]
+        and set the guarantee g = R - rho (module docstring). ``grow``: an answer was above g,
+        so R doubles (covering every part once it reaches the world's extent). A scene is
+        moved under the robot when the robot comes within SCENE_SLACK of its edge, or, grown,
+        when the robot has moved SCENE_SLACK from its centre."""
+        A, R = self._scene_centre, self._scene_radius
+        rho = float(np.max(np.linalg.norm(centres - A, axis=1) + self._radius))
+        here = np.array([*np.mean(centres[:, :2], axis=0), 0.0])
+        grown = R > rho + self._scene_margin
+        if grow and not self._scene_all:
+            R = 2.0 * max(R, rho)
+        elif R - rho < SCENE_SLACK or (grown and np.hypot(*(here - A)[:2]) > SCENE_SLACK):
+            A = here
+            rho = float(np.max(np.linalg.norm(centres - A, axis=1) + self._radius))
+            R = rho + self._scene_margin
+        else:
+            self._guarantee = np.inf if self._scene_all else R - rho
+            return
+        lo, hi = self._world_bounds()
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                            for z in (lo[2], hi[2])])
+        self._scene_all = bool(R >= np.max(np.linalg.norm(corners - A, axis=1)))
+        self._scene_centre, self._scene_radius = A, R
+        self._guarantee = np.inf if self._scene_all else R - rho
+        self._build()
+
+    def _exact(self, distance: float, kinds) -> bool:
+        """Is an answer of ``distance`` [m] (the closest pair found, or a margin) over these
+        kinds the all-parts answer? Always for self pairs; else when at or below g."""
+        if self._scene_all or not set(kinds) - {"self"}:
+            return True
+        return bool(distance <= self._guarantee)
+
+    def _world_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """A box [m] holding every part: the statics' spheres and the objects' (+ r_obj)."""
+        pts = [self._static_centre - self._static_radius[:, None],
+               self._static_centre + self._static_radius[:, None]]
+        if self.world.objects:
+            p = np.array([o.T_world_object.translation for o in self.world.objects.values()])
+            pts += [p - self._object_radius, p + self._object_radius]
+        allp = np.vstack([*pts, np.zeros((1, 3))])  # the origin: an empty world has a box
+        return allp.min(axis=0), allp.max(axis=0)
 
     def _build_centres(self, objs) -> None:
         """The model whose Jacobian holds every moving shape's centre: the robot's model plus,
@@ -288,14 +377,24 @@ class CollisionChecker:
     def sync(self) -> bool:
         """Read the objects' poses from the world again (the parts move in place; a changed set
         of objects rebuilds); returns True when something changed."""
-        if set(self.world.objects) != set(self._object_poses):
+        moved_names = self.world.moved_since(self._synced)
+        self._synced = self.world.revision
+        if set(self.world.objects) != self._object_names:
+            self._object_radius = max((bounding_radius(object_shape(o))
+                                       for o in self.world.objects.values()), default=0.0)
             self._build()
             return True
         moved = False
-        for name, obj in self.world.objects.items():
+        for name in moved_names:
             if name == self.held:
                 continue
-            T = obj.T_world_object
+            T = self.world.objects[name].T_world_object
+            if name not in self._part_index:  # outside the scene: in it now?
+                d = float(np.hypot(*(T.translation[:2] - self._scene_centre[:2])))
+                if self._scene_all or d <= self._scene_radius + self._object_radius:
+                    self._build()
+                    return True
+                continue
             if np.allclose(T.homogeneous, self._object_poses[name], atol=1e-9):
                 continue
             moved = True
@@ -346,9 +445,12 @@ class CollisionChecker:
         qc[:self._nq] = q
         model, data = self._centre_model, self._centre_data
         J = pin.computeJointJacobians(model, data, qc)
+        c = _centres(J, self._centre_col, self._radius.size)
+        self._place_scene(c, grow=self._grow)
+        self._grow = False
         pin.updateGeometryPlacements(model, data, self._geom, self._data)
         lb = np.empty(len(self._pair_names))
-        _lower_bounds(J, self._centre_col, self._box_R, self._box_offset, self._box_half,
+        _lower_bounds(J, self._centre_col, c, self._box_R, self._box_offset, self._box_half,
                       self._box_exact, self._radius, self._half, self._pa, self._pb,
                       self._kind_id, self._n_world, lb)
         for kind, s in self._slices.items():
@@ -403,19 +505,29 @@ class CollisionChecker:
     # ------------------------------------------------------------------ queries
     def clearance(self, conf_or_q, kinds: tuple[str, ...] = KINDS) -> Clearance:
         """The closest pair over the given kinds at a configuration (or q)."""
-        lb = self._bounds(conf_or_q, kinds)
-        return self._closest_of(lb)
+        while True:
+            c = self._closest_of(self._bounds(conf_or_q, kinds))
+            if self._exact(c.distance, kinds):
+                return c
+            self._grow = True
 
-    def clearances(self, conf_or_q, kinds: tuple[str, ...] = KINDS) -> dict[str, Clearance]:
+    def clearances(self, conf_or_q, kinds: tuple[str, ...] = KINDS,
+                   max_distance: float = np.inf) -> dict[str, Clearance]:
         """The closest pair of each kind (``world``, ``grip``, ``held`` when holding,
-        ``self``) that has pairs."""
-        lb = self._bounds(conf_or_q, kinds)
-        out = {}
-        for kind in kinds:
-            s = self._slices.get(kind)
-            if s is not None and s.stop > s.start:
-                out[kind] = self._closest_of(lb, np.arange(s.start, s.stop))
-        return out
+        ``self``) that has pairs; a kind whose closest pair is farther than ``max_distance``
+        [m] is left out (the scene need not reach farther: in a big world, asking how far the
+        nearest of 10,000 boxes is would put them all in the scene)."""
+        while True:
+            lb = self._bounds(conf_or_q, kinds)
+            out = {}
+            for kind in kinds:
+                s = self._slices.get(kind)
+                if s is not None and s.stop > s.start:
+                    out[kind] = self._closest_of(lb, np.arange(s.start, s.stop))
+            if all(self._exact(min(out[k].distance if k in out else np.inf, max_distance),
+                               (k,)) for k in kinds if k != "held" or self.held is not None):
+                return {k: c for k, c in out.items() if c.distance <= max_distance}
+            self._grow = True
 
     def colliding(self, conf_or_q, margin: float = 0.0, kinds: tuple[str, ...] = KINDS,
                   ) -> Clearance | None:
@@ -428,7 +540,11 @@ class CollisionChecker:
                 penetration.
             kinds: Which pairs to check.
         """
-        lb = self._bounds(conf_or_q, kinds)
+        while True:
+            lb = self._bounds(conf_or_q, kinds)
+            if self._exact(margin, kinds):
+                break
+            self._grow = True
         for kind in kinds:
             s = self._slices.get(kind)
             if s is not None and self._first_closer(lb, s, margin):
@@ -438,17 +554,23 @@ class CollisionChecker:
     def is_clear(self, conf_or_q, margin: float = 0.0, kinds: tuple[str, ...] = KINDS) -> bool:
         """True when every pair of the given kinds is at least ``margin`` [m] apart (only the
         pairs whose bound is below the margin are measured; stops at the first closer one)."""
-        lb = self._bounds(conf_or_q, kinds)
+        while True:
+            lb = self._bounds(conf_or_q, kinds)
+            if self._exact(margin, kinds):
+                break
+            self._grow = True
         return not any(self._first_closer(lb, self._slices[kind], margin)
                        for kind in kinds if kind in self._slices)
 
-    def link_clearances(self, conf_or_q, links, kinds: tuple[str, ...] = ("world", "grip")
-                        ) -> dict[str, Clearance]:
+    def link_clearances(self, conf_or_q, links, kinds: tuple[str, ...] = ("world", "grip"),
+                        max_distance: float = np.inf) -> dict[str, Clearance]:
         """Each link's closest pair with the world (its shapes against the parts of the given
         kinds: ``"world"`` alone leaves the gripper's links free to touch the objects they
         grasp; the held object's against the world under the name ``"held <object>"``, while
         it is held), for distance constraints: link name -> :class:`Clearance` (the link
-        first in the pair).
+        first in the pair). A link whose closest pair is farther than ``max_distance`` [m] is
+        left out (a distance constraint's influence distance: the scene need not reach
+        farther).
 
         Raises:
             KeyError: A link without a collision shape.
@@ -457,19 +579,22 @@ class CollisionChecker:
             if not link.startswith("held ") and link not in self._link_pairs:
                 raise KeyError(f"link {link!r} has no collision shape; links with one: "
                                f"{', '.join(sorted(self._link_pairs))}")
-        lb = self._bounds(conf_or_q, (*kinds, "held"))
-        out = {}
-        for link in links:
-            if link.startswith("held "):
-                if self.held is None or link != f"held {self.held}":
-                    continue
-                s = self._slices["held"]
-                out[link] = self._closest_of(lb, np.arange(s.start, s.stop))
-            else:
-                c = self._closest_of(lb, self._link_pairs[link])
-                if np.isfinite(c.distance):
-                    out[link] = c
-        return out
+        while True:
+            lb = self._bounds(conf_or_q, (*kinds, "held"))
+            out = {}
+            for link in links:
+                if link.startswith("held "):
+                    if self.held is None or link != f"held {self.held}":
+                        continue
+                    s = self._slices["held"]
+                    out[link] = self._closest_of(lb, np.arange(s.start, s.stop))
+                else:
+                    out[link] = self._closest_of(lb, self._link_pairs[link])
+            worst = max((min(c.distance, max_distance) for c in out.values()), default=0.0)
+            if self._exact(worst, kinds):
+                return {link: c for link, c in out.items()
+                        if np.isfinite(c.distance) and c.distance <= max_distance}
+            self._grow = True
 
 
 @numba.njit(cache=True, inline="always")
@@ -498,13 +623,26 @@ def _box_gap(J, ki, hi, Rj, hj, t) -> float:
 
 
 @numba.njit(cache=True)
-def _lower_bounds(J, col, box_R, box_offset, box_half, box_exact, radius, half, pa, pb,
+def _centres(J, col, n):
+    """The centres (n, 3) [m] of the n moving shapes from the spatial Jacobian J: shape s has
+    its centre's spherical joint in the columns col + 3 s .. + 2, angular rows R, linear rows
+    L = [p]_x R, so p = vee(L R^T) (a revolute axis a through p has the column (p x a, a))."""
+    c = np.empty((n, 3))
+    for s in range(n):
+        k = col + 3 * s
+        c[s, 0] = J[2, k] * J[4, k] + J[2, k + 1] * J[4, k + 1] + J[2, k + 2] * J[4, k + 2]
+        c[s, 1] = J[0, k] * J[5, k] + J[0, k + 1] * J[5, k + 1] + J[0, k + 2] * J[5, k + 2]
+        c[s, 2] = J[1, k] * J[3, k] + J[1, k + 1] * J[3, k + 1] + J[1, k + 2] * J[3, k + 2]
+    return c
+
+
+@numba.njit(cache=True)
+def _lower_bounds(J, col, c, box_R, box_offset, box_half, box_exact, radius, half, pa, pb,
                   kind, n_world, out):
     """Every pair's lower bound into ``out`` (module docstring).
 
-    The moving shape s has its centre's spherical joint in the columns col + 3 s .. + 2 of
-    the spatial Jacobian J: the angular rows are the shape's axes R, the linear rows
-    L = [p]_x R, so p = vee(L R^T) (a column of a revolute axis a through p is (p x a, a)).
+    The moving shape s has its centre c[s] (:func:`_centres`) and its axes R in the angular
+    rows of the spatial Jacobian J, columns col + 3 s .. + 2.
 
     First every pair's sphere bound (pairs < n_world: shape pa vs box pb; the others: shape pa
     vs shape pb), and for shape-box pairs also the separation along the box's face normals.
@@ -513,13 +651,6 @@ def _lower_bounds(J, col, box_R, box_offset, box_half, box_exact, radius, half, 
     pairs whose bound is below that are refined with the separation along all six face
     normals of the two oriented boxes (:func:`_box_gap`).
     """
-    n = radius.size
-    c = np.empty((n, 3))
-    for s in range(n):
-        k = col + 3 * s
-        c[s, 0] = J[2, k] * J[4, k] + J[2, k + 1] * J[4, k + 1] + J[2, k + 2] * J[4, k + 2]
-        c[s, 1] = J[0, k] * J[5, k] + J[0, k + 1] * J[5, k + 1] + J[0, k + 2] * J[5, k + 2]
-        c[s, 2] = J[1, k] * J[3, k] + J[1, k + 1] * J[3, k + 1] + J[1, k + 2] * J[3, k + 2]
     upper = np.full(4, np.inf)
     for p in range(n_world):
         i, j = pa[p], pb[p]

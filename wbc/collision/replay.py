@@ -20,6 +20,10 @@ bound) stays above a first guess of the minimum (every ``COARSE``-th frame check
 cannot hold the minimum and is not checked exactly: its recorded distance is that certified
 lower bound. So every frame is covered: its true distance is at least the recorded one, and the
 minimum is exact (both to coal's GJK tolerance, ~1e-6 m).
+
+A frame whose closest pair of a kind is beyond ``RANGE`` records RANGE for it (a lower bound
+too): how far the nearest of 10,000 stored boxes is from the gripper is no clearance worth the
+whole world in the collision scene. A kind that never came within RANGE has no minimum.
 """
 
 from __future__ import annotations
@@ -39,6 +43,7 @@ __all__ = ["ClearanceTrace", "clearance_trace", "joint_reach"]
 
 HELD_REACH = 0.3  # [m] bound on a held object's farthest point from the end effector
 COARSE = 25  # frames between the exact checks of the first pass
+RANGE = 1.0  # [m] distances beyond it are recorded as RANGE, a lower bound (module docstring)
 
 
 @dataclass(frozen=True)
@@ -124,17 +129,18 @@ def clearance_trace(robot: Robot, world: World, t: np.ndarray, q: np.ndarray,
                 checker.attach_at(held_k, Configuration(robot, q[k]))
         if moved:
             checker.sync()
-        found = checker.clearances(q[k], todo)
+        found = checker.clearances(q[k], todo, max_distance=RANGE)
         for kind in todo:
             c = found.get(kind)
-            dist[kind][k], exact[kind][k] = (np.inf if c is None else c.distance), True
+            beyond = np.inf if kind == "held" and checker.held is None else RANGE
+            dist[kind][k], exact[kind][k] = (beyond if c is None else c.distance), True
             b = best[kind]
             if c is not None and (b is None or c.distance < b.distance):
                 best[kind], t_min[kind] = c, float(t[k])
 
     for k in range(0, n, COARSE):  # first guess of each minimum
         check(k, kinds)
-    floor = {kind: np.inf if (b := best[kind]) is None else b.distance for kind in kinds}
+    floor = {kind: RANGE if (b := best[kind]) is None else b.distance for kind in kinds}
     bound = {kind: -np.inf for kind in kinds}  # lower bound of the distance at this frame
     for k in range(n):
         if k == 0 or held[k] != held[k - 1]:

@@ -82,7 +82,8 @@ class CollisionDistanceLimit(Limit):
         n_nu = conf.reduced.n
         G = np.zeros((len(self.links), n_nu))
         h = np.full(len(self.links), INACTIVE)
-        found = self.checker.link_clearances(conf, self.links, ("world",))
+        found = self.checker.link_clearances(conf, self.links, ("world",),
+                                             max_distance=self.influence)
         ee = self.checker.robot.end_effector
         for row, link in enumerate(self.links):
             c = found.get(link)
