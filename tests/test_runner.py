@@ -21,8 +21,8 @@ PICK_PLACE_STATES = [
     "check_status",
     "pick/plan_base", "pick/navigate", "pick/raise_torso", "pick/pre_grasp", "pick/approach",
     "pick/grasp", "pick/lift", "pick/retreat", "pick/stow",
-    "place/plan_base", "place/navigate", "place/pre_place", "place/place", "place/release",
-    "place/retreat", "place/tuck",
+    "place/plan_base", "place/navigate", "place/raise_torso", "place/pre_place", "place/place",
+    "place/release", "place/retreat", "place/tuck",
     "done",
 ]
 
@@ -159,7 +159,10 @@ def test_unreachable_object_fails_with_a_reason_and_exit_code_1(tmp_path, capsys
     assert code == 1
     report = json.loads((tmp_path / "out" / "report.json").read_text())
     assert not report["success"]
-    assert "beyond the arm's reach" in report["failure_reason"]  # and says why
+    # and says why: every base pose near enough to reach the box stands inside the shelf
+    assert "no base placement reaches the gripper pose at (9.00, 8.85, 0.83) m" in \
+        report["failure_reason"]
+    assert "180 blocked or outside the map on the inflated grid" in report["failure_reason"]
     assert report["fsm"][-1]["state"] == "failed"
     assert "FAILED" in capsys.readouterr().out
 

@@ -440,9 +440,10 @@ def _object(r: FieldReader, raw: Any, where: str) -> WorldObject:
                                          lo_open=True), T_world_object=T)
 
 
+BASE_PLACEMENTS = ("auto", "standoff")  # a pick's or a place's base_placement
 _STEP_FIELDS: dict[str, tuple[set[str], set[str]]] = {
-    "pick": ({"object", "effort", "on_the_move"}, {"object"}),
-    "place": ({"zone"}, {"zone"}),
+    "pick": ({"object", "effort", "on_the_move", "base_placement"}, {"object"}),
+    "place": ({"zone", "base_placement"}, {"zone"}),
     "go_to": ({"pose"}, {"pose"}),
     "reach": ({"pose", "named", "torso"}, set()),
     "gripper_path": ({"segments", "speed", "ramp"}, {"segments"}),
@@ -491,6 +492,11 @@ def _step(r: FieldReader, raw: Any, where: str) -> Step:
             r.string(args["named"], f"{w}.named", max_len=MAX_NAME_CHARS)
         if "torso" in args:
             args["torso"] = r.number(args["torso"], f"{w}.torso", 0.0, 1.0)
+    if kind in ("pick", "place"):
+        # auto: wbc.planning.placement chooses the base pose and the torso with the arm's IK;
+        # standoff: the fixed standoff of wbc.task.targets
+        args["base_placement"] = r.string(args.get("base_placement", "auto"),
+                                          f"{w}.base_placement", choices=BASE_PLACEMENTS)
     return Step(kind=kind, args=args)
 
 

@@ -25,6 +25,7 @@ from wbc.ik import solve as ik_solve
 from wbc.planning.cartesian import GripperPath
 from wbc.planning.grid import OccupancyGrid
 from wbc.planning.path_tracking import PathTrackingError, joint_trajectory_along
+from wbc.planning.placement import Placement
 from wbc.planning.quintic import JointTrajectory
 from wbc.references import BaseReference, FrameReference, JointReference
 from wbc.robot import ManipulationSpec, Robot
@@ -187,6 +188,7 @@ class TaskContext:
     placement_shift: float = 0.0  # [m] of a pick's base along the shelf's face (replacements)
     placement_tries: int = 0
     approach_yaw: float = 0.0  # [rad] a pick's approach turned from the shelf's normal
+    placement: Placement | None = None  # the step's base placement (base_placement: auto)
     _grid_inflated: OccupancyGrid | None = None
     _inflated_for: float | None = None
 

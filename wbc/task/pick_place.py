@@ -6,7 +6,8 @@ A scenario's task is a list of steps; each becomes a run of states, named ``<ste
     check_status
     pick:  plan_base -> navigate -> raise_torso -> pre_grasp -> approach -> grasp -> lift
            -> retreat -> stow
-    place: plan_base -> navigate -> pre_place -> place -> release -> retreat -> tuck
+    place: plan_base -> navigate -> raise_torso -> pre_place -> place -> release -> retreat
+           -> tuck
     go_to: plan_base -> navigate
     reach: [raise_torso ->] reach
     done
@@ -41,9 +42,15 @@ their own rates. Failures go to a recovery where one makes sense:
 
 and otherwise to FAILED with the reason (an unreachable object, a slip, no path...).
 
-Geometry (see :mod:`wbc.task.targets`): the base pose in front of a shelf is computed from the
-object's pose (a standoff along the shelf's open side), the grasp frame from the approach
-direction; nothing of it is written in the scenario. The object's pose is the perceived one
+Geometry (see :mod:`wbc.task.targets`): the grasp frame comes from the object's pose and the
+approach direction (into a shelf's open side), the release pose from the zone. Where the base
+stands is the step's ``base_placement``: ``auto`` (the default) chooses the base pose together
+with the torso + arm configuration that reach the target and the straight motions around it
+(:mod:`wbc.task.base_placement`, :func:`wbc.planning.placement.place_base`), and raise_torso
+raises or lowers the torso to that placement's; ``standoff`` stands at the fixed standoff of
+:mod:`wbc.task.targets` (``reach_distance`` in front of the shelf or beside the zone) with the
+torso lift that puts the shoulder ``shoulder_above_object`` above the target. Nothing of it is
+written in the scenario. The object's pose is the perceived one
 (:meth:`TaskContext.object_pose`: a fresh look each time the base route to it is planned and
 after a missed grasp; with perception error it differs from the world's truth).
 """
@@ -65,7 +72,7 @@ from wbc.planning.cartesian import GripperPath
 from wbc.planning.quintic import JointTrajectory
 from wbc.robot import BASE_JOINT
 from wbc.scenario import Step
-from wbc.task import motion_check, on_the_move, targets
+from wbc.task import base_placement, motion_check, on_the_move, targets
 from wbc.task.context import JOINT_SCALE, TaskContext
 from wbc.task.fsm import DONE, StateMachine, TaskState
 from wbc.task.gripper_path import FollowGripperPath
@@ -138,7 +145,7 @@ class PlanBase(TaskState):
         ctx.leave_task_space()
         try:
             goal = self.goal_fn(ctx)
-        except ValueError as exc:
+        except ValueError as exc:  # a standoff's or a placement's (NoPlacementError)
             return ctx.fail(str(exc))
         start = ctx.base_pose()
         grid = ctx.grid_inflated()
@@ -387,16 +394,21 @@ class MoveToPose(ArmMotion):
     retry_ik = True
 
     def __init__(self, name, transitions, target_fn, label: str, gripper_open: bool = False,
-                 replace_base: bool = False):
+                 replace_base: bool = False, seed_fn=None):
         super().__init__(name, transitions, replace_base=replace_base)
         self.target_fn, self.label, self.gripper_open = target_fn, label, gripper_open
+        self.seed_fn = seed_fn
 
     def plan(self, ctx: TaskContext, t: float) -> str | None:
-        """IK for T_world_gripper = ``target_fn(ctx)`` (a random seed on retries), then a
-        quintic joint motion to the solution."""
+        """IK for T_world_gripper = ``target_fn(ctx)`` (seeded by ``seed_fn(ctx)``, the arm
+        chain, when given; a random seed on retries), then a quintic joint motion to the
+        solution."""
         T = self.target_fn(ctx)
         ctx.targets[self.label] = T
-        result = ctx.solve_ik(T, random_seed=self.tries > 0)
+        if self.tries > 0 or self.seed_fn is None:
+            result = ctx.solve_ik(T, random_seed=self.tries > 0)
+        else:
+            result = ctx.solve_ik(T, q_seed_chain=self.seed_fn(ctx))
         if not result.success:
             blocker = ctx.ik_blocker(T) if getattr(ctx, "collision", None) else None
             if blocker is not None:
@@ -699,29 +711,20 @@ def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = Fals
         return targets.offset(ctx.T_world(ctx.robot.end_effector), [-back, 0.0, 0.0])
 
     def torso_height(ctx: TaskContext) -> dict[str, float]:
-        """The torso lift that puts the shoulder (the arm's second joint) the robot's
-        ``shoulder_above_object`` above the object: a comfortable, elbow-up horizontal reach.
-        The torso is prismatic along z, so the shoulder rises one for one with it."""
-        robot = ctx.robot
-        torso = ctx.torso_joint
-        if torso is None:
-            return {}
-        z = ctx.object_pose(name).translation[2]
-        lo, hi = robot.position_limits
-        i = robot.joint_q(torso).start
-        q0 = robot.neutral()
-        q0[i] = 0.0
-        shoulder = Configuration(robot, q0).data.oMi[robot.joint_id(robot.groups["arm"].joints[1])]
-        lift = z + ctx.manipulation.shoulder_above_object - shoulder.translation[2]
-        return {torso: float(np.clip(lift, lo[i] + 0.02, hi[i] - 0.01))}
+        return _torso_height(ctx, ctx.object_pose(name).translation[2])
+
+    auto = step.args.get("base_placement", "auto") == "auto"
+
+    def base_goal(ctx: TaskContext) -> np.ndarray:
+        if not auto:
+            return standoff(ctx)
+        ctx.perceive(name)  # a fresh look whenever the route to the object is planned
+        T = targets.grasp_frame(ctx.object_pose(name).translation, approach_dir(ctx))
+        return base_placement.pick_placement(ctx, T)
 
     def pre_grasp_goal(ctx: TaskContext) -> dict[str, float] | str:
         """Torso and arm at the pre-grasp (planned while the base drives there)."""
-        torso = torso_height(ctx)
-        result = ctx.solve_ik(T_pre(ctx), torso=next(iter(torso.values()), None))
-        if not result.success:
-            return "no collision-free pre-grasp answer from the goal pose yet"
-        return {**torso, **ctx.chain_goal(result.q)}
+        return _pre_goal(ctx, T_pre(ctx), "pre-grasp", torso_height, auto)
 
     if "on_the_move" in step.args:  # the base rolls past the shelf during the grasp
         move = step.args["on_the_move"]
@@ -741,11 +744,12 @@ def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = Fals
     stow = [] if stow_driving else [
         MoveToPose(f"{p}/stow", {"retry": f"{p}/stow"}, _stow_pose, "stow")]
     return [
-        PlanBase(f"{p}/plan_base", {}, standoff, arm_end=pre_grasp_goal),
+        PlanBase(f"{p}/plan_base", {}, base_goal, arm_end=pre_grasp_goal),
         Navigate(f"{p}/navigate", {"replan": f"{p}/plan_base"}),
-        MoveJoints(f"{p}/raise_torso", {}, torso_height),
+        MoveJoints(f"{p}/raise_torso", {}, base_placement.posture if auto else torso_height),
         MoveToPose(f"{p}/pre_grasp", {"retry": f"{p}/pre_grasp", "replace": f"{p}/plan_base"},
-                   T_pre, "pre_grasp", gripper_open=True, replace_base=True),
+                   T_pre, "pre_grasp", gripper_open=True, replace_base=True,
+                   seed_fn=base_placement.arm_seed if auto else None),
         MoveStraight(f"{p}/approach", {"replace": f"{p}/plan_base"}, T_grasp, "grasp",
                      replace_base=True),
         Grasp(f"{p}/grasp", {"regrasp": f"{p}/pre_grasp"}, name, effort),
@@ -753,6 +757,40 @@ def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = Fals
         MoveStraight(f"{p}/retreat", {}, T_retreat, "retreat"),
         *stow,
     ]
+
+
+def _torso_height(ctx: TaskContext, z: float) -> dict[str, float]:
+    """The torso lift (``base_placement: standoff``) that puts the shoulder (the arm's second
+    joint) the robot's ``shoulder_above_object`` above a gripper target at height z [m]: a
+    comfortable, elbow-up horizontal reach. The torso is prismatic along z, so the shoulder
+    rises one for one with it."""
+    robot = ctx.robot
+    torso = ctx.torso_joint
+    if torso is None:
+        return {}
+    lo, hi = robot.position_limits
+    i = robot.joint_q(torso).start
+    q0 = robot.neutral()
+    q0[i] = 0.0
+    shoulder = Configuration(robot, q0).data.oMi[robot.joint_id(robot.groups["arm"].joints[1])]
+    lift = z + ctx.manipulation.shoulder_above_object - shoulder.translation[2]
+    return {torso: float(np.clip(lift, lo[i] + 0.02, hi[i] - 0.01))}
+
+
+def _pre_goal(ctx: TaskContext, T_world_pre: pin.SE3, label: str, torso_height, auto: bool
+              ) -> dict[str, float] | str:
+    """Torso and arm at a pre-grasp or pre-place pose from the base's goal (planned while the
+    base drives there): the torso of the placement (``auto``, the IK seeded with its arm) or
+    ``torso_height(ctx)``; or why there is no answer."""
+    if auto:
+        torso = base_placement.posture(ctx, torso_only=True)
+        seed = base_placement.arm_seed(ctx)
+    else:
+        torso, seed = torso_height(ctx), None
+    result = ctx.solve_ik(T_world_pre, q_seed_chain=seed, torso=next(iter(torso.values()), None))
+    if not result.success:
+        return f"no collision-free {label} answer from the goal pose yet"
+    return {**torso, **ctx.chain_goal(result.q)}
 
 
 def _stow_pose(ctx: TaskContext) -> pin.SE3:
@@ -785,13 +823,27 @@ def _place_states(step: Step, p: str, stow_driving: bool = False) -> list[TaskSt
                                      ctx.manipulation.reach_distance,
                                      ctx.inflation + STANDOFF_CLEARANCE)
 
-    def T_place(ctx: TaskContext) -> pin.SE3:
+    def p_place(ctx: TaskContext) -> np.ndarray:
+        """Where the gripper releases: above the zone's centre, the held object's bottom
+        PLACE_CLEARANCE [m] above the walls."""
         zone = ctx.world.zones[zone_name]
         obj = ctx.world.objects[ctx.held] if ctx.held else None
         half = obj.half_height if obj is not None else 0.05
         z = zone.center[2] + zone.wall_height + PLACE_CLEARANCE + half
-        d = np.asarray(zone.center[:2]) - ctx.base_ref.pose_final[:2]
-        return targets.grasp_frame(np.array([zone.center[0], zone.center[1], z]), d)
+        return np.array([zone.center[0], zone.center[1], z])
+
+    auto = step.args.get("base_placement", "auto") == "auto"
+
+    def base_goal(ctx: TaskContext) -> np.ndarray:
+        if not auto:
+            return standoff(ctx)
+        d = np.asarray(ctx.world.zones[zone_name].center[:2]) - ctx.base_pose()[:2]
+        return base_placement.place_placement(ctx, targets.grasp_frame(p_place(ctx), d))
+
+    def T_place(ctx: TaskContext) -> pin.SE3:
+        d = p_place(ctx)[:2] - ctx.base_ref.pose_final[:2]
+        return targets.grasp_frame(p_place(ctx), d)
+
 
     def T_above_pre(ctx: TaskContext) -> pin.SE3:
         return targets.offset(T_place(ctx), [-ctx.manipulation.pre_grasp_distance, 0.0, 0.0])
@@ -807,8 +859,11 @@ def _place_states(step: Step, p: str, stow_driving: bool = False) -> list[TaskSt
         return _ik_goal(ctx, _stow_pose(ctx), "stow")
 
     def pre_place_goal(ctx: TaskContext) -> dict[str, float] | str:
-        """The pre-place with the torso as low as it allows, from the tuck's height up in
-        TORSO_STEP steps to where it is (less left for the tuck after the release)."""
+        """The pre-place: with ``auto`` the placement's torso and arm, else with the torso
+        as low as it allows, from the tuck's height up in TORSO_STEP steps to where it is
+        (less left for the tuck after the release)."""
+        if auto:
+            return _pre_goal(ctx, T_above_pre(ctx), "pre-place", lambda ctx: {}, auto)
         torso = ctx.torso_joint
         if torso is not None and torso in ctx.robot.poses.get("tuck", {}):
             now = float(ctx.arm_ref.q_final[ctx.arm_joints.index(torso)])
@@ -819,10 +874,12 @@ def _place_states(step: Step, p: str, stow_driving: bool = False) -> list[TaskSt
         return _ik_goal(ctx, T_above_pre(ctx), "pre-place")
 
     return [
-        PlanBase(f"{p}/plan_base", {}, standoff, arm_start=stow_goal if stow_driving else None,
+        PlanBase(f"{p}/plan_base", {}, base_goal, arm_start=stow_goal if stow_driving else None,
                  arm_end=pre_place_goal),
         Navigate(f"{p}/navigate", {"replan": f"{p}/plan_base"}),
-        MoveToPose(f"{p}/pre_place", {"retry": f"{p}/pre_place"}, T_above_pre, "pre_place"),
+        MoveJoints(f"{p}/raise_torso", {}, base_placement.posture if auto else lambda ctx: {}),
+        MoveToPose(f"{p}/pre_place", {"retry": f"{p}/pre_place"}, T_above_pre, "pre_place",
+                   seed_fn=base_placement.arm_seed if auto else None),
         MoveStraight(f"{p}/place", {}, T_place, "place"),
         Release(f"{p}/release", {}, zone_name),
         MoveStraight(f"{p}/retreat", {}, T_back, "retreat_place"),
