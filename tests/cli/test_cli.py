@@ -24,7 +24,6 @@ from wbc.cli.plan import plan_legs
 from wbc.cli.run import ProgressBar, prepare_run_dir, summary
 from wbc.errors import InvalidInputError, UnknownNameError
 from wbc.report import RunReport
-from wbc.robot import load_robot
 from wbc.scenarios import available, resolve, scenarios_dir
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -136,15 +135,16 @@ def test_plan_covers_each_base_leg_of_a_pick_and_place(tmp_path, capsys):
     np.testing.assert_allclose(legs[1].start, legs[0].goal)  # each leg starts at the last goal
     world = s.world()
     shelf, box = world.shelves["shelf_a"], world.objects["box_1"]
-    goal = legs[0].goal  # the pick leg ends at the shelf's standoff (the task's own rule)
-    reach = load_robot("fetch").manipulation.reach_distance
-    assert np.linalg.norm(goal[:2] - box.T_world_object.translation[:2]) >= reach - 1e-9
+    # the pick leg ends at the task's base placement (wbc.planning.placement): in front of the
+    # shelf's open side, among the candidate distances from the box; the place leg likewise
+    # beside the bin
+    goal = legs[0].goal
     n = np.array([np.cos(shelf.yaw), np.sin(shelf.yaw)])
     d = goal[:2] - box.T_world_object.translation[:2]
-    assert abs(n[0] * d[1] - n[1] * d[0]) < 1e-9  # on the open side's normal through the box
+    assert 0.45 - 1e-9 <= np.linalg.norm(d) <= 1.0 + 1e-9 and np.dot(d, n) > 0.4
     zone = world.zones["bin_1"]
-    assert np.linalg.norm(legs[1].goal[:2] - np.asarray(zone.center[:2])) == pytest.approx(
-        reach, abs=1e-9)
+    assert 0.45 - 1e-9 <= np.linalg.norm(legs[1].goal[:2] - np.asarray(zone.center[:2])) \
+        <= 1.0 + 1e-9
     for leg in legs:  # every driven point is free in the inflated grid
         xy = leg.trajectory.path_xy
         assert all(inflated.is_free_world(p) for p in xy[:: max(1, len(xy) // 200)])

@@ -64,17 +64,20 @@ def leg_goals(s: Scenario, robot: Robot,
               grid: OccupancyGrid) -> tuple[list[tuple[str, GoalFn]], TaskContext]:
     """(state name, goal function) of every ``plan_base`` state of the task, in order, and
     the planning-only task context the goal functions read (no simulator, no controllers)."""
+    from wbc.collision import CollisionChecker
     from wbc.configuration import Configuration
     from wbc.references import BaseReference, JointReference
     from wbc.task.context import StaticWorld, TaskContext
     from wbc.task.pick_place import PlanBase, build_task
 
     q = robot.with_base_pose(robot.pose(s.robot.pose), *s.robot.start)
-    ctx = TaskContext(robot=robot, scenario=s, env=StaticWorld(s.world()), grid=grid,
+    ctx_world = s.world()  # the base placements check collisions as the run's do
+    ctx = TaskContext(robot=robot, scenario=s, env=StaticWorld(ctx_world), grid=grid,
                       arm_joints=(), arm_ref=JointReference((), np.zeros(0)),
                       base_ref=BaseReference(np.array(s.robot.start, dtype=float)), gripper=None,
                       rng=np.random.default_rng(s.sim.seed), conf=Configuration(robot, q),
-                      state=State(0.0, q, np.zeros(robot.nv)))
+                      state=State(0.0, q, np.zeros(robot.nv)),
+                      collision=CollisionChecker(robot, ctx_world))
     fsm = build_task(ctx)
     return [(name, state.goal_fn) for name, state in fsm.states.items()
             if isinstance(state, PlanBase)], ctx

@@ -69,8 +69,9 @@ TOUCH = 0.001  # [m] penetration a direct motion may have (the task's motion che
 NO_GRIP = tuple(k for k in KINDS if k != "grip")  # the pair kinds checked where the gripper grasps
 
 
-class NoPlacementError(WbcError):
-    """No candidate base pose reaches the target.
+class NoPlacementError(WbcError, ValueError):
+    """No candidate base pose reaches the target (a ValueError like the standoffs' "no free
+    side", so a task state's ``except ValueError`` reports it).
 
     Attributes:
         counts: Why the candidates failed: reason -> number of candidates.
