@@ -22,16 +22,37 @@ OBJECTS = """\
 """
 
 
-@pytest.fixture(scope="module")
-def blocked_front(tmp_path_factory):
+def _blocked_front(tmp_path_factory, placement: str):
     src = DEMO.read_text()
     text = src[:src.index("    - name: box_1")] + OBJECTS + src[src.index("  zones:"):]
     start = text.index("task:")
-    text = (text[:start] + "task:\n  - pick: {object: box_1}\n"
+    text = (text[:start] + f"task:\n  - pick: {{object: box_1, base_placement: {placement}}}\n"
             + text[text.index("\n\n", start):])
+    text = text.replace("plots: true", "plots: false").replace("playback: true", "playback: false")
     path = tmp_path_factory.mktemp("layout") / "blocked_front.yaml"
     path.write_text(text.replace("name: warehouse_pick", "name: blocked_front"))
     return run(scenario.load(path))
+
+
+@pytest.fixture(scope="module")
+def blocked_front(tmp_path_factory):
+    """From the fixed standoff (the recoveries move the base, then turn the approach)."""
+    return _blocked_front(tmp_path_factory, "standoff")
+
+
+def test_the_base_placement_finds_no_direct_approach_and_picks_along_a_turned_one(
+        tmp_path_factory):
+    result = _blocked_front(tmp_path_factory, "auto")
+    events = [text for _, text in result.context.events]
+    turned = [e for e in events if "approaching turned" in e]
+    assert turned, events
+    # no base pose reaches the can straight in: the placement named the blocker
+    assert "no base placement reaches" in turned[0] and "blocker blocks the" in turned[0]
+    assert result.report.success, result.report.failure_reason
+    assert events.index(turned[0]) < next(k for k, e in enumerate(events) if "grasped" in e)
+    for kind, c in result.report.metrics["min_clearance_m"].items():
+        if kind != "grip":
+            assert c["distance_m"] >= -0.001, (kind, c)
 
 
 def test_the_direct_approach_is_blocked_and_a_turned_one_picks_the_can(blocked_front):

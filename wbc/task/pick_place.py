@@ -69,6 +69,7 @@ from wbc.grasp import grasp_check
 from wbc.planning.astar import NoPathError, plan_world
 from wbc.planning.base_path import plan_base_trajectory
 from wbc.planning.cartesian import GripperPath
+from wbc.planning.placement import NoPlacementError
 from wbc.planning.quintic import JointTrajectory
 from wbc.robot import BASE_JOINT
 from wbc.scenario import Step
@@ -716,11 +717,29 @@ def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = Fals
     auto = step.args.get("base_placement", "auto") == "auto"
 
     def base_goal(ctx: TaskContext) -> np.ndarray:
+        """The standoff, or the base placement (``auto``) of the current approach direction,
+        else of the other approach directions into a shelf (``APPROACH_YAWS``)."""
         if not auto:
             return standoff(ctx)
         ctx.perceive(name)  # a fresh look whenever the route to the object is planned
-        T = targets.grasp_frame(ctx.object_pose(name).translation, approach_dir(ctx))
-        return base_placement.pick_placement(ctx, T)
+        yaws = [ctx.approach_yaw]
+        if shelf_of(ctx) is not None:
+            yaws += [y for y in (0.0, *APPROACH_YAWS) if y != ctx.approach_yaw]
+        first: NoPlacementError | None = None
+        for yaw in yaws:
+            ctx.approach_yaw = yaw
+            T = targets.grasp_frame(ctx.object_pose(name).translation, approach_dir(ctx))
+            try:
+                pose = base_placement.pick_placement(ctx, T)
+            except NoPlacementError as exc:
+                first = first or exc
+                continue
+            if first is not None:
+                ctx.note(ctx.state.t, f"approaching turned {yaw:+.2f} rad from the shelf's "
+                                      f"normal: {first}")
+            return pose
+        assert first is not None
+        raise first
 
     def pre_grasp_goal(ctx: TaskContext) -> dict[str, float] | str:
         """Torso and arm at the pre-grasp (planned while the base drives there)."""
