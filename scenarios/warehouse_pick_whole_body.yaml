@@ -66,7 +66,9 @@ task:                           # <= 100 steps, executed in order by the pick-an
   # gripper_path: {segments: [{line: [dx, dy, dz]} | {arc: {center: [dx, dy], angle: a}}],
   # speed: (0, 1] m/s (0.2), ramp: [0.05, 10] s (1.0)}: the gripper along lines and arcs at
   # constant orientation, in the base frame at the step's start, relative to the gripper
-  - place: {zone: bin_1}
+  - place: {zone: bin_1, base_placement: standoff}   # base_placement: auto (the default, see
+  # warehouse_pick.yaml) | standoff; here the fixed standoff beside the bin: from the automatic
+  # placement the tuck after the release needs a planned detour (54.6 s instead of <= 43 s)
 
 planner:
   connectivity: 8               # 4 or 8

@@ -53,7 +53,7 @@ import numpy as np
 import pinocchio as pin
 from scipy import ndimage
 
-from wbc.collision.checker import KINDS
+from wbc.collision.checker import KINDS, CollisionChecker
 from wbc.collision.replay import joint_reach
 from wbc.configuration import Configuration
 from wbc.errors import WbcError
@@ -158,8 +158,10 @@ class Placement:
         score: The score's parts.
         candidates: How many candidate base poses were tried; ``rejected`` why the others lost.
         direct: The arm gets from ``q_rest`` to the path's first pose by the direct joint
-            motion (the torso first, then the arm) without collision (always True without a
-            checker); False: no candidate had one, the caller must plan around.
+            motion (the torso first, then the arm), and from the last to ``q_leave``, without
+            collision (always True without a checker); False: no candidate checked had both
+            (then the best with a direct motion to ``q_leave``, else the best), the caller must
+            plan around.
     """
 
     pose: np.ndarray
@@ -176,7 +178,8 @@ class Placement:
 def place_base(robot: Robot, T_world_gripper: pin.SE3, grid_inflated: OccupancyGrid,
                checker=None, *, before: tuple[pin.SE3, ...] = (),
                after: tuple[pin.SE3, ...] = (), yaw_free: bool = False,
-               q_rest: np.ndarray | None = None, p_world_from=None, seed: int = 0,
+               q_rest: np.ndarray | None = None, q_leave: np.ndarray | None = None,
+               p_world_from=None, seed: int = 0,
                options: PlacementOptions = PlacementOptions()) -> Placement:
     """Choose the base pose and the torso + arm configuration that reach ``T_world_gripper``.
 
@@ -203,6 +206,10 @@ def place_base(robot: Robot, T_world_gripper: pin.SE3, grid_inflated: OccupancyG
             axis then points from each candidate base to the target.
         q_rest: Full configuration the joints the placement does not choose (head, wheels,
             fingers) are taken from (default: neutral).
+        q_leave: Optional full configuration the torso and arm go to from the path's last pose
+            by one direct joint motion (the tuck after a place); a direct placement
+            (``Placement.direct``) has that motion collision free too, checked with the held
+            object let go (it stays where the path released it).
         p_world_from: Optional (x, y) [m] the base starts from: a candidate in another free
             region of the inflated grid is rejected.
         seed: Seed of the IK's random seeds and restarts.
@@ -216,7 +223,7 @@ def place_base(robot: Robot, T_world_gripper: pin.SE3, grid_inflated: OccupancyG
             names the pair that blocked most often.
     """
     robot.mobile_base()  # raises for a robot without one
-    search = _Search(robot, grid_inflated, checker, q_rest, p_world_from, options)
+    search = _Search(robot, grid_inflated, checker, q_rest, p_world_from, options, q_leave)
     p_t = np.asarray(T_world_gripper.translation, dtype=float)
     a = np.asarray(T_world_gripper.rotation[:2, 0], dtype=float)
     if np.linalg.norm(a) < 1e-6:
@@ -245,6 +252,7 @@ def place_base(robot: Robot, T_world_gripper: pin.SE3, grid_inflated: OccupancyG
     answers.sort(key=lambda ans: (-ans.bound, ans.candidate, ans.k))
     best: Placement | None = None  # the best with a direct way there
     fallback: Placement | None = None  # the best of all
+    leaving: Placement | None = None  # the best with a direct way to q_leave
     path_failed: dict[int, str] = {}
     succeeded: set[int] = set()
     transitions = 0
@@ -261,11 +269,14 @@ def place_base(robot: Robot, T_world_gripper: pin.SE3, grid_inflated: OccupancyG
         if fallback is None or found.score.total > fallback.score.total + 1e-12:
             fallback = found
         transitions += 1
-        if search.direct(found.q_path[0]):
+        arrive, leave = search.direct(found.q_path[0], found.q_path[-1])
+        if leave and (leaving is None or found.score.total > leaving.score.total + 1e-12):
+            leaving = found
+        if arrive and leave:
             found = replace(found, direct=True)
             if best is None or found.score.total > best.score.total + 1e-12:
                 best = found
-    best = best if best is not None else fallback
+    best = best or leaving or fallback
     rejected.update(failed.values())
     rejected.update(r for c, r in path_failed.items() if c not in succeeded)
     if best is None:
@@ -318,8 +329,10 @@ class _Search:
     """What every candidate of one :func:`place_base` call shares (internal)."""
 
     def __init__(self, robot: Robot, grid: OccupancyGrid, checker, q_rest, p_world_from,
-                 options: PlacementOptions):
+                 options: PlacementOptions, q_leave=None):
         self.robot, self.grid, self.checker, self.options = robot, grid, checker, options
+        self.q_leave = None if q_leave is None else np.array(q_leave, dtype=float)
+        self._leave_checker = None
         self.q_rest = robot.neutral() if q_rest is None else np.array(q_rest, dtype=float)
         chain = get_chain(robot, "base_link", robot.end_effector)
         self.joints = tuple(chain.joint_names)
@@ -459,28 +472,42 @@ class _Search:
         return False
 
     # ------------------------------------------------------------------ getting there
-    def direct(self, q_goal: np.ndarray) -> bool:
-        """Is the direct joint motion from ``q_rest`` (base moved to the goal's pose) to
-        ``q_goal`` collision free: the torso first with the arm as it is, then the arm? The
-        straight lines in joint space are sampled so that no joint moves more than 1 deg
-        (1 cm for a prismatic one) and no point of the robot more than 1 cm between samples
-        (the sweep bound sum_j L_j |dq_j|, L_j the reach of joint j); penetration up to
-        TOUCH [m] is accepted, as the task's motion checks do."""
+    def direct(self, q_first: np.ndarray, q_last: np.ndarray) -> tuple[bool, bool]:
+        """Are the direct joint motions collision free (there, back)? There: from ``q_rest``
+        (the base moved to the placement) to the path's first pose ``q_first``, the torso
+        first with the arm as it is, then the arm. Back (with ``q_leave``): from the path's
+        last pose ``q_last`` to ``q_leave``, the held object let go. The straight lines in
+        joint space are sampled so that no joint moves more than 1 deg (1 cm for a prismatic
+        one) and no point of the robot more than 1 cm between samples (the sweep bound
+        sum_j L_j |dq_j|, L_j the reach of joint j); penetration up to TOUCH [m] is accepted,
+        as the task's motion checks do."""
         if self.checker is None:
-            return True
-        x_rest, x_goal = self._chain_of(self.q_rest), self._chain_of(q_goal)
-        x_mid = np.concatenate([x_goal[:self.k_arm], x_rest[self.k_arm:]])
-        for x0, x1 in ((x_rest, x_mid), (x_mid, x_goal)):
-            dx = x1 - x0
-            if self.continuous.any():  # the short way round
-                dx[self.continuous] = (dx[self.continuous] + np.pi) % (2 * np.pi) - np.pi
-            sweep = float(np.abs(dx) @ self.lever) / 0.01
-            per_joint = float(np.max(np.abs(dx) / self.fine_step))
-            n = max(1, int(np.ceil(max(sweep, per_joint))))
-            for s in np.linspace(0.0, 1.0, n + 1)[1:]:
-                self.conf.update(self._full(q_goal, x0 + s * dx, 0))
-                if not self.checker.is_clear(self.conf, -TOUCH):
-                    return False
+            return True, True
+        x_rest, x_first = self._chain_of(self.q_rest), self._chain_of(q_first)
+        x_mid = np.concatenate([x_first[:self.k_arm], x_rest[self.k_arm:]])
+        there = (self._line_clear(self.checker, q_first, x_rest, x_mid)
+                 and self._line_clear(self.checker, q_first, x_mid, x_first))
+        if self.q_leave is None:
+            return there, True
+        if self._leave_checker is None:
+            self._leave_checker = (CollisionChecker(self.robot, self.checker.world)
+                                   if self.checker.held is not None else self.checker)
+        return there, self._line_clear(self._leave_checker, q_last, self._chain_of(q_last),
+                                       self._chain_of(self.q_leave))
+
+    def _line_clear(self, checker, q: np.ndarray, x0: np.ndarray, x1: np.ndarray) -> bool:
+        """The straight joint-space line x0 -> x1 of the chain (the rest of q fixed) sampled
+        as :meth:`direct` says, clear within TOUCH."""
+        dx = x1 - x0
+        if self.continuous.any():  # the short way round
+            dx[self.continuous] = (dx[self.continuous] + np.pi) % (2 * np.pi) - np.pi
+        sweep = float(np.abs(dx) @ self.lever) / 0.01
+        per_joint = float(np.max(np.abs(dx) / self.fine_step))
+        n = max(1, int(np.ceil(max(sweep, per_joint))))
+        for s in np.linspace(0.0, 1.0, n + 1)[1:]:
+            self.conf.update(self._full(q, x0 + s * dx, 0))
+            if not checker.is_clear(self.conf, -TOUCH):
+                return False
         return True
 
     def _chain_of(self, q: np.ndarray) -> np.ndarray:

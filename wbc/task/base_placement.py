@@ -46,23 +46,25 @@ def place_placement(ctx: TaskContext, T_world_place: pin.SE3) -> np.ndarray:
     the vertical) and backs away; the placement is kept in ``ctx.placement``."""
     m = ctx.manipulation
     return _plan(ctx, T_world_place, before=(_along(-m.pre_grasp_distance),),
-                 after=(_along(-m.place_retreat_distance),), yaw_free=True)
+                 after=(_along(-m.place_retreat_distance),), yaw_free=True,
+                 q_leave=ctx.robot.pose("tuck", ctx.state.q))  # the place ends tucked
 
 
-def _plan(ctx: TaskContext, T_world_target: pin.SE3, before, after, yaw_free: bool
-          ) -> np.ndarray:
+def _plan(ctx: TaskContext, T_world_target: pin.SE3, before, after, yaw_free: bool,
+          q_leave: np.ndarray | None = None) -> np.ndarray:
     ctx.sync_collision()  # the grasp and the objects' poses as the task believes them
     placement: Placement = place_base(
         ctx.robot, T_world_target, ctx.grid_inflated(), ctx.collision, before=before,
-        after=after, yaw_free=yaw_free, q_rest=ctx.state.q, p_world_from=ctx.base_pose()[:2],
-        seed=int(ctx.rng.integers(2**31)))
+        after=after, yaw_free=yaw_free, q_rest=ctx.state.q, q_leave=q_leave,
+        p_world_from=ctx.base_pose()[:2], seed=int(ctx.rng.integers(2**31)))
     ctx.placement = placement
     x, y, yaw = placement.pose
     s = placement.score
     ctx.note(ctx.state.t, f"base placement ({x:.2f}, {y:.2f}, {yaw:.2f} rad), torso "
                           f"{placement.torso:.3f} m: joint margin {s.joint_margin:.3f}, "
                           f"manipulability {s.manipulability:.3f}, clearance "
-                          f"{s.clearance_m:.2f} m ({placement.candidates} candidates)")
+                          f"{s.clearance_m:.2f} m ({placement.candidates} candidates"
+                          f"{'' if placement.direct else '; no direct motion there and back'})")
     return np.array(placement.pose)
 
 
