@@ -57,13 +57,8 @@ world:
 
 task:                           # <= 100 steps, executed in order by the pick-and-place machine
   - pick: {object: box_1}       # optional: effort (0, gripper max_effort] N per finger;
-  # base_placement: auto | standoff (default auto; the same for place): auto chooses where the
-  # base stands together with the torso height and the arm's IK (wbc.planning.placement:
-  # candidate base poses around the grasp or release pose, scored by joint-range margin,
-  # manipulability and footprint clearance on the inflated grid; the pre-grasp, grasp, lift
-  # and retreat reachable and collision free; the torso raised or lowered as needed); standoff
-  # stands robot.yaml's manipulation.reach_distance in front of the shelf (beside the zone)
-  # with the torso putting the shoulder shoulder_above_object above the target; and
+  # base_placement: auto (default; also for place: the base pose, torso and arm chosen together,
+  # wbc.planning.placement) | standoff (manipulation.reach_distance in front); and
   # (control.arm: whole_body only) on_the_move: {speed: (0, 0.5] m/s, past: [0.2, 10] m (0.8)}:
   # the base rolls past the shelf while the gripper grasps (see pick_on_the_move.yaml)
   # also: go_to: {pose: {x, y, yaw}} (inside the map, the robot's footprint clear of obstacles,
