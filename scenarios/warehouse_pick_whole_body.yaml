@@ -57,7 +57,7 @@ world:
       wall_height: 0.15
 
 task:                           # <= 100 steps, executed in order by the pick-and-place machine
-  - pick: {object: box_1}       # optional: effort (0, gripper max_effort] N per finger; and
+  - pick: {object: box_1, base_placement: standoff}   # optional: effort (0, gripper max_effort] N per finger; and
   # (control.arm: whole_body only) on_the_move: {speed: (0, 0.5] m/s, past: [0.2, 10] m (0.8)}:
   # the base rolls past the shelf while the gripper grasps (see pick_on_the_move.yaml)
   # also: go_to: {pose: {x, y, yaw}} (inside the map, the robot's footprint clear of obstacles,
@@ -67,8 +67,9 @@ task:                           # <= 100 steps, executed in order by the pick-an
   # speed: (0, 1] m/s (0.2), ramp: [0.05, 10] s (1.0)}: the gripper along lines and arcs at
   # constant orientation, in the base frame at the step's start, relative to the gripper
   - place: {zone: bin_1, base_placement: standoff}   # base_placement: auto (the default, see
-  # warehouse_pick.yaml) | standoff; here the fixed standoff beside the bin: from the automatic
-  # placement the tuck after the release needs a planned detour (54.6 s instead of <= 43 s)
+  # warehouse_pick.yaml) | standoff; here the fixed standoffs: from the automatic placements
+  # the tuck after the release needs a planned detour (54.6 s instead of <= 43 s) and the torso
+  # overshoots its speed limit by 11 % under the whole-body QP
 
 planner:
   connectivity: 8               # 4 or 8
