@@ -243,11 +243,11 @@ def place_base(robot: Robot, T_world_gripper: pin.SE3, grid_inflated: OccupancyG
                 p_b = p_t[:2] - d * a_phi
                 pose = np.array([p_b[0], p_b[1], np.arctan2(a_phi[1], a_phi[0]) + psi])
                 T_target = _turned(T_world_gripper, a_phi) if yaw_free else T_world_gripper
-                found = search.at_target(n, pose, T_target, int(rng.integers(2**31)))
-                if isinstance(found, str):
-                    failed[n] = found
+                at = search.at_target(n, pose, T_target, int(rng.integers(2**31)))
+                if isinstance(at, str):
+                    failed[n] = at
                 else:
-                    answers.extend(found)
+                    answers.extend(at)
                 n += 1
     answers.sort(key=lambda ans: (-ans.bound, ans.candidate, ans.k))
     best: Placement | None = None  # the best with a direct way there
@@ -332,7 +332,7 @@ class _Search:
                  options: PlacementOptions, q_leave=None):
         self.robot, self.grid, self.checker, self.options = robot, grid, checker, options
         self.q_leave = None if q_leave is None else np.array(q_leave, dtype=float)
-        self._leave_checker = None
+        self._leave_checker: CollisionChecker | None = None
         self.q_rest = robot.neutral() if q_rest is None else np.array(q_rest, dtype=float)
         chain = get_chain(robot, "base_link", robot.end_effector)
         self.joints = tuple(chain.joint_names)
