@@ -47,6 +47,8 @@ control:
     base_position_weight: 1.0   # the base follows its pass while the gripper leads (0: the
     base_heading_weight: 1.0    # base would go wherever the gripper needs it)
     posture_weight: 0.01
+    collision_avoidance: true   # velocity dampers keep every link and the held object >= 0.01 m
+                                # off the world in the QP (see warehouse_pick.yaml)
   rate_hz: 200
 
 sim:

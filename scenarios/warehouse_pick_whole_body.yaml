@@ -84,6 +84,8 @@ control:
     ee_gain: 20.0               # [1/s] gripper pose task during the straight motions
     posture_weight: 0.01        # the joint reference as a regulariser while the gripper leads
     tracking_weight: 1.0        # joint and base plans followed when the gripper has no path
+    collision_avoidance: true   # velocity dampers keep every link and the held object >= 0.01 m
+                                # off the world in the QP (see warehouse_pick.yaml)
   base: kanayama
   rate_hz: 200                  # one QP per 5 ms tick; joint and wheel loops at 1 kHz
   grasp_effort: 60.0
