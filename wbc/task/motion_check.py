@@ -33,6 +33,7 @@ STEP_RAD = np.deg2rad(1.0)  # largest joint step between two checked samples
 STEP_M = 0.01  # [m] largest displacement of any point of the robot between two samples
 PENETRATION_TOLERANCE = 0.001  # [m] contact deeper than this is a collision
 PLAN_MARGIN = 0.01  # [m] clearance the planner keeps when start and goal allow it
+PLAN_CHECKS = 20_000  # validity tests the planner may spend (a budget, not a clock: deterministic)
 DENSE = 400  # samples per trajectory second before the 1 deg / 1 cm resampling
 BASE_STEP_S = 0.005  # [s] between the checks of a motion while the base drives
 VIA_STEP = 0.05  # [rad | m] planned waypoints are subdivided to this so the spline hugs them
@@ -126,9 +127,9 @@ def plan_around(checker: CollisionChecker, q_of: Callable[[np.ndarray], np.ndarr
         return checker.is_clear(conf, margin)
 
     path = plan_joint_path(valid, q0[moving], q1[moving], lower[moving], upper[moving],
-                           seed=seed, timeout=3.0)
+                           seed=seed, max_checks=PLAN_CHECKS)
     if path is None:
-        return None, "RRT-Connect found no path within 3 s"
+        return None, f"RRT-Connect found no path within {PLAN_CHECKS} validity tests"
     pts = [path.waypoints[0]]
     for a, b in zip(path.waypoints[:-1], path.waypoints[1:], strict=True):
         k = max(1, int(np.ceil(np.max(np.abs(b - a)) / VIA_STEP)))
