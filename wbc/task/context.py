@@ -350,21 +350,31 @@ class TaskContext:
             q_full = self.q_plan(q_tracked)
         T_a = Configuration(robot, q_full).frame_placement(ee)
         v_max, _ = self.arm_limits(1.0)
-        chain = robot.groups["arm"].joints
+        chain = tuple(robot.groups["arm"].joints)
+        # The whole-body QP also moves the torso: when the arm alone cannot follow the path,
+        # the collision check's prediction lets the torso move too.
+        chains = [chain]
+        if self.task_space and self.torso_joint is not None:
+            chains.append((self.torso_joint, *chain))
         traj = None
         for _ in range(3):  # slow down until the joints keep within their speed limits
             path = GripperPath.line(T_a, T_world_target, speed, t0=t,
                                     min_duration=STRAIGHT_MIN_DURATION)
-            try:
-                traj = joint_trajectory_along(robot, q_full, self.arm_joints, chain, ee, path,
-                                              q_tracked=q_tracked)
-            except PathTrackingError as exc:
+            problem = None
+            for moving in chains:
+                try:
+                    traj = joint_trajectory_along(robot, q_full, self.arm_joints, moving, ee,
+                                                  path, q_tracked=q_tracked)
+                    break
+                except PathTrackingError as exc:
+                    problem = exc
+            else:
                 if not self.task_space:
-                    return f"no straight motion to the {label} pose: {exc}"
-                # The whole-body QP also has the torso and the base (and joint-limit dampers):
-                # the arm alone is only the collision check's guess; the run's log is checked.
-                self.note(t, f"straight motion to the {label} pose: the arm alone {exc}; "
-                             "left to the whole-body controller")
+                    return f"no straight motion to the {label} pose: {problem}"
+                # The QP also has the base (and joint-limit dampers): no joint motion of the
+                # arm and torso predicts it; its collision dampers guard it, the log is checked.
+                self.note(t, f"straight motion to the {label} pose: the arm and torso alone "
+                             f"{problem}; left to the whole-body controller")
                 break
             ratio = float(np.max(traj.peaks()[0] / v_max))
             if ratio <= 1.0:
