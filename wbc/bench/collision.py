@@ -4,7 +4,8 @@ the checks cost a run of the demo.
 Queries (``--n`` seeded random configurations of every joint within its limits, the base
 facing shelf_a of the demo world 0.35-0.65 m from its front, where the arm reaches among the
 boards; one :class:`~wbc.configuration.Configuration` per query, FK done beforehand as in the
-task):
+task; the checker's scene holds the whole demo world, ``scene_margin=inf``: all pairs, not
+only those of the local scene a run uses):
 
 * ``distance world``: :meth:`CollisionChecker.clearance` over the robot-world pairs (every
   robot shape against every world part; the broad phase bounds every pair, the narrow phase
@@ -76,10 +77,10 @@ def bench_queries(n: int = 2000, seed: int = 0) -> dict:
 
     robot = load_robot("fetch")
     world = load(DEMO).world()
-    checker = CollisionChecker(robot, world)
+    checker = CollisionChecker(robot, world, scene_margin=np.inf)  # every pair in the scene
     confs = _configurations(robot, world, n, seed)
-    out: dict[str, Any] = {"pairs": checker.n_pairs, "queries": {}}
     clear = [c for c in confs if checker.is_clear(c, 0.0)]
+    out: dict[str, Any] = {"pairs": checker.n_pairs, "queries": {}}
     hit = [c for c in confs if not checker.is_clear(c, 0.0)]
     out["colliding_fraction"] = len(hit) / n
     for subset, group in (("clear", clear), ("colliding", hit)):
