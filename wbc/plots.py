@@ -39,7 +39,7 @@ STATE_SHADES = ("#e8eef6", "#f6efe2")  # alternate fills of consecutive task sta
 def _figure(n: int, width: float = 4.0, height: float = 2.6):
     cols = min(n, 3) if n > 1 else 1
     rows = math.ceil(n / cols)
-    fig = Figure(figsize=(width * cols, height * rows), layout="constrained")
+    fig = Figure(figsize=(width * cols, height * rows), layout="tight")
     FigureCanvasAgg(fig)
     axes = [fig.add_subplot(rows, cols, k + 1) for k in range(n)]
     return fig, axes

@@ -501,13 +501,21 @@ class _Search:
         dx = x1 - x0
         if self.continuous.any():  # the short way round
             dx[self.continuous] = (dx[self.continuous] + np.pi) % (2 * np.pi) - np.pi
-        sweep = float(np.abs(dx) @ self.lever) / 0.01
+        rate = float(np.abs(dx) @ self.lever)  # [m] per unit s: no point moves faster
         per_joint = float(np.max(np.abs(dx) / self.fine_step))
-        n = max(1, int(np.ceil(max(sweep, per_joint))))
-        for s in np.linspace(0.0, 1.0, n + 1)[1:]:
+        n = max(1, int(np.ceil(max(rate / 0.01, per_joint))))
+        s, step = 0.0, 1.0 / n
+        while s < 1.0:
+            # Conservative advancement: at clearance d no distance falls below -TOUCH before
+            # s + (d + TOUCH) / rate, so the samples in between need no test (a certified
+            # bound, finer than the 1 cm / 1 deg sampling it replaces).
+            s = min(1.0, s + step)
             self.conf.update(self._full(q, x0 + s * dx, 0))
-            if not checker.is_clear(self.conf, -TOUCH):
+            d = checker.clearance(self.conf).distance
+            if d < -TOUCH:
                 return False
+            if rate > 0.0:
+                s += max(0.0, (d + TOUCH) / rate - step)
         return True
 
     def _chain_of(self, q: np.ndarray) -> np.ndarray:
