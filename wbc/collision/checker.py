@@ -281,6 +281,9 @@ class CollisionChecker:
         moved under the robot when the robot comes within SCENE_SLACK of its edge, or, grown,
         when the robot has moved SCENE_SLACK from its centre."""
         A, R = self._scene_centre, self._scene_radius
+        if self._scene_all and R == np.inf:  # scene_margin = inf: every part, for good
+            self._guarantee = np.inf
+            return
         rho = float(np.max(np.linalg.norm(centres - A, axis=1) + self._radius))
         here = np.array([*np.mean(centres[:, :2], axis=0), 0.0])
         grown = R > rho + self._scene_margin
