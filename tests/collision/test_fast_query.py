@@ -51,14 +51,25 @@ def _random_world(rng) -> World:
 
 
 def _brute_force(ref: CollisionChecker, conf: Configuration):
-    """Every pair's distance of a checker whose scene holds every part, on a fresh
-    GeometryData (no warm start shared with it): pair index -> distance."""
+    """Every pair's distance of a checker whose scene holds every part, by Pinocchio on a
+    GeometryModel of the checker's moving shapes and parts and its pairs (independent of the
+    checker's narrow phase): pair index -> distance."""
     ref.clearance(conf)  # places its scene: every part of the world
     assert ref._scene_all
-    data = pin.GeometryData(ref._geom)
-    pin.updateGeometryPlacements(ref.robot.model, conf.data, ref._geom, data)
-    return np.array([pin.computeDistance(ref._geom, data, k).min_distance
-                     for k in range(len(ref._pair_names))])
+    geom = pin.GeometryModel()
+    for g in ref._geom.geometryObjects:  # the robot's shapes, the held object's
+        geom.addGeometryObject(pin.GeometryObject(g))
+    n_moving = len(ref._geom.geometryObjects)
+    for part in ref._parts:
+        geom.addGeometryObject(pin.GeometryObject(part.name, 0, 0, part.T_world_part,
+                                                  part.shape))
+    for k, (i, j) in enumerate(zip(ref._pa, ref._pb, strict=True)):
+        geom.addCollisionPair(pin.CollisionPair(int(i), int(j) + (n_moving if k < ref._n_world
+                                                                   else 0)))
+    data = pin.GeometryData(geom)
+    pin.updateGeometryPlacements(ref.robot.model, conf.data, geom, data)
+    return np.array([pin.computeDistance(geom, data, k).min_distance
+                     for k in range(len(geom.collisionPairs))])
 
 
 def _assert_same(ref, got, d_all, pairs, what):

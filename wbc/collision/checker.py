@@ -1,9 +1,11 @@
 """The robot (and what it holds) against the world and against itself: distances and checks.
 
-One pin.GeometryModel holds the robot's collision shapes (the URDF's primitives, Pinocchio's
-collision GeometryModel), the held object (attached to the end effector at the pose it had when
-grasped) and every part of the world (:func:`world_parts`, fixed to the universe). Its pairs
-are of four kinds:
+The moving shapes are the robot's collision shapes (the URDF's primitives, Pinocchio's
+collision GeometryModel) and the held object (attached to the end effector at the pose it had
+when grasped), placed by ``pin.updateGeometryPlacements``; the world's parts
+(:func:`world_parts`) are coal shapes at fixed placements, in no GeometryModel (adding a part to
+one costs far more than measuring it). The pairs, numbered arrays (moving shape, part or moving
+shape), are of four kinds:
 
 * ``"world"``: every robot shape against every world part, but
 * ``"grip"``: the end effector's and the fingers' shapes against the objects (where a grasp
@@ -26,13 +28,15 @@ half extents e), so
 with sdf_box(x) = |max(|x| - e, 0)| + min(max_k(|x_k| - e_k), 0) the signed distance of a point
 to the box. The bounds hold for signed distances too (a translation that separates the sphere
 from the box separates what they contain). Only a pair whose bound is below the best exact
-distance found so far reaches coal's narrow phase (``pin.computeDistance`` on the pair's
-prebuilt DistanceRequest/Result), in the order of the bounds; the answer is the brute-force
-all-pairs answer (pairs within ``TIE_TOLERANCE`` of it are measured too, ties go to the lower
-pair index as in ``pin.computeDistances``). A margin test (:meth:`CollisionChecker.is_clear`)
-measures only the pairs whose bound is below the margin and stops at the first one closer.
+distance found so far reaches coal's narrow phase (``coal.distance`` on the pair's two shapes
+at their placements), in the order of the bounds; the answer is the brute-force all-pairs
+answer (pairs within ``TIE_TOLERANCE`` of it are measured too, ties go to the lower pair index
+as in ``pin.computeDistances``). GJK starts afresh on each pair, so an answer depends on the
+placements only, not on the queries before it. A margin test
+(:meth:`CollisionChecker.is_clear`) measures only the pairs whose bound is below the margin
+and stops at the first one closer.
 
-Local scene. Only the parts near the robot are in the GeometryModel: the static parts whose
+Local scene. Only the parts near the robot are in the scene: the static parts whose
 bounding sphere reaches within R of a scene centre A on the floor (under the base when the
 scene was built) and the objects whose centre is within R + r_obj (r_obj: the largest object's
 bounding radius) of A horizontally (the world's object index: the cost depends on the objects
@@ -41,7 +45,9 @@ every point of the robot within rho = max_s |c_s - A| + r_s of it, so a pair lef
 least g = R - rho apart: an answer at or below g is the all-parts answer. A query whose answer
 is above g (or finds no pair) grows R (doubling, up to every part) and asks again; a scene the
 robot comes within ``SCENE_SLACK`` of leaving is rebuilt around it, R = rho + scene_margin.
-With 10,000 stored boxes a query costs what it costs among the boxes nearby.
+With 10,000 stored boxes a query costs what it costs among the boxes nearby, and so does a
+rebuild (arrays of the parts and pairs near the robot; the box holding every part, kept by
+:meth:`CollisionChecker.sync`, is never recomputed from all the objects).
 
 The world's objects move: :meth:`CollisionChecker.sync` reads their poses from the world (the
 task calls it before it checks a motion; the parts are moved in place); :meth:`attach` /
@@ -76,6 +82,12 @@ KINDS = ("world", "grip", "held", "self")
 TIE_TOLERANCE = 1e-6  # [m] pairs whose bound is this close above the best are measured too
 SCENE_MARGIN = 1.0  # [m] the local scene reaches this far beyond the robot when built
 SCENE_SLACK = 0.5  # [m] the scene is rebuilt when the robot comes this close to its edge
+
+
+# coal's defaults: signed distances, nearest points; GJK started afresh on every call, so an
+# answer depends on the two placements only, not on what was asked before (Pinocchio's
+# GeometryData warm-starts each pair from its last answer: answers that differ by GJK's tolerance)
+DISTANCE_REQUEST = coal.DistanceRequest()
 
 
 @dataclass(frozen=True)
@@ -167,14 +179,18 @@ class CollisionChecker:
         centres = [p.T_world_part.act(_local_box(p.shape)[0]) for p in self._static_parts]
         self._static_centre = np.array(centres).reshape(-1, 3)
         self._static_radius = np.array([bounding_radius(p.shape) for p in self._static_parts])
-        self._object_radius = max((bounding_radius(object_shape(o))
-                                   for o in world.objects.values()), default=0.0)
+        spheres = np.vstack([np.zeros((1, 3)),  # the origin: an empty world has a box
+                             self._static_centre - self._static_radius[:, None],
+                             self._static_centre + self._static_radius[:, None]])
+        self._static_lo, self._static_hi = spheres.min(axis=0), spheres.max(axis=0)
+        self._objects_changed()
         self._scene_centre = np.zeros(3)  # A, on the floor
         self._scene_radius = -np.inf  # R [m]: an empty scene until the first query places it
         self._scene_all = False
         self._guarantee = -np.inf  # g [m]: answers at or below it are exact
         self._grow = False  # the next query grows the scene
         self._synced = world.revision
+        self._build_moving()
         self._build()
 
     # ------------------------------------------------------------------ building
@@ -191,15 +207,11 @@ class CollisionChecker:
                     links.add(frame.name)
         return links
 
-    def _build(self) -> None:
-        """The scene: moving shapes (robot, held object) first, then the world's parts; the
-        pairs of every kind, in KINDS order; the bounds' constant arrays."""
+    def _build_moving(self) -> None:
+        """The moving shapes (the robot's, then the held object's) in a GeometryModel that
+        places them (``updateGeometryPlacements``), their bounds' constants and the self pairs
+        (moving-shape indexes). Built at start and when the grasp changes."""
         model, robot_objs = self.robot.model, self._robot_geom.geometryObjects
-        parts = [p for p in self._scene_parts() if p.name != self.held]
-        self._parts = parts
-        self._object_poses = {p.name: p.T_world_part.homogeneous.copy()
-                              for p in parts if p.movable}
-        self._object_names = set(self.world.objects)
         geom = pin.GeometryModel()
         for g in robot_objs:
             geom.addGeometryObject(pin.GeometryObject(g))
@@ -209,54 +221,87 @@ class CollisionChecker:
         if held_obj is not None:
             geom.addGeometryObject(held_obj)
             moving.append(held_obj.name)
-        n_m = len(moving)
-        for part in parts:
-            geom.addGeometryObject(_static(part))
-        self._geom = geom
-        self._n_moving = n_m
-        self._radius = np.array([bounding_radius(g.geometry)
-                                 for g in geom.geometryObjects[:n_m]])
-        self._half = np.array([_local_box(g.geometry)[1] for g in geom.geometryObjects[:n_m]])
-        self._build_centres(geom.geometryObjects[:n_m])
-        self._part_index = {p.name: n_m + j for j, p in enumerate(parts)}
-        self._set_boxes()
-
+        self._geom, self._data = geom, pin.GeometryData(geom)
+        self._moving = moving
+        self._moving_shape = [g.geometry for g in geom.geometryObjects]
+        self._n_moving = len(moving)
+        self._radius = np.array([bounding_radius(g) for g in self._moving_shape])
+        self._half = np.array([_local_box(g)[1] for g in self._moving_shape])
+        self._build_centres(geom.geometryObjects)
         allowed = self.robot.allowed_collisions
-        grip = [i for i in range(n_r) if self._link_of[i] in self.grip_links]
-        by_kind: dict[str, list[tuple[int, int]]] = {
-            "world": [(i, j) for i in range(n_r) for j in range(len(parts))
-                      if not (i in grip and parts[j].movable)],
-            "grip": [(i, j) for i in grip for j in range(len(parts)) if parts[j].movable],
-            "held": [] if held_obj is None else [(n_r, j) for j in range(len(parts))],
-            "self": [] if allowed is None else [
-                (i, j) for i, j in itertools.combinations(range(n_r), 2)
-                if self._link_of[i] != self._link_of[j]
-                and not adjacent(model, robot_objs[i].parentJoint, robot_objs[j].parentJoint)
-                and tuple(sorted((self._link_of[i], self._link_of[j]))) not in allowed],
-        }
+        self._grip = np.array([self._link_of[i] in self.grip_links for i in range(n_r)])
+        pairs = [] if allowed is None else [
+            (i, j) for i, j in itertools.combinations(range(n_r), 2)
+            if self._link_of[i] != self._link_of[j]
+            and not adjacent(model, robot_objs[i].parentJoint, robot_objs[j].parentJoint)
+            and tuple(sorted((self._link_of[i], self._link_of[j]))) not in allowed]
         if held_obj is not None and allowed is not None:
-            by_kind["self"] += [(i, n_r) for i in range(n_r) if i not in grip]
+            pairs += [(i, n_r) for i in range(n_r) if not self._grip[i]]
+        self._self_pairs = np.array(pairs, dtype=int).reshape(-1, 2)
+
+    def _build(self) -> None:
+        """The scene: the world's parts near the robot (not in any GeometryModel: a pair's
+        distance is coal's on the two shapes at their placements), the pairs of every kind in
+        KINDS order (robot shape i outer, part j inner, as numbered arrays), the bounds'
+        constant arrays of the parts."""
+        parts = [p for p in self._scene_parts() if p.name != self.held]
+        self._parts = parts
+        self._object_poses = {p.name: p.T_world_part.homogeneous.copy()
+                              for p in parts if p.movable}
+        self._part_shape = [p.shape for p in parts]
+        self._part_T = [_coal_transform(p.T_world_part) for p in parts]
+        self._part_index = {p.name: j for j, p in enumerate(parts)}
+        self._set_boxes()
+        n_r, n_p = len(self._link_of), len(parts)
+        movable = np.array([p.movable for p in parts], dtype=bool)
+        robot_i = np.repeat(np.arange(n_r), n_p)
+        part_j = np.tile(np.arange(n_p), n_r)
+        free = ~(self._grip[robot_i] & movable[part_j])  # the grip pairs are their own kind
+        grip_i, objects = np.flatnonzero(self._grip), np.flatnonzero(movable)
+        by_kind = {
+            "world": (robot_i[free], part_j[free]),
+            "grip": (np.repeat(grip_i, objects.size), np.tile(objects, grip_i.size)),
+            "held": ((np.full(n_p, n_r), np.arange(n_p)) if self.held is not None
+                     else (np.zeros(0, int), np.zeros(0, int))),
+            "self": (self._self_pairs[:, 0], self._self_pairs[:, 1]),
+        }
         self._slices: dict[str, slice] = {}
-        names, a, b, k = [], [], [], 0
+        k = 0
         for kind in KINDS:
-            for i, j in by_kind[kind]:
-                jj = j if kind == "self" else n_m + j
-                geom.addCollisionPair(pin.CollisionPair(i, jj))
-                names.append((moving[i], parts[j].name if kind != "self" else moving[j]))
-                a.append(i)
-                b.append(j)
-            self._slices[kind] = slice(k, k + len(by_kind[kind]))
-            k += len(by_kind[kind])
-        self._pair_names = names
-        self._kind_of = [kind for kind in KINDS for _ in by_kind[kind]]
-        self._kind_id = np.array([KINDS.index(kind) for kind in self._kind_of], dtype=np.int64)
-        self._pa, self._pb = np.array(a, dtype=int), np.array(b, dtype=int)
-        n_world = self._slices["self"].start  # robot-side vs part pairs come first
-        self._n_world = n_world
-        links = np.array([moving[i] for i in a[:n_world]], dtype=object)
-        self._link_pairs = {link: np.flatnonzero(links == link)
-                            for link in set(self._link_of)}
-        self._data = pin.GeometryData(geom)
+            n = by_kind[kind][0].size
+            self._slices[kind] = slice(k, k + n)
+            k += n
+        self._pa = np.concatenate([by_kind[kind][0] for kind in KINDS]).astype(int)
+        self._pb = np.concatenate([by_kind[kind][1] for kind in KINDS]).astype(int)
+        self._kind_id = np.concatenate([np.full(by_kind[kind][0].size, KINDS.index(kind))
+                                        for kind in KINDS]).astype(np.int64)
+        self._n_world = self._slices["self"].start  # moving shape vs part pairs come first
+        self._link_pairs: dict[str, np.ndarray] = {}  # filled on first use
+        self._results: dict[int, coal.DistanceResult] = {}
+
+    @property
+    def _pair_names(self) -> list[tuple[str, str]]:
+        """Every pair's (moving shape's link or ``"held <object>"``, part or link) names."""
+        return [self._pair_name(k) for k in range(self._pa.size)]
+
+    @property
+    def _kind_of(self) -> list[str]:
+        """Every pair's kind."""
+        return [KINDS[i] for i in self._kind_id]
+
+    def _pair_name(self, k: int) -> tuple[str, str]:
+        a, b = self._moving[self._pa[k]], int(self._pb[k])
+        return a, (self._parts[b].name if k < self._n_world else self._moving[b])
+
+    def _pairs_of_link(self, link: str) -> np.ndarray:
+        """The world and grip pairs of a robot link's shapes (indexes, ascending)."""
+        found = self._link_pairs.get(link)
+        if found is None:
+            shapes = np.array([name == link for name in self._link_of] + [False] * (
+                self._n_moving - len(self._link_of)))
+            found = np.flatnonzero(shapes[self._pa[:self._slices["held"].start]])
+            self._link_pairs[link] = found
+        return found
 
     def _scene_parts(self) -> list[WorldPart]:
         """The static parts and the objects of the scene (module docstring), objects last."""
@@ -311,15 +356,21 @@ class CollisionChecker:
             return True
         return bool(distance <= self._guarantee)
 
+    def _objects_changed(self) -> None:
+        """The set of objects is new: their largest bounding radius r_obj and the box [m]
+        holding their centres (kept holding them by :meth:`sync`; it only ever grows)."""
+        objects = self.world.objects
+        self._object_names = set(objects)
+        self._object_radius = max((bounding_radius(object_shape(o)) for o in objects.values()),
+                                  default=0.0)
+        p = np.array([o.T_world_object.translation for o in objects.values()]).reshape(-1, 3)
+        self._objects_lo = p.min(axis=0) if len(p) else np.full(3, np.inf)
+        self._objects_hi = p.max(axis=0) if len(p) else np.full(3, -np.inf)
+
     def _world_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """A box [m] holding every part: the statics' spheres and the objects' (+ r_obj)."""
-        pts = [self._static_centre - self._static_radius[:, None],
-               self._static_centre + self._static_radius[:, None]]
-        if self.world.objects:
-            p = np.array([o.T_world_object.translation for o in self.world.objects.values()])
-            pts += [p - self._object_radius, p + self._object_radius]
-        allp = np.vstack([*pts, np.zeros((1, 3))])  # the origin: an empty world has a box
-        return allp.min(axis=0), allp.max(axis=0)
+        return (np.minimum(self._static_lo, self._objects_lo - self._object_radius),
+                np.maximum(self._static_hi, self._objects_hi + self._object_radius))
 
     def _build_centres(self, objs) -> None:
         """The model whose Jacobian holds every moving shape's centre: the robot's model plus,
@@ -351,20 +402,25 @@ class CollisionChecker:
                 g.placement * pin.SE3(np.eye(3), c)
 
     def _set_boxes(self) -> None:
-        """Each part's bounding box in the world: R^T stacked (3, 3W) so that one product maps
-        every centre into every box frame, the box centres in those frames, the half extents."""
+        """Each part's bounding box in the world: R^T of its frame, the box centre in that
+        frame, the half extents; exact when the part is a box."""
         n = len(self._parts)
         self._box_R = np.zeros((n, 3, 3))  # R^T of each box: x_box = R^T x - R^T t
         self._box_offset = np.zeros((n, 3))
         self._box_half = np.zeros((n, 3))
-        self._box_exact = np.array([isinstance(p.shape, coal.Box) for p in self._parts])
-        for j, part in enumerate(self._parts):
-            c_local, e = _local_box(part.shape)
-            R = part.T_world_part.rotation
-            t = part.T_world_part.translation + R @ c_local
-            self._box_R[j] = R.T
-            self._box_offset[j] = R.T @ t
-            self._box_half[j] = e
+        self._box_exact = np.array([isinstance(p.shape, coal.Box) for p in self._parts],
+                                   dtype=bool)
+        for j in range(n):
+            self._set_box(j)
+
+    def _set_box(self, j: int) -> None:
+        part = self._parts[j]
+        c_local, e = _local_box(part.shape)
+        R = part.T_world_part.rotation
+        t = part.T_world_part.translation + R @ c_local
+        self._box_R[j] = R.T
+        self._box_offset[j] = R.T @ t
+        self._box_half[j] = e
 
     def _held_object(self) -> pin.GeometryObject | None:
         if self.held is None:
@@ -378,21 +434,26 @@ class CollisionChecker:
 
     # ------------------------------------------------------------------ the world changes
     def sync(self) -> bool:
-        """Read the objects' poses from the world again (the parts move in place; a changed set
-        of objects rebuilds); returns True when something changed."""
+        """Read the objects' poses from the world again (the parts move in place; objects
+        added or removed, or one entering the scene, rebuild it); returns True when something
+        changed. The cost depends on the objects moved, not on how many the world holds."""
         moved_names = self.world.moved_since(self._synced)
         self._synced = self.world.revision
-        if set(self.world.objects) != self._object_names:
-            self._object_radius = max((bounding_radius(object_shape(o))
-                                       for o in self.world.objects.values()), default=0.0)
+        objects = self.world.objects
+        if len(objects) != len(self._object_names) \
+                or any(name not in self._object_names for name in moved_names):
+            self._objects_changed()
             self._build()
             return True
         moved = False
         for name in moved_names:
             if name == self.held:
                 continue
-            T = self.world.objects[name].T_world_object
-            if name not in self._part_index:  # outside the scene: in it now?
+            T = objects[name].T_world_object
+            self._objects_lo = np.minimum(self._objects_lo, T.translation)
+            self._objects_hi = np.maximum(self._objects_hi, T.translation)
+            j = self._part_index.get(name)
+            if j is None:  # outside the scene: in it now?
                 d = float(np.hypot(*(T.translation[:2] - self._scene_centre[:2])))
                 if self._scene_all or d <= self._scene_radius + self._object_radius:
                     self._build()
@@ -402,19 +463,17 @@ class CollisionChecker:
                 continue
             moved = True
             self._object_poses[name] = T.homogeneous.copy()
-            k = self._part_index[name]
-            self._geom.geometryObjects[k].placement = T
-            j = k - self._n_moving
             part = self._parts[j]
             self._parts[j] = WorldPart(part.name, part.shape, T.copy(), part.movable)
-        if moved:
-            self._set_boxes()
+            self._part_T[j] = _coal_transform(T)
+            self._set_box(j)
         return moved
 
     def attach(self, name: str, T_ee_object: pin.SE3) -> None:
         """The gripper holds ``name`` at ``T_ee_object`` (its pose in the end-effector frame)."""
         self.held = name
         self._T_ee_held = T_ee_object.copy()
+        self._build_moving()
         self._build()
 
     def attach_at(self, name: str, conf: Configuration) -> None:
@@ -425,6 +484,7 @@ class CollisionChecker:
     def detach(self) -> None:
         """Nothing is held any more (the object is part of the world again, where it is)."""
         self.held = None
+        self._build_moving()
         self._build()
 
     # ------------------------------------------------------------------ bounds, narrow phase
@@ -452,7 +512,8 @@ class CollisionChecker:
         self._place_scene(c, grow=self._grow)
         self._grow = False
         pin.updateGeometryPlacements(model, data, self._geom, self._data)
-        lb = np.empty(len(self._pair_names))
+        self._moving_T: list[coal.Transform3s | None] = [None] * self._n_moving
+        lb = np.empty(self._pa.size)
         _lower_bounds(J, self._centre_col, c, self._box_R, self._box_offset, self._box_half,
                       self._box_exact, self._radius, self._half, self._pa, self._pb,
                       self._kind_id, self._n_world, lb)
@@ -461,8 +522,24 @@ class CollisionChecker:
                 lb[s] = np.inf
         return lb
 
+    def _placed(self, i: int) -> coal.Transform3s:
+        """The moving shape i's placement in the world (set by the last :meth:`_bounds`)."""
+        T = self._moving_T[i]
+        if T is None:
+            T = self._moving_T[i] = _coal_transform(self._data.oMg[i])
+        return T
+
     def _distance(self, k: int) -> float:
-        return pin.computeDistance(self._geom, self._data, int(k)).min_distance
+        """Pair k's signed distance [m] (coal's GJK/EPA on the two shapes where they are)."""
+        i, j = int(self._pa[k]), int(self._pb[k])
+        if k < self._n_world:
+            shape, T = self._part_shape[j], self._part_T[j]
+        else:
+            shape, T = self._moving_shape[j], self._placed(j)
+        result = coal.DistanceResult()
+        coal.distance(self._moving_shape[i], self._placed(i), shape, T, DISTANCE_REQUEST, result)
+        self._results[k] = result
+        return result.min_distance
 
     def _closest_of(self, lb: np.ndarray, subset: np.ndarray | None = None) -> Clearance:
         """The closest pair among ``subset`` (pair indexes; default all) with finite bounds:
@@ -489,8 +566,8 @@ class CollisionChecker:
         return self._clearance(best_k)
 
     def _clearance(self, k: int) -> Clearance:
-        r = self._data.distanceResults[k]
-        return Clearance(r.min_distance, self._pair_names[k], self._kind_of[k],
+        r = self._results[k]
+        return Clearance(r.min_distance, self._pair_name(k), KINDS[self._kind_id[k]],
                          r.getNearestPoint1(), r.getNearestPoint2(), r.normal.copy())
 
     def _kind_pairs(self, kinds) -> np.ndarray:
@@ -579,9 +656,9 @@ class CollisionChecker:
             KeyError: A link without a collision shape.
         """
         for link in links:
-            if not link.startswith("held ") and link not in self._link_pairs:
+            if not link.startswith("held ") and link not in self._link_of:
                 raise KeyError(f"link {link!r} has no collision shape; links with one: "
-                               f"{', '.join(sorted(self._link_pairs))}")
+                               f"{', '.join(sorted(set(self._link_of)))}")
         while True:
             lb = self._bounds(conf_or_q, (*kinds, "held"))
             out = {}
@@ -592,7 +669,7 @@ class CollisionChecker:
                     s = self._slices["held"]
                     out[link] = self._closest_of(lb, np.arange(s.start, s.stop))
                 else:
-                    out[link] = self._closest_of(lb, self._link_pairs[link])
+                    out[link] = self._closest_of(lb, self._pairs_of_link(link))
             worst = max((min(c.distance, max_distance) for c in out.values()), default=0.0)
             if self._exact(worst, kinds):
                 return {link: c for link, c in out.items()
@@ -709,6 +786,6 @@ def _lower_bounds(J, col, c, box_R, box_offset, box_half, box_exact, radius, hal
             out[p] = max(out[p], _box_gap(J, col + 3 * i, half[i], Rj, half[j], t))
 
 
-def _static(part: WorldPart) -> pin.GeometryObject:
-    """A world part as a geometry object fixed to the universe."""
-    return pin.GeometryObject(part.name, 0, 0, part.T_world_part, part.shape)
+def _coal_transform(T: pin.SE3) -> coal.Transform3s:
+    """A placement as coal's transform (the same rotation and translation)."""
+    return coal.Transform3s(T.rotation, T.translation)
