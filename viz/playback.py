@@ -752,7 +752,7 @@ def build_playback(log, robot: Robot, world: World, fps: float = 30.0, grid=None
     executed = _executed_path(frames, robot) if show_executed_path else None
     robot_scene = sc.build_scene(vis, robot, world, frames.q[0], grid=grid, base_path=base_path,
                                  targets=targets, executed_path=executed, base_paths=base_paths,
-                                 inflated_grid=inflated_grid)
+                                 inflated_grid=inflated_grid, moving=set(frames.objects))
     for name, pose in frames.objects.items():  # the logged start pose wins over the world's
         if name in world.objects:
             vis[sc.object_path(name)].set_transform(_pose_matrices(pose[:1])[0])

@@ -35,7 +35,7 @@ from __future__ import annotations
 import re
 import struct
 import zlib
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -50,6 +50,7 @@ from wbc.viz.keyframes import reduce_keys
 from wbc.world import World, WorldObject
 
 ROOT = "wbc"
+STORED_PATH = f"{ROOT}/stored"  # the objects that never move, merged (:func:`add_objects`)
 ROBOT_ROOT = f"{ROOT}/robot"
 LOOK_HEIGHT = 0.6  # [m] height above the floor the camera looks at (the robot's middle)
 CAMERA_OFFSET_BASE = (-1.75, 3.0, 1.75)  # [m] camera position relative to the look point, in the
@@ -496,14 +497,106 @@ def object_path(name: str) -> str:
     return f"{ROOT}/objects/{node_name(name)}"
 
 
-def add_objects(vis: meshcat.Visualizer, world: World) -> None:
-    """Each object at its current pose (node transform = T_world_object)."""
+def add_objects(vis: meshcat.Visualizer, world: World,
+                moving: Collection[str] | None = None) -> None:
+    """Each object that may move (named in ``moving``; default: every object) as its own node
+    at its current pose (node transform = T_world_object); the others, which stay where the
+    scenario puts them, as one flat-shaded mesh per palette colour under ``STORED_PATH``
+    (:func:`still_objects_mesh`): a hall of 10,000 stored boxes is a few meshes, not 10,000
+    nodes, to write and to draw. An object's colour is the palette's at its index either way."""
+    still: dict[int, list[WorldObject]] = {}
     for k, obj in enumerate(world.objects.values()):
+        colour = k % len(OBJECT_PALETTE)
+        if moving is not None and obj.name not in moving:
+            still.setdefault(colour, []).append(obj)
+            continue
         shape, T_corr = object_geometry(obj)
         vis[f"{object_path(obj.name)}/shape"].set_object(
-            shape, material(OBJECT_PALETTE[k % len(OBJECT_PALETTE)]))
+            shape, material(OBJECT_PALETTE[colour]))
         vis[f"{object_path(obj.name)}/shape"].set_transform(T_corr)
         vis[object_path(obj.name)].set_transform(se3_matrix(obj.T_world_object))
+    for colour, objects in sorted(still.items()):
+        vertices, faces = still_objects_mesh(objects)
+        vis[f"{STORED_PATH}/{colour}"].set_object(
+            g.TriangularMeshGeometry(vertices, faces),
+            g.MeshPhongMaterial(color=colour_int(OBJECT_PALETTE[colour]), flatShading=True))
+
+
+def still_objects_mesh(objects: Iterable[WorldObject]) -> tuple[np.ndarray, np.ndarray]:
+    """The objects as one triangle mesh in the world frame: a box's 8 corners and 12
+    triangles, a cylinder (axis along its local z) as a prism of ``CYLINDER_SIDES`` sides.
+    Flat shading needs no normals (the page derives each triangle's from its vertices).
+
+    Returns:
+        (V, 3) float32 vertices [m] and (F, 3) uint32 faces, counter-clockwise seen from
+        outside.
+    """
+    vertices, faces, n = [], [], 0
+    for obj in objects:
+        T = obj.T_world_object
+        if obj.shape == "box":
+            local, tris = UNIT_BOX * np.asarray(obj.size, dtype=float), BOX_FACES
+        else:
+            radius, length = (float(v) for v in obj.size)
+            local, tris = UNIT_PRISM * np.array([radius, radius, length]), PRISM_FACES
+        vertices.append(local @ T.rotation.T + T.translation)
+        faces.append(tris + n)
+        n += len(local)
+    if not vertices:
+        return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.uint32)
+    return (np.vstack(vertices).astype(np.float32), np.vstack(faces).astype(np.uint32))
+
+
+def _outward(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """The faces of a convex solid about the origin, each reordered counter-clockwise seen
+    from outside (its normal (b - a) x (c - a) points away from the origin)."""
+    a, b, c = (vertices[faces[:, i]] for i in range(3))
+    inward = np.einsum("ij,ij->i", np.cross(b - a, c - a), a + b + c) < 0.0
+    faces = faces.copy()
+    faces[inward] = faces[inward][:, [0, 2, 1]]
+    return faces
+
+
+def _box_faces() -> np.ndarray:
+    """Triangles of UNIT_BOX (corner 4 ix + 2 iy + iz): two per face."""
+    tris = []
+    for axis in range(3):
+        u, v = [k for k in range(3) if k != axis]
+        for side in (-0.5, 0.5):
+            quad = []
+            for du, dv in ((-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5)):
+                corner = np.zeros(3)
+                corner[axis], corner[u], corner[v] = side, du, dv
+                quad.append(int(np.flatnonzero(np.all(UNIT_BOX == corner, axis=1))[0]))
+            tris += [[quad[0], quad[1], quad[2]], [quad[0], quad[2], quad[3]]]
+    return _outward(UNIT_BOX, np.array(tris))
+
+
+def _unit_prism(sides: int) -> np.ndarray:
+    """A prism of radius 1 and height 1 about the origin: its bottom ring's vertices, then its
+    top ring's."""
+    a = 2 * np.pi * np.arange(sides) / sides
+    ring = np.column_stack([np.cos(a), np.sin(a)])
+    return np.vstack([np.column_stack([ring, np.full(sides, z)]) for z in (-0.5, 0.5)])
+
+
+def _prism_faces(sides: int) -> np.ndarray:
+    """Triangles of :func:`_unit_prism`: its walls, a fan on each end."""
+    k = np.arange(sides)
+    k1 = (k + 1) % sides
+    walls = np.concatenate([np.column_stack([k, k1, k1 + sides]),
+                            np.column_stack([k, k1 + sides, k + sides])])
+    fan = np.arange(1, sides - 1)
+    bottom = np.column_stack([np.zeros_like(fan), fan, fan + 1])
+    top = np.column_stack([np.full_like(fan, sides), fan + sides, fan + 1 + sides])
+    return _outward(_unit_prism(sides), np.vstack([walls, bottom, top]))
+
+
+UNIT_BOX = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
+BOX_FACES = _box_faces()
+CYLINDER_SIDES = 16  # a stored cylinder's prism
+UNIT_PRISM = _unit_prism(CYLINDER_SIDES)
+PRISM_FACES = _prism_faces(CYLINDER_SIDES)
 
 
 def set_objects(vis: meshcat.Visualizer, world: World) -> None:
@@ -617,7 +710,7 @@ def add_frame_axes(vis: meshcat.Visualizer, robot_scene: RobotScene,
 def build_scene(vis: meshcat.Visualizer, robot: Robot, world: World, q0: np.ndarray,
                 grid=None, base_path=None, targets: Mapping | Iterable | None = None,
                 executed_path=None, base_paths: Iterable | None = None,
-                inflated_grid=None) -> RobotScene:
+                inflated_grid=None, moving: Collection[str] | None = None) -> RobotScene:
     """Draw everything: viewer setup, floor (+ occupancy grid), shelves, zones, obstacles,
     objects, paths, targets and the robot at q0.
 
@@ -635,6 +728,8 @@ def build_scene(vis: meshcat.Visualizer, robot: Robot, world: World, q0: np.ndar
             entries are skipped.
         inflated_grid: Optional inflated copy of ``grid`` (what the planner searched); its
             extra cells are tinted on the floor.
+        moving: The objects that may move, each its own node (default: every object); the
+            others are merged (:func:`add_objects`).
 
     Returns:
         The robot's :class:`RobotScene` (to move it later).
@@ -644,7 +739,7 @@ def build_scene(vis: meshcat.Visualizer, robot: Robot, world: World, q0: np.ndar
     add_shelves(vis, world)
     add_zones(vis, world)
     add_obstacles(vis, world)
-    add_objects(vis, world)
+    add_objects(vis, world, moving)
     planned = [p for p in [base_path, *(base_paths or [])]
                if p is not None and len(np.asarray(p)) > 0]
     for k, path in enumerate(planned):

@@ -249,3 +249,43 @@ def test_a_densely_sampled_path_is_drawn_with_few_vertices_and_stays_on_it():
     assert len(vertices) == 8  # two straight legs: two rectangles
     centre = 0.5 * (vertices[0::4, :2] + vertices[3::4, :2])  # segment starts
     np.testing.assert_allclose(centre, [[0, 0], [2, 0]], atol=1e-6)
+
+
+def test_objects_that_never_move_are_one_closed_mesh_per_colour():
+    """A world of stored objects: only the moving one is a node; the others are a mesh per
+    palette colour whose solids are the objects (a box's corners where the world has them,
+    every solid closed and facing outwards: its signed volume is the object's)."""
+    from wbc.world import World, WorldObject
+
+    rng = np.random.default_rng(4)
+    objects = {}
+    for k in range(30):
+        R = pin.utils.rpyToMatrix(*rng.uniform(-np.pi, np.pi, 3))
+        T = pin.SE3(R, rng.uniform(-2.0, 2.0, 3))
+        shape, size = ("cylinder", (0.04, 0.15)) if k % 5 == 4 else ("box", (0.06, 0.1, 0.2))
+        objects[f"o{k}"] = WorldObject(f"o{k}", shape, size, 0.3, 0.8, T)
+    world = World(size_xy=(4.0, 4.0), origin_xy=(-2.0, -2.0), objects=objects)
+    rec = RecordingWindow()
+    sc.add_objects(meshcat.Visualizer(window=rec), world, moving={"o3"})
+    meshes = [c["path"] for c in _commands(rec) if c["type"] == "set_object"]
+    assert "/meshcat/wbc/objects/o3/shape" in meshes
+    stored = [p for p in meshes if p.startswith("/meshcat/" + sc.STORED_PATH)]
+    assert len(stored) == len(meshes) - 1 == len(sc.OBJECT_PALETTE)
+
+    for obj in objects.values():
+        vertices, faces = sc.still_objects_mesh([obj])
+        a, b, c = (vertices[faces[:, i]].astype(float) for i in range(3))
+        volume = np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0
+        if obj.shape == "box":
+            assert np.allclose(sorted(map(tuple, vertices)), sorted(map(tuple, obj.corners())),
+                               atol=1e-6)
+            assert volume == pytest.approx(np.prod(obj.size), rel=1e-4)
+        else:
+            r, h = obj.size
+            n = sc.CYLINDER_SIDES
+            assert volume == pytest.approx(0.5 * n * np.sin(2 * np.pi / n) * r * r * h, rel=1e-4)
+            local = (vertices - obj.T_world_object.translation) @ obj.T_world_object.rotation
+            assert np.allclose(np.hypot(local[:, 0], local[:, 1]), r, atol=1e-6)
+            assert np.allclose(np.abs(local[:, 2]), h / 2, atol=1e-6)
+    vertices, faces = sc.still_objects_mesh(objects.values())
+    assert len(faces) == 24 * 12 + 6 * len(sc.PRISM_FACES) and faces.max() == len(vertices) - 1
