@@ -119,6 +119,33 @@ class Clearance:
 NO_PAIR = Clearance(np.inf, ("", ""), "", np.zeros(3), np.zeros(3))
 
 
+@dataclass(frozen=True)
+class _Placed:
+    """A world part as the scene uses it (made once per part and pose, not per rebuild).
+
+    Attributes:
+        part: The part.
+        T: Its placement as coal's transform.
+        box_R: R^T of its bounding box (x_box = R^T x - offset), offset: R^T t of the box
+            centre, half: the half extents [m]; exact: the part is that box.
+    """
+
+    part: WorldPart
+    T: coal.Transform3s
+    box_R: np.ndarray
+    offset: np.ndarray
+    half: np.ndarray
+    exact: bool
+
+    @staticmethod
+    def of(part: WorldPart) -> _Placed:
+        c_local, half = _local_box(part.shape)
+        R = part.T_world_part.rotation
+        t = part.T_world_part.translation + R @ c_local
+        return _Placed(part, _coal_transform(part.T_world_part), R.T.copy(), R.T @ t, half,
+                       isinstance(part.shape, coal.Box))
+
+
 def bounding_radius(shape: coal.CollisionGeometry) -> float:
     """Radius [m] of a sphere about the shape's origin that contains it (exact for coal's
     centred primitives, the local AABB's otherwise)."""
@@ -176,6 +203,8 @@ class CollisionChecker:
         self.grip_links = self._gripper_links()
         self._scene_margin = float(scene_margin)
         self._static_parts = world_parts(world, objects=False)
+        self._static_placed = [_Placed.of(p) for p in self._static_parts]
+        self._object_placed: dict[str, _Placed] = {}  # by object, while its pose holds
         centres = [p.T_world_part.act(_local_box(p.shape)[0]) for p in self._static_parts]
         self._static_centre = np.array(centres).reshape(-1, 3)
         self._static_radius = np.array([bounding_radius(p.shape) for p in self._static_parts])
@@ -244,14 +273,18 @@ class CollisionChecker:
         distance is coal's on the two shapes at their placements), the pairs of every kind in
         KINDS order (robot shape i outer, part j inner, as numbered arrays), the bounds'
         constant arrays of the parts."""
-        parts = [p for p in self._scene_parts() if p.name != self.held]
+        placed = [e for e in self._scene_parts() if e.part.name != self.held]
+        parts = [e.part for e in placed]
         self._parts = parts
         self._object_poses = {p.name: p.T_world_part.homogeneous.copy()
                               for p in parts if p.movable}
         self._part_shape = [p.shape for p in parts]
-        self._part_T = [_coal_transform(p.T_world_part) for p in parts]
+        self._part_T = [e.T for e in placed]
         self._part_index = {p.name: j for j, p in enumerate(parts)}
-        self._set_boxes()
+        self._box_R = np.array([e.box_R for e in placed]).reshape(-1, 3, 3)
+        self._box_offset = np.array([e.offset for e in placed]).reshape(-1, 3)
+        self._box_half = np.array([e.half for e in placed]).reshape(-1, 3)
+        self._box_exact = np.array([e.exact for e in placed], dtype=bool)
         n_r, n_p = len(self._link_of), len(parts)
         movable = np.array([p.movable for p in parts], dtype=bool)
         robot_i = np.repeat(np.arange(n_r), n_p)
@@ -303,21 +336,30 @@ class CollisionChecker:
             self._link_pairs[link] = found
         return found
 
-    def _scene_parts(self) -> list[WorldPart]:
+    def _scene_parts(self) -> list[_Placed]:
         """The static parts and the objects of the scene (module docstring), objects last."""
         A, R = self._scene_centre, self._scene_radius
         if self._scene_all:
-            statics = self._static_parts
+            statics = self._static_placed
             names = list(self.world.objects)
         elif R < 0.0:  # not placed yet
             statics, names = [], []
         else:
             near = np.linalg.norm(self._static_centre - A, axis=1) - self._static_radius <= R
-            statics = [p for p, k in zip(self._static_parts, near, strict=True) if k]
+            statics = [p for p, k in zip(self._static_placed, near, strict=True) if k]
             names = self.world.objects_near(A, R + self._object_radius)
-        objects = [WorldPart(n, object_shape(self.world.objects[n]),
-                             self.world.objects[n].T_world_object, movable=True) for n in names]
-        return [*statics, *objects]
+        return [*statics, *(self._object(n) for n in names)]
+
+    def _object(self, name: str) -> _Placed:
+        """Object ``name`` where the world has it now (made again only when it has moved:
+        set_object_pose gives it a new pose object)."""
+        T = self.world.objects[name].T_world_object
+        placed = self._object_placed.get(name)
+        if placed is None or placed.part.T_world_part is not T:
+            placed = _Placed.of(WorldPart(name, object_shape(self.world.objects[name]), T,
+                                          movable=True))
+            self._object_placed[name] = placed
+        return placed
 
     def _place_scene(self, centres: np.ndarray, grow: bool = False) -> None:
         """Keep, move or grow the local scene for moving shapes with these centres (n, 3) [m]
@@ -361,7 +403,8 @@ class CollisionChecker:
         holding their centres (kept holding them by :meth:`sync`; it only ever grows)."""
         objects = self.world.objects
         self._object_names = set(objects)
-        self._object_radius = max((bounding_radius(object_shape(o)) for o in objects.values()),
+        kinds = {(o.shape, tuple(o.size)): o for o in objects.values()}  # a shape per kind
+        self._object_radius = max((bounding_radius(object_shape(o)) for o in kinds.values()),
                                   default=0.0)
         p = np.array([o.T_world_object.translation for o in objects.values()]).reshape(-1, 3)
         self._objects_lo = p.min(axis=0) if len(p) else np.full(3, np.inf)
@@ -400,27 +443,6 @@ class CollisionChecker:
             c, _ = _local_box(g.geometry)
             self._centre_model.jointPlacements[self._held_joint] = \
                 g.placement * pin.SE3(np.eye(3), c)
-
-    def _set_boxes(self) -> None:
-        """Each part's bounding box in the world: R^T of its frame, the box centre in that
-        frame, the half extents; exact when the part is a box."""
-        n = len(self._parts)
-        self._box_R = np.zeros((n, 3, 3))  # R^T of each box: x_box = R^T x - R^T t
-        self._box_offset = np.zeros((n, 3))
-        self._box_half = np.zeros((n, 3))
-        self._box_exact = np.array([isinstance(p.shape, coal.Box) for p in self._parts],
-                                   dtype=bool)
-        for j in range(n):
-            self._set_box(j)
-
-    def _set_box(self, j: int) -> None:
-        part = self._parts[j]
-        c_local, e = _local_box(part.shape)
-        R = part.T_world_part.rotation
-        t = part.T_world_part.translation + R @ c_local
-        self._box_R[j] = R.T
-        self._box_offset[j] = R.T @ t
-        self._box_half[j] = e
 
     def _held_object(self) -> pin.GeometryObject | None:
         if self.held is None:
@@ -463,10 +485,10 @@ class CollisionChecker:
                 continue
             moved = True
             self._object_poses[name] = T.homogeneous.copy()
-            part = self._parts[j]
-            self._parts[j] = WorldPart(part.name, part.shape, T.copy(), part.movable)
-            self._part_T[j] = _coal_transform(T)
-            self._set_box(j)
+            placed = self._object(name)
+            self._parts[j], self._part_T[j] = placed.part, placed.T
+            self._box_R[j], self._box_offset[j] = placed.box_R, placed.offset
+            self._box_half[j], self._box_exact[j] = placed.half, placed.exact
         return moved
 
     def attach(self, name: str, T_ee_object: pin.SE3) -> None:
