@@ -43,8 +43,9 @@ bounding radius) of A horizontally (the world's object index: the cost depends o
 nearby, not on how many the world holds). Every part left out lies farther than R from A, and
 every point of the robot within rho = max_s |c_s - A| + r_s of it, so a pair left out is at
 least g = R - rho apart: an answer at or below g is the all-parts answer. A query whose answer
-is above g (or finds no pair) grows R (doubling, up to every part) and asks again; a scene the
-robot comes within ``SCENE_SLACK`` of leaving is rebuilt around it, R = rho + scene_margin.
+is above g grows R to rho + the answer + ``SCENE_SLACK`` (doubling it when it finds no pair, up
+to every part) and asks again; a scene the robot comes within ``SCENE_SLACK`` of leaving is
+rebuilt around it, R = rho + scene_margin.
 With 10,000 stored boxes a query costs what it costs among the boxes nearby, and so does a
 rebuild (arrays of the parts and pairs near the robot; the box holding every part, kept by
 :meth:`CollisionChecker.sync`, is never recomputed from all the objects).
@@ -217,7 +218,7 @@ class CollisionChecker:
         self._scene_radius = -np.inf  # R [m]: an empty scene until the first query places it
         self._scene_all = False
         self._guarantee = -np.inf  # g [m]: answers at or below it are exact
-        self._grow = False  # the next query grows the scene
+        self._grow: float | None = None  # the next query grows the scene to cover this [m]
         self._synced = world.revision
         self._build_moving()
         self._build()
@@ -361,10 +362,12 @@ class CollisionChecker:
             self._object_placed[name] = placed
         return placed
 
-    def _place_scene(self, centres: np.ndarray, grow: bool = False) -> None:
+    def _place_scene(self, centres: np.ndarray, grow: float | None = None) -> None:
         """Keep, move or grow the local scene for moving shapes with these centres (n, 3) [m]
-        and set the guarantee g = R - rho (module docstring). ``grow``: an answer was above g,
-        so R doubles (covering every part once it reaches the world's extent). A scene is
+        and set the guarantee g = R - rho (module docstring). ``grow``: an answer (or margin)
+        of that many metres was above g, so R becomes rho + grow + SCENE_SLACK (> R: the
+        answer is then exact), or doubles when there was no answer (covering every part once
+        it reaches the world's extent). A scene is
         moved under the robot when the robot comes within SCENE_SLACK of its edge, or, grown,
         when the robot has moved SCENE_SLACK from its centre."""
         A, R = self._scene_centre, self._scene_radius
@@ -374,8 +377,8 @@ class CollisionChecker:
         rho = float(np.max(np.linalg.norm(centres - A, axis=1) + self._radius))
         here = np.array([*np.mean(centres[:, :2], axis=0), 0.0])
         grown = R > rho + self._scene_margin
-        if grow and not self._scene_all:
-            R = 2.0 * max(R, rho)
+        if grow is not None and not self._scene_all:
+            R = rho + grow + SCENE_SLACK if np.isfinite(grow) else 2.0 * max(R, rho)
         elif R - rho < SCENE_SLACK or (grown and np.hypot(*(here - A)[:2]) > SCENE_SLACK):
             A = here
             rho = float(np.max(np.linalg.norm(centres - A, axis=1) + self._radius))
@@ -393,10 +396,12 @@ class CollisionChecker:
 
     def _exact(self, distance: float, kinds) -> bool:
         """Is an answer of ``distance`` [m] (the closest pair found, or a margin) over these
-        kinds the all-parts answer? Always for self pairs; else when at or below g."""
-        if self._scene_all or not set(kinds) - {"self"}:
+        kinds the all-parts answer? Always for self pairs; else when at or below g. When not,
+        the next query grows the scene to cover it (:meth:`_place_scene`)."""
+        if self._scene_all or not set(kinds) - {"self"} or distance <= self._guarantee:
             return True
-        return bool(distance <= self._guarantee)
+        self._grow = distance if self._grow is None else max(self._grow, distance)
+        return False
 
     def _objects_changed(self) -> None:
         """The set of objects is new: their largest bounding radius r_obj and the box [m]
@@ -532,7 +537,7 @@ class CollisionChecker:
         J = pin.computeJointJacobians(model, data, qc)
         c = _centres(J, self._centre_col, self._radius.size)
         self._place_scene(c, grow=self._grow)
-        self._grow = False
+        self._grow = None
         pin.updateGeometryPlacements(model, data, self._geom, self._data)
         self._moving_T: list[coal.Transform3s | None] = [None] * self._n_moving
         lb = np.empty(self._pa.size)
@@ -611,7 +616,6 @@ class CollisionChecker:
             c = self._closest_of(self._bounds(conf_or_q, kinds))
             if self._exact(c.distance, kinds):
                 return c
-            self._grow = True
 
     def clearances(self, conf_or_q, kinds: tuple[str, ...] = KINDS,
                    max_distance: float = np.inf) -> dict[str, Clearance]:
@@ -626,10 +630,9 @@ class CollisionChecker:
                 s = self._slices.get(kind)
                 if s is not None and s.stop > s.start:
                     out[kind] = self._closest_of(lb, np.arange(s.start, s.stop))
-            if all(self._exact(min(out[k].distance if k in out else np.inf, max_distance),
-                               (k,)) for k in kinds if k != "held" or self.held is not None):
+            if all([self._exact(min(out[k].distance if k in out else np.inf, max_distance),
+                                (k,)) for k in kinds if k != "held" or self.held is not None]):
                 return {k: c for k, c in out.items() if c.distance <= max_distance}
-            self._grow = True
 
     def colliding(self, conf_or_q, margin: float = 0.0, kinds: tuple[str, ...] = KINDS,
                   ) -> Clearance | None:
@@ -646,7 +649,6 @@ class CollisionChecker:
             lb = self._bounds(conf_or_q, kinds)
             if self._exact(margin, kinds):
                 break
-            self._grow = True
         for kind in kinds:
             s = self._slices.get(kind)
             if s is not None and self._first_closer(lb, s, margin):
@@ -660,7 +662,6 @@ class CollisionChecker:
             lb = self._bounds(conf_or_q, kinds)
             if self._exact(margin, kinds):
                 break
-            self._grow = True
         return not any(self._first_closer(lb, self._slices[kind], margin)
                        for kind in kinds if kind in self._slices)
 
@@ -696,7 +697,6 @@ class CollisionChecker:
             if self._exact(worst, kinds):
                 return {link: c for link, c in out.items()
                         if np.isfinite(c.distance) and c.distance <= max_distance}
-            self._grow = True
 
 
 @numba.njit(cache=True, inline="always")
