@@ -6,8 +6,11 @@ joints) and ``e_dot = v_ref - v``::
     a_c   = a_ref + Kd e_dot + Kp e (+ Ki int(e) dt)                [rad/s^2 | m/s^2]
     tau_c = [M(q) a + C(q, v) v + g(q)]_c + D_c v_c                 [N m | N]
 
-The bracket is ONE recursive Newton-Euler pass over the full model (``pin.rnea(q, v, a)``) whose
-rows c are kept; ``D_c v_c`` cancels the joints' own viscous damping (from the URDF). With an
+The bracket comes from two passes over the controller's own full model: ``M(q)`` from one CRBA
+(which the estimate of the uncontrolled accelerations below needs anyway) and
+``h = C(q, v) v + g(q)`` from one ``pin.nonLinearEffects``; its rows c, ``M_c a + h_c``, are what
+``pin.rnea(q, v, a)`` returns, to round-off, without a third pass. ``D_c v_c`` cancels the
+joints' own viscous damping (from the URDF). With an
 exact model this makes each joint's error obey ``e_ddot + Kd e_dot + Kp e = 0`` (critically
 damped for ``Kd = 2 sqrt(Kp)``; the defaults 400 / 40 give omega_n = 20 rad/s).
 
@@ -40,9 +43,9 @@ oscillates. ``uncontrolled_acceleration=`` chooses:
       a_U = a_hat_U + M_UU^{-1} M_UC (a_hat_C - a_C)
 
   (M_r at the current state; the change of h over one period is neglected). Then
-  ``a = S (a_U, a_C)`` goes to RNEA. Cost: one CRBA and a small Cholesky solve per call.
-* ``"zero"``: ``a_u = 0`` (the base treated as unaccelerated): cheaper, exact for a parked base,
-  a tracking error of about ``|M_cc^{-1} M_cu a_u| / Kp`` while the base accelerates.
+  ``a = S (a_U, a_C)`` enters ``M a + h``. Cost: a small Cholesky solve per call.
+* ``"zero"``: ``a_u = 0`` (the base treated as unaccelerated): exact for a parked base, a
+  tracking error of about ``|M_cc^{-1} M_cu a_u| / Kp`` while the base accelerates.
 
 Robustness: the controller has its own copy of the model; :meth:`set_payload` updates it with
 the payload the controller BELIEVES is held (which may differ from the simulated one).
@@ -65,6 +68,9 @@ from wbc.robot import Robot
 from wbc.state import State
 
 __all__ = ["ComputedTorque"]
+
+# CRBA in local frames: the same M as the default (world) convention, faster.
+_LOCAL = pin.Convention.LOCAL
 
 _ACC_MODES = ("estimate", "zero")
 
@@ -144,6 +150,7 @@ class ComputedTorque(JointController):
             raise InvalidInputError(f"ComputedTorque: reference {reference!r} has no sample(t)")
         self.check_reference(reference)
         self.reference = RateLimited(reference, rate_hz, reference_mode)
+        self._extrapolate = reference_mode == "extrapolate"
         self.uncontrolled_acceleration = uncontrolled_acceleration
         # Packed kernel arguments (numba's dispatch costs per array argument): per-joint
         # floats (_jf rows), per-joint indices (_ji rows), S's sparse columns with each
@@ -181,9 +188,8 @@ class ComputedTorque(JointController):
         self._U = np.array(sorted(set(range(S.shape[1])) - set(self._C.tolist())),
                            dtype=np.int64)
         nU = self._U.shape[0]
-        self._no_M = np.zeros((self.model.nv, self.model.nv))
         self._AL = np.zeros((2, nU, nU))  # M_UU and its Cholesky factor
-        self._params = np.zeros(_P_ROWS)
+        self._estimate = uncontrolled_acceleration == "estimate"
         self.reset()
 
     def set_reference(self, reference) -> None:
@@ -191,6 +197,7 @@ class ComputedTorque(JointController):
         if not hasattr(reference, "sample"):
             raise InvalidInputError(f"ComputedTorque: reference {reference!r} has no sample(t)")
         self.reference = RateLimited(reference, self.reference.rate_hz, self.reference.mode)
+        self._extrapolate = self.reference.mode == "extrapolate"
 
     def reset(self) -> None:
         """Forget the previous state (acceleration estimate) and the held reference."""
@@ -200,7 +207,7 @@ class ComputedTorque(JointController):
         jf = self._jf
         jf[_JF_ERR] = jf[_JF_INTEGRAL] = jf[_JF_SATURATED] = 0.0
         self.last_error = jf[_JF_ERR]
-        self.last_acceleration = np.zeros(self.model.nv)  #: the ``a`` given to RNEA
+        self.last_acceleration = np.zeros(self.model.nv)  #: the ``a`` of ``M a + h``
         self._integral = jf[_JF_INTEGRAL]
         self._saturated = jf[_JF_SATURATED]  # 1.0 where the last output saturated
 
@@ -215,34 +222,26 @@ class ComputedTorque(JointController):
         :class:`~wbc.control.compose.Composite` calls)."""
         q, v = state.q, state.v
         (q_ref, v_ref, a_ref), age = self.reference.held(t)
-        if self.reference.mode == "hold":
-            age = 0.0
-        a = np.zeros(v.shape[0])
-        v_seen, t_prev = self._v_prev, self._t_prev
-        params = self._params
-        params[_P_AGE] = age
-        params[_P_DT] = 0.0 if t_prev is None else t - t_prev
-        if (self.uncontrolled_acceleration == "estimate" and v_seen is not None
-                and t_prev is not None and t > t_prev):
-            params[_P_ESTIMATE] = 1.0
-            M = pin.crba(self.model, self.data, q, pin.Convention.LOCAL)  # same M, faster
-            params[_P_INV_DT] = 1.0 / (t - t_prev)
-            v_prev = v_seen
-        else:
-            params[_P_ESTIMATE] = 0.0
-            M, v_prev = self._no_M, v
-            params[_P_INV_DT] = 0.0
-        ok = _commanded_acceleration(
+        t_prev = self._t_prev
+        dt = 0.0 if t_prev is None else t - t_prev
+        if self._estimate and dt > 0.0:
+            inv_dt, v_prev = 1.0 / dt, self._v_prev
+        else:  # a_u = 0 ("zero", or no previous state to estimate from)
+            inv_dt, v_prev = 0.0, v
+        model, data = self.model, self.data
+        M = pin.crba(model, data, q, _LOCAL)
+        h = pin.nonLinearEffects(model, data, q, v)
+        a = np.empty(v.shape[0])
+        ok = _computed_torque(
             q, v, np.asarray(q_ref, dtype=float), np.asarray(v_ref, dtype=float),
-            np.asarray(a_ref, dtype=float), M, v_prev, a, self._jf, self._ji, self._sp_i,
-            self._sp_f, self._U, self._AL, params)
+            np.asarray(a_ref, dtype=float), M, h, v_prev, a, tau, self._jf, self._ji,
+            self._sp_i, self._sp_f, self._U, self._AL, age if self._extrapolate else 0.0, dt,
+            inv_dt)
         if not ok:
             raise InvalidInputError("ComputedTorque: the reduced mass matrix of the "
                                     "uncontrolled DOFs is not positive definite")
         self._v_prev, self._t_prev = v, t
         self.last_acceleration = a
-        tau_full = pin.rnea(self.model, self.data, q, v, a)
-        _select_torque(tau_full, v, tau, self._jf, self._ji)
 
 
 # Rows of the packed kernel arguments.
@@ -251,22 +250,20 @@ _JF_KP, _JF_KD, _JF_KI, _JF_I_BOUND, _JF_INTEGRAL, _JF_ERR, _JF_DAMP, _JF_LIMIT,
 _JF_ROWS = 9
 _JI_IQ, _JI_IV, _JI_CONT, _JI_C = range(4)  # of _ji (n_c,) int64: q index, v index,
 _JI_ROWS = 4  # continuous (0/1), column of nu
-_P_AGE, _P_DT, _P_INV_DT, _P_ESTIMATE = range(4)  # entries of params
-_P_ROWS = 4
 
 
 @numba.njit(cache=True)
-def _commanded_acceleration(q, v, q0, v0, a0, M, v_prev, a, jf, ji, sp_i, sp_f, U, AL, params):
-    """The acceleration a (nv) given to RNEA.
+def _computed_torque(q, v, q0, v0, a0, M, h, v_prev, a, tau, jf, ji, sp_i, sp_f, U, AL, age, dt,
+                     inv_dt):
+    """Adds ``tau_c = sat([M a + h]_c + D_c v_c)`` to ``tau`` (flags the saturated joints); the
+    acceleration a (nv) is written to ``a``.
 
     The reference is the held sample extrapolated by ``age`` [s]; a_c = a_ref + Kd (v_ref - v_c)
-    + Kp e (e wrapped for continuous joints); the uncontrolled DOFs get 0 or, with
-    ``estimate``, the consistent prediction of the module docstring. False if M_UU is not
-    positive definite. ``jf``, ``ji``, ``sp_i``, ``sp_f`` and ``params`` are the packed rows
-    named at the top of the module (``_JF_*``, ``_JI_*``, ``_P_*``).
+    + Kp e (e wrapped for continuous joints); the uncontrolled DOFs get 0 (``inv_dt = 0``) or
+    the consistent prediction of the module docstring from the rates ``v_prev`` ``1 / inv_dt``
+    [s] ago. False (tau untouched) if M_UU is not positive definite. ``jf``, ``ji``, ``sp_i``
+    and ``sp_f`` are the packed rows named at the top of the module (``_JF_*``, ``_JI_*``).
     """
-    age = params[_P_AGE]
-    dt = params[_P_DT]
     kp = jf[_JF_KP]
     kd = jf[_JF_KD]
     ki = jf[_JF_KI]
@@ -287,12 +284,25 @@ def _commanded_acceleration(q, v, q0, v0, a0, M, v_prev, a, jf, ji, sp_i, sp_f, 
         if ki[i] > 0.0 and dt > 0.0 and saturated[i] == 0.0:
             integral[i] = min(max(integral[i] + dt * e, -i_bound[i]), i_bound[i])
         a_c[i] = a0[i] + kd[i] * (v_ref - v[iv]) + kp[i] * e + ki[i] * integral[i]
-    if params[_P_ESTIMATE] == 0.0:
+    if inv_dt == 0.0:
+        for r in range(a.shape[0]):
+            a[r] = 0.0
         for i in range(n_c):
             a[idx_v[i]] = a_c[i]
-        return True
-    return _consistent_acceleration(M, sp_i, sp_f, U, ji[_JI_C], v, v_prev,
-                                    params[_P_INV_DT], a_c, AL[0], AL[1], a)
+    elif not _consistent_acceleration(M, sp_i, sp_f, U, ji[_JI_C], v, v_prev, inv_dt, a_c,
+                                      AL[0], AL[1], a):
+        return False
+    damping = jf[_JF_DAMP]
+    lim = jf[_JF_LIMIT]
+    nv = a.shape[0]
+    for i in range(n_c):
+        iv = idx_v[i]
+        u = h[iv] + damping[i] * v[iv]
+        for k in range(nv):
+            u += M[iv, k] * a[k]
+        saturated[i] = 1.0 if abs(u) >= lim[i] else 0.0
+        tau[iv] += min(max(u, -lim[i]), lim[i])
+    return True
 
 
 @numba.njit(cache=True)
@@ -342,16 +352,3 @@ def _consistent_acceleration(M, sp_i, sp_f, U, C, v, v_prev, inv_dt, a_c, A, L, 
         for k in range(sp_i[i, cnt]):
             a[sp_i[i, k]] += sp_f[i, k] * a_nu[i]
     return True
-
-
-@numba.njit(cache=True)
-def _select_torque(tau_full, v, tau, jf, ji):
-    """Adds tau_c = sat(tau_full_c + D_c v_c) to ``tau``; flags the saturated joints."""
-    idx_v = ji[_JI_IV]
-    damping = jf[_JF_DAMP]
-    lim = jf[_JF_LIMIT]
-    for i in range(idx_v.shape[0]):
-        iv = idx_v[i]
-        u = tau_full[iv] + damping[i] * v[iv]
-        jf[_JF_SATURATED, i] = 1.0 if abs(u) >= lim[i] else 0.0
-        tau[iv] += min(max(u, -lim[i]), lim[i])
