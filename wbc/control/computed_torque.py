@@ -9,10 +9,10 @@ joints) and ``e_dot = v_ref - v``::
 The bracket comes from two passes over the controller's own full model: ``M(q)`` from one CRBA
 (which the estimate of the uncontrolled accelerations below needs anyway) and
 ``h = C(q, v) v + g(q)`` from one ``pin.nonLinearEffects``; its rows c, ``M_c a + h_c``, are what
-``pin.rnea(q, v, a)`` returns, to round-off, without a third pass. ``D_c v_c`` cancels the
-joints' own viscous damping (from the URDF). With an
-exact model this makes each joint's error obey ``e_ddot + Kd e_dot + Kp e = 0`` (critically
-damped for ``Kd = 2 sqrt(Kp)``; the defaults 400 / 40 give omega_n = 20 rad/s).
+``pin.rnea(q, v, a)`` returns, to round-off. ``D_c v_c`` cancels the joints' own viscous damping
+(from the URDF). With an exact model this makes each joint's error obey
+``e_ddot + Kd e_dot + Kp e = 0`` (critically damped for ``Kd = 2 sqrt(Kp)``; the defaults 400 / 40
+give omega_n = 20 rad/s).
 
 Optional integral action (``Ki``, default ``robot.gains["computed_torque"].get("ki", 0)``):
 with a wrong model (an unknown or mis-estimated payload) the error settles where ``M Kp e``
