@@ -278,11 +278,17 @@ def _step_kernel(M, h, tau_cmd, prev, q, out, nv_buf, n_buf, nn_buf, rows, vals,
 
 
 @numba.njit(cache=True)
-def _clamp_hits(q, lim_idx, lim_val):
-    for l in range(lim_idx.shape[1]):
-        if lim_idx[_LIM_SIDE, l] != 0:
-            iq = lim_idx[_LIM_Q, l]
-            q[iq] = min(max(q[iq], lim_val[_LIM_LO, l]), lim_val[_LIM_HI, l])
+def _finish_step(q, q_new, nv_buf, base_iq, base_iv, status, lim_idx, lim_val):
+    """After ``q_new = pin.integrate(q, v_step)``: the base moved along its exact arc
+    (:func:`wbc.kinematics._base_arc`, when the model has a base: ``base_iq >= 0``) and, after
+    ``_STATUS_STOP_HIT``, the joints that hit a stop clamped onto their limits (one call)."""
+    if base_iq >= 0:
+        _base_arc(q, nv_buf[_NV_STEP], 1.0, base_iq, base_iv, q_new)
+    if status == _STATUS_STOP_HIT:
+        for l in range(lim_idx.shape[1]):
+            if lim_idx[_LIM_SIDE, l] != 0:
+                iq = lim_idx[_LIM_Q, l]
+                q_new[iq] = min(max(q_new[iq], lim_val[_LIM_LO, l]), lim_val[_LIM_HI, l])
 
 
 # --------------------------------------------------------------------------- simulator
@@ -459,16 +465,16 @@ class Simulator(PayloadMixin):
             SimulationDiverged: NaN/inf in the command or the state, or a rate beyond
                 ``options.max_speed``. The state is left at the last good step.
         """
-        model, data, q = self.model, self.data, self._q
         if type(tau) is not np.ndarray or tau.dtype != np.float64:
             try:
                 tau = np.asarray(tau, dtype=float)
             except (TypeError, ValueError):
-                raise InvalidInputError(f"Simulator.step: tau must be {model.nv} numbers, got "
+                raise InvalidInputError(f"Simulator.step: tau must be {self.model.nv} numbers, got "
                                         f"{type(tau).__name__}") from None
         if tau.shape != self._nv_shape:
-            raise InvalidInputError(f"Simulator.step: tau must have shape ({model.nv},), got "
+            raise InvalidInputError(f"Simulator.step: tau must have shape ({self.model.nv},), got "
                                     f"{tau.shape}")
+        model, data, q = self.model, self.data, self._q
         M = pin.crba(model, data, q, _LOCAL)
         h = pin.rnea(model, data, q, self._v, self._zero_v)  # h(q, v): RNEA at zero acceleration
         out = np.empty(self._state_buf.shape[0])  # (nu, v) after the step
@@ -478,19 +484,17 @@ class Simulator(PayloadMixin):
         if status > _STATUS_OK:
             self._diverged(status, index, tau)
         # q (+) v_step: wbc.kinematics.integrate (the base along its exact arc), its two parts
-        # called directly with the base's indices cached
-        v_step = self._v_step
-        q_new = pin.integrate(model, q, v_step)
-        if self._base_iq >= 0:
-            _base_arc(q, v_step, 1.0, self._base_iq, self._base_iv, q_new)
-        if status == _STATUS_STOP_HIT:  # a hard stop was hit: clamp those joints onto their limits
-            _clamp_hits(q_new, self._lim_idx, self._lim_val)
+        # called directly with the base's indices cached; joints at a stop clamped
+        q_new = pin.integrate(model, q, self._v_step)
+        _finish_step(q, q_new, self._nv_buf, self._base_iq, self._base_iv, status,
+                     self._lim_idx, self._lim_val)
         n = self._n
         self._q, self._state_buf = q_new, out
-        self._nu, self._v = out[:n], out[n:]
+        self._nu, v = out[:n], out[n:]
+        self._v = v
         self._k += 1
-        self._state = State(self._t0 + self._k * self._dt, q_new, self._v)
-        return self._state
+        state = self._state = State(self._t0 + self._k * self._dt, q_new, v)
+        return state
 
     def _set_state(self, q: np.ndarray, nu_v: np.ndarray) -> None:
         """The state: q and the stacked (nu, v) (``_nu`` and ``_v`` are views of it)."""
@@ -590,7 +594,9 @@ class Simulator(PayloadMixin):
         """Step under ``controller.command(t, state)`` for ``duration`` [s].
 
         Args:
-            controller: Any object with ``command(t, state) -> tau (nv,)``.
+            controller: Any object with ``command(t, state) -> tau (nv,)``; one that also has
+                ``add_command(t, state, tau)`` (adds its effort into tau in place, as wbc's
+                controllers do) is called that way, into one buffer zeroed every step.
             duration: Simulated time [s] (rounded to whole steps).
             log: Optional :class:`wbc.log.RunLog`; records (t, q, v, tau applied) at its
                 decimation (``log.due()`` is asked once for the initial state and once per
@@ -612,10 +618,17 @@ class Simulator(PayloadMixin):
         if log is not None and record_initial and len(log) == 0 and log.due():
             extra = channels(state) if channels is not None else {}
             log.record(state.t, state.q, state.v, np.zeros(self.model.nv), **extra)
+        step, nv = self.step, self.model.nv
+        add = getattr(controller, "add_command", None)
+        tau = np.zeros(nv)  # the effort buffer a controller with add_command adds into
         try:
             for _ in range(steps):
-                tau = controller.command(state.t, state)
-                state = self.step(tau)
+                if add is not None:
+                    tau.fill(0.0)
+                    add(state.t, state, tau)
+                    state = step(tau)
+                else:
+                    state = step(controller.command(state.t, state))
                 if log is not None and log.due():
                     extra = channels(state) if channels is not None else {}
                     log.record(state.t, state.q, state.v, self._tau_applied, **extra)
