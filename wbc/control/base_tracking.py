@@ -221,9 +221,9 @@ class BaseTracker:
     def pose(self, q: np.ndarray) -> tuple[float, float, float]:
         """The axle midpoint's (x, y, yaw) [m, rad] at q (the unicycle point, module docstring)."""
         i = self._iq
-        c, s = q[i + 2], q[i + 3]
+        x, y, c, s = q[i:i + 4].tolist()  # floats: faster arithmetic than numpy scalars
         d = self.base.axle_offset
-        return q[i] + d * c, q[i + 1] + d * s, math.atan2(s, c)
+        return x + d * c, y + d * s, math.atan2(s, c)
 
     # ----------------------------------------------------------------- outer loop
     def twist(self, t: float, pose, reference) -> tuple[float, float]:

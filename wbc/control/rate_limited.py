@@ -62,6 +62,8 @@ class RateLimited:
         self.mode = mode
         self.prefetch = int(prefetch)
         self._vectorised = self.prefetch > 1
+        self._passthrough = math.isinf(self.rate_hz)
+        self._hold = mode == "hold"
         self.reset()
 
     def reset(self) -> None:
@@ -69,7 +71,7 @@ class RateLimited:
         self._tick: int | None = None
         self._t_sample = 0.0
         self._value: tuple | None = None
-        self._block: tuple[np.ndarray, ...] | None = None
+        self._block: tuple[np.ndarray | list[float], ...] | None = None
         self._block_start = 0
         self._version = getattr(self.reference, "version", None)
 
@@ -95,7 +97,10 @@ class RateLimited:
             except Exception:  # a scalar-only reference: sample tick by tick from now on
                 ok = False
             if ok:
-                self._block = tuple(np.asarray(x, dtype=float) for x in out)
+                # scalar entries (a base trajectory's x, y, yaw, v, omega) as lists of floats:
+                # Python arithmetic on floats is several times faster than on numpy scalars
+                self._block = tuple(a.tolist() if a.ndim == 1 else a
+                                    for a in (np.asarray(x, dtype=float) for x in out))
                 self._block_start = tick
                 return tuple([x[0] for x in self._block])
             self._vectorised = False
@@ -104,27 +109,29 @@ class RateLimited:
     def held(self, t) -> tuple[tuple, float]:
         """``(sample at the last tick, t - tick time)``: the raw held value and its age [s]
         (for callers that extrapolate themselves)."""
-        if math.isinf(self.rate_hz):
+        if self._passthrough:
             return self.reference.sample(t), 0.0
-        value = self._latest(t)
-        return value, t - self._t_sample
-
-    def _latest(self, t: float) -> tuple:
-        """The sample of the last tick at or before t [s] (taken when a new tick is reached)."""
         tick = math.floor(t * self.rate_hz + 1e-9)
         if tick != self._tick or self._value is None:
-            self._tick = tick
-            self._t_sample = tick / self.rate_hz
-            self._value = self._at_tick(tick)
-        return self._value
+            self._latest(tick)
+        return self._value, t - self._t_sample
+
+    def _latest(self, tick: int) -> None:
+        """Take the sample of a new tick (the last tick at or before the time asked)."""
+        self._tick = tick
+        self._t_sample = tick / self.rate_hz
+        self._value = self._at_tick(tick)
 
     def sample(self, t):
         """The reference as streamed at time t [s]: its sample at the last tick, held or (in
         ``"extrapolate"`` mode) advanced by ``q + v s + a s^2/2``, ``v + a s`` over the age s."""
-        if math.isinf(self.rate_hz):
+        if self._passthrough:
             return self.reference.sample(t)
-        value = self._latest(t)
-        if self.mode == "hold":
+        tick = math.floor(t * self.rate_hz + 1e-9)
+        if tick != self._tick or self._value is None:
+            self._latest(tick)
+        value = self._value
+        if self._hold:
             return value
         q, v, a = value
         s = t - self._t_sample
