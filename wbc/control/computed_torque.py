@@ -152,12 +152,21 @@ class ComputedTorque(JointController):
         self.reference = RateLimited(reference, rate_hz, reference_mode)
         self._extrapolate = reference_mode == "extrapolate"
         self.uncontrolled_acceleration = uncontrolled_acceleration
-        # Packed kernel arguments (numba's dispatch costs per array argument): per-joint
-        # floats (_jf rows), per-joint indices (_ji rows), S's sparse columns with each
-        # column's count and pivot row (_sp_i) and pivot value (_sp_f) appended; the attributes
-        # below are views into them.
-        n_c = self.joints.n
-        self._jf = np.zeros((_JF_ROWS, n_c))
+        # Packed kernel arguments (numba's dispatch costs per array argument), one float and
+        # one int buffer (_unpack): per-joint floats (_jf rows), per-joint indices (_ji rows),
+        # S's sparse columns with each column's count and pivot row (_sp_i) and pivot value
+        # (_sp_f) appended, the uncontrolled columns of nu (_U), M_UU and its Cholesky factor
+        # (_AL); the attributes below are views into them.
+        reduced = ReducedCoordinates.of(robot)
+        S = reduced.S
+        rows, vals, cnt = reduced.sparse_columns()
+        n_c, n, width = self.joints.n, S.shape[1], rows.shape[1]
+        nU = n - n_c  # each controlled joint has its own column of nu
+        self._fbuf = np.zeros(_JF_ROWS * n_c + n * (width + 1) + 2 * nU * nU)
+        self._ibuf = np.zeros(_HEADER + _JI_ROWS * n_c + n * (width + 2) + nU, dtype=np.int64)
+        self._ibuf[:_HEADER] = n_c, n, width, nU
+        self._jf, self._sp_f, self._AL, self._ji, self._sp_i, self._U = _unpack.py_func(
+            self._fbuf, self._ibuf)
         self._jf[_JF_KP], self._jf[_JF_KD], self._jf[_JF_KI] = self.kp, self.kd, self.ki
         self.kp, self.kd, self.ki = self._jf[_JF_KP], self._jf[_JF_KD], self._jf[_JF_KI]
         self._jf[_JF_I_BOUND] = self._i_bound
@@ -169,26 +178,16 @@ class ComputedTorque(JointController):
         self._jf[_JF_LIMIT] = lim if saturate else np.full_like(lim, np.inf)
         self._limit = self._jf[_JF_LIMIT]
         # Reduced coordinates for the consistent estimate of the uncontrolled accelerations.
-        reduced = ReducedCoordinates.of(robot)
-        S = reduced.S
-        rows, vals, cnt = reduced.sparse_columns()
-        width = rows.shape[1]
-        self._sp_i = np.zeros((S.shape[1], width + 2), dtype=np.int64)
         self._sp_i[:, :width], self._sp_i[:, width] = rows, cnt
         self._sp_i[:, width + 1] = reduced.pivot
-        self._sp_f = np.zeros((S.shape[1], width + 1))
         self._sp_f[:, :width] = vals
         self._sp_f[:, width] = S[reduced.pivot, np.arange(S.shape[1])]
         col_of_v = {int(r): i for i, r in enumerate(reduced.pivot)}
-        self._ji = np.zeros((_JI_ROWS, n_c), dtype=np.int64)
         self._ji[_JI_IQ], self._ji[_JI_IV] = self.joints.idx_q, self.idx_v
         self._ji[_JI_CONT] = self.joints.continuous
         self._ji[_JI_C] = [col_of_v[int(iv)] for iv in self.idx_v]
         self._C = self._ji[_JI_C]
-        self._U = np.array(sorted(set(range(S.shape[1])) - set(self._C.tolist())),
-                           dtype=np.int64)
-        nU = self._U.shape[0]
-        self._AL = np.zeros((2, nU, nU))  # M_UU and its Cholesky factor
+        self._U[:] = sorted(set(range(n)) - set(self._C.tolist()))
         self._estimate = uncontrolled_acceleration == "estimate"
         self.reset()
 
@@ -234,9 +233,8 @@ class ComputedTorque(JointController):
         a = np.empty(v.shape[0])
         ok = _computed_torque(
             q, v, np.asarray(q_ref, dtype=float), np.asarray(v_ref, dtype=float),
-            np.asarray(a_ref, dtype=float), M, h, v_prev, a, tau, self._jf, self._ji,
-            self._sp_i, self._sp_f, self._U, self._AL, age if self._extrapolate else 0.0, dt,
-            inv_dt)
+            np.asarray(a_ref, dtype=float), M, h, v_prev, a, tau, self._fbuf, self._ibuf,
+            age if self._extrapolate else 0.0, dt, inv_dt)
         if not ok:
             raise InvalidInputError("ComputedTorque: the reduced mass matrix of the "
                                     "uncontrolled DOFs is not positive definite")
@@ -250,20 +248,43 @@ _JF_KP, _JF_KD, _JF_KI, _JF_I_BOUND, _JF_INTEGRAL, _JF_ERR, _JF_DAMP, _JF_LIMIT,
 _JF_ROWS = 9
 _JI_IQ, _JI_IV, _JI_CONT, _JI_C = range(4)  # of _ji (n_c,) int64: q index, v index,
 _JI_ROWS = 4  # continuous (0/1), column of nu
+_HEADER = 4  # _ibuf starts with (n_c, n, w, nU): controlled joints, columns of nu, S's nonzeros
+# per column (at most), uncontrolled columns
 
 
 @numba.njit(cache=True)
-def _computed_torque(q, v, q0, v0, a0, M, h, v_prev, a, tau, jf, ji, sp_i, sp_f, U, AL, age, dt,
-                     inv_dt):
+def _unpack(fbuf, ibuf):
+    """Views ``(jf, sp_f, AL, ji, sp_i, U)`` of the packed buffers: ``jf`` (_JF_ROWS, n_c),
+    ``sp_f`` (n, w + 1), ``AL`` (2, nU, nU), ``ji`` (_JI_ROWS, n_c), ``sp_i`` (n, w + 2), ``U``
+    (nU,). Also run as plain Python (``py_func``) by the controller to make its views."""
+    n_c, n, w, nU = ibuf[0], ibuf[1], ibuf[2], ibuf[3]
+    o = 0
+    jf = fbuf[o:o + _JF_ROWS * n_c].reshape((_JF_ROWS, n_c))
+    o += _JF_ROWS * n_c
+    sp_f = fbuf[o:o + n * (w + 1)].reshape((n, w + 1))
+    o += n * (w + 1)
+    AL = fbuf[o:o + 2 * nU * nU].reshape((2, nU, nU))
+    o = _HEADER
+    ji = ibuf[o:o + _JI_ROWS * n_c].reshape((_JI_ROWS, n_c))
+    o += _JI_ROWS * n_c
+    sp_i = ibuf[o:o + n * (w + 2)].reshape((n, w + 2))
+    o += n * (w + 2)
+    U = ibuf[o:o + nU]
+    return jf, sp_f, AL, ji, sp_i, U
+
+
+@numba.njit(cache=True)
+def _computed_torque(q, v, q0, v0, a0, M, h, v_prev, a, tau, fbuf, ibuf, age, dt, inv_dt):
     """Adds ``tau_c = sat([M a + h]_c + D_c v_c)`` to ``tau`` (flags the saturated joints); the
     acceleration a (nv) is written to ``a``.
 
     The reference is the held sample extrapolated by ``age`` [s]; a_c = a_ref + Kd (v_ref - v_c)
     + Kp e (e wrapped for continuous joints); the uncontrolled DOFs get 0 (``inv_dt = 0``) or
     the consistent prediction of the module docstring from the rates ``v_prev`` ``1 / inv_dt``
-    [s] ago. False (tau untouched) if M_UU is not positive definite. ``jf``, ``ji``, ``sp_i``
-    and ``sp_f`` are the packed rows named at the top of the module (``_JF_*``, ``_JI_*``).
+    [s] ago. False (tau untouched) if M_UU is not positive definite. ``fbuf`` and ``ibuf`` are
+    the packed buffers (:func:`_unpack`; the rows of jf and ji are named ``_JF_*``, ``_JI_*``).
     """
+    jf, sp_f, AL, ji, sp_i, U = _unpack(fbuf, ibuf)
     kp = jf[_JF_KP]
     kd = jf[_JF_KD]
     ki = jf[_JF_KI]

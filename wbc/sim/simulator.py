@@ -136,8 +136,8 @@ class SimOptions:
 
 
 # --------------------------------------------------------------------------- numba kernel
-# Rows of the packed kernel arguments (numba's dispatch costs ~0.3 us per array argument, so
-# the step passes 14 arrays instead of 29: the same buffers, stacked).
+# Packed kernel arguments (numba's dispatch costs ~0.1 us per array argument, so the step
+# passes its buffers as one float and one int array, sliced by _unpack). Rows of the buffers:
 _NV_LIMIT, _NV_DAMP, _NV_TAU, _NV_STEP = range(4)  # rows of nv_buf (nv,)
 _N_RHS, _N_X = range(2)  # rows of n_buf (n,)
 _NN_MR, _NN_A, _NN_L, _NN_X = range(4)  # of nn_buf (n, n); _NN_X row l: M_r^-1 e_k of stop l
@@ -146,15 +146,52 @@ _LIM_LO, _LIM_HI = range(2)  # rows of lim_val
 _P_DT, _P_MAX_SPEED, _P_HARD_STOPS = range(3)  # entries of params
 
 
+_HEADER = 4  # ibuf starts with (nv, n, w, L): velocities, reduced rates, S's nonzeros per
+# column (at most), hard stops
+
+
 @numba.njit(cache=True)
-def _step_kernel(M, h, tau_cmd, prev, q, out, nv_buf, n_buf, nn_buf, rows, vals, cnt, lim_idx,
-                 lim_val, params):
+def _unpack(fbuf, ibuf):
+    """The buffers packed in ``fbuf`` (floats) and ``ibuf`` (ints), as views: ``nv_buf`` (4, nv),
+    ``n_buf`` (2, n), ``nn_buf`` (4, n, n), ``vals`` (n, w), ``lim_val`` (2, L), ``params`` (3,),
+    ``rows`` (n, w), ``cnt`` (n,), ``lim_idx`` (3, L). Also run as plain Python (``py_func``)
+    by the simulator to make its views of the same memory."""
+    nv, n, w, L = ibuf[0], ibuf[1], ibuf[2], ibuf[3]
+    o = 0
+    nv_buf = fbuf[o:o + 4 * nv].reshape((4, nv))
+    o += 4 * nv
+    n_buf = fbuf[o:o + 2 * n].reshape((2, n))
+    o += 2 * n
+    nn_buf = fbuf[o:o + 4 * n * n].reshape((4, n, n))
+    o += 4 * n * n
+    vals = fbuf[o:o + n * w].reshape((n, w))
+    o += n * w
+    lim_val = fbuf[o:o + 2 * L].reshape((2, L))
+    o += 2 * L
+    params = fbuf[o:o + 3]
+    o = _HEADER
+    rows = ibuf[o:o + n * w].reshape((n, w))
+    o += n * w
+    cnt = ibuf[o:o + n]
+    o += n
+    lim_idx = ibuf[o:o + 3 * L].reshape((3, L))
+    return nv_buf, n_buf, nn_buf, vals, lim_val, params, rows, cnt, lim_idx
+
+
+def _packed_sizes(nv: int, n: int, w: int, L: int) -> tuple[int, int]:
+    """Lengths of (fbuf, ibuf) for :func:`_unpack`."""
+    return 4 * nv + 2 * n + 4 * n * n + n * w + 2 * L + 3, _HEADER + n * w + n + 3 * L
+
+
+@numba.njit(cache=True)
+def _step_kernel(M, h, tau_cmd, prev, q, out, fbuf, ibuf):
     """One semi-implicit Euler step of the reduced dynamics (see the module docstring).
 
     ``prev`` and ``out`` are (nu, v) stacked, the state before and after the step. The packed
-    buffers hold the effort limits, damping, applied effort and position step (``nv_buf``),
-    solve vectors (``n_buf``), M_r, its damped version and a Cholesky factor (``nn_buf``), the
-    stops' nu and q indices and sides (``lim_idx``) and bounds (``lim_val``), and
+    buffers (:func:`_unpack`) hold the effort limits, damping, applied effort and position step
+    (``nv_buf``), solve vectors (``n_buf``), M_r, its damped version and a Cholesky factor
+    (``nn_buf``), S's sparse columns (``rows``, ``vals``, ``cnt``), the stops' nu and q indices
+    and sides (``lim_idx``) and bounds (``lim_val``), and
     ``params = (dt, max_speed, hard_stops)``.
 
     Returns (status, index): ``_STATUS_OK``; ``_STATUS_STOP_HIT`` (ok, ``lim_idx[_LIM_SIDE]``
@@ -162,6 +199,7 @@ def _step_kernel(M, h, tau_cmd, prev, q, out, nv_buf, n_buf, nn_buf, rows, vals,
     positive definite); ``_STATUS_NONFINITE`` or ``_STATUS_FAST`` (rate above max_speed) at a
     nu-index.
     """
+    nv_buf, n_buf, nn_buf, vals, lim_val, params, rows, cnt, lim_idx = _unpack(fbuf, ibuf)
     nv = M.shape[0]
     n = cnt.shape[0]
     dt = params[_P_DT]
@@ -278,10 +316,11 @@ def _step_kernel(M, h, tau_cmd, prev, q, out, nv_buf, n_buf, nn_buf, rows, vals,
 
 
 @numba.njit(cache=True)
-def _finish_step(q, q_new, nv_buf, base_iq, base_iv, status, lim_idx, lim_val):
+def _finish_step(q, q_new, fbuf, ibuf, base_iq, base_iv, status):
     """After ``q_new = pin.integrate(q, v_step)``: the base moved along its exact arc
     (:func:`wbc.kinematics._base_arc`, when the model has a base: ``base_iq >= 0``) and, after
     ``_STATUS_STOP_HIT``, the joints that hit a stop clamped onto their limits (one call)."""
+    nv_buf, _, _, _, lim_val, _, _, _, lim_idx = _unpack(fbuf, ibuf)
     if base_iq >= 0:
         _base_arc(q, nv_buf[_NV_STEP], 1.0, base_iq, base_iv, q_new)
     if status == _STATUS_STOP_HIT:
@@ -329,12 +368,26 @@ class Simulator(PayloadMixin):
         self.S, self.nu_names = self.reduced.S, self.reduced.names
         n = self.S.shape[1]
         # Sparse columns of S: at most 3 nonzeros each (v: v_x and both wheels).
-        self._rows, self._vals, self._cnt = self.reduced.sparse_columns()
-        # Packed kernel buffers (see _step_kernel); the attributes below are views into them,
-        # so writing one in place (a weak motor, a moved stop) is what the kernel reads.
-        self._nv_buf = np.zeros((4, nv))
-        self._n_buf = np.zeros((2, n))
-        self._nn_buf = np.zeros((4, n, n))
+        rows, vals, cnt = self.reduced.sparse_columns()
+        # Hard stops on joints with finite limits (revolute/prismatic, nq = nv = 1).
+        lo, hi = robot.position_limits
+        lim_q, lim_nu, lim_lo, lim_hi, self._lim_names = [], [], [], [], []
+        for name in robot.joint_names:
+            jm = robot.model.joints[robot.model.getJointId(name)]
+            if jm.nq == 1 and np.isfinite(lo[jm.idx_q]) and np.isfinite(hi[jm.idx_q]):
+                lim_q.append(jm.idx_q)
+                lim_nu.append(int(np.flatnonzero(self.reduced.pivot == jm.idx_v)[0]))
+                lim_lo.append(lo[jm.idx_q])
+                lim_hi.append(hi[jm.idx_q])
+                self._lim_names.append(name)
+        # Packed kernel buffers (_unpack); the attributes below are views into them, so writing
+        # one in place (a weak motor, a moved stop) is what the kernel reads.
+        n_f, n_i = _packed_sizes(nv, n, rows.shape[1], len(lim_q))
+        self._fbuf, self._ibuf = np.zeros(n_f), np.zeros(n_i, dtype=np.int64)
+        self._ibuf[:_HEADER] = nv, n, rows.shape[1], len(lim_q)
+        (self._nv_buf, self._n_buf, self._nn_buf, self._vals, self._lim_val, self._params,
+         self._rows, self._cnt, self._lim_idx) = _unpack.py_func(self._fbuf, self._ibuf)
+        self._rows[:], self._vals[:], self._cnt[:] = rows, vals, cnt
         # Actuators: every v entry but the base's; limits.
         lim = self._nv_buf[_NV_LIMIT]
         lim[:] = np.array(robot.effort_limit, dtype=float)
@@ -348,27 +401,15 @@ class Simulator(PayloadMixin):
             self._damp[:] = np.array(robot.damping, dtype=float)
         self._tau_applied = self._nv_buf[_NV_TAU]
         self._v_step = self._nv_buf[_NV_STEP]
-        # Hard stops on joints with finite limits (revolute/prismatic, nq = nv = 1).
-        lo, hi = robot.position_limits
-        lim_q, lim_nu, lim_lo, lim_hi, self._lim_names = [], [], [], [], []
-        for name in robot.joint_names:
-            jm = robot.model.joints[robot.model.getJointId(name)]
-            if jm.nq == 1 and np.isfinite(lo[jm.idx_q]) and np.isfinite(hi[jm.idx_q]):
-                lim_q.append(jm.idx_q)
-                lim_nu.append(int(np.flatnonzero(self.reduced.pivot == jm.idx_v)[0]))
-                lim_lo.append(lo[jm.idx_q])
-                lim_hi.append(hi[jm.idx_q])
-                self._lim_names.append(name)
-        self._lim_idx = np.zeros((3, len(lim_q)), dtype=np.int64)
         self._lim_idx[_LIM_NU] = lim_nu
         self._lim_idx[_LIM_Q] = lim_q
-        self._lim_val = np.array([lim_lo, lim_hi], dtype=float).reshape(2, len(lim_q))
+        self._lim_val[_LIM_LO] = lim_lo
+        self._lim_val[_LIM_HI] = lim_hi
         self._lim_q = self._lim_idx[_LIM_Q]
         self._lim_lo = self._lim_val[_LIM_LO]
         self._lim_hi = self._lim_val[_LIM_HI]
         self._urdf_bounds = list(zip(lim_lo, lim_hi, strict=True))
-        self._params = np.array([self.options.dt, self.options.max_speed,
-                                 float(self.options.hard_stops)])
+        self._params[:] = self.options.dt, self.options.max_speed, float(self.options.hard_stops)
         self._payload_original: dict[int, pin.Inertia] = {}
         self._zero_v = np.zeros(nv)
         self._nv_shape = (nv,)
@@ -478,16 +519,13 @@ class Simulator(PayloadMixin):
         M = pin.crba(model, data, q, _LOCAL)
         h = pin.rnea(model, data, q, self._v, self._zero_v)  # h(q, v): RNEA at zero acceleration
         out = np.empty(self._state_buf.shape[0])  # (nu, v) after the step
-        status, index = _step_kernel(M, h, tau, self._state_buf, q, out, self._nv_buf,
-                                     self._n_buf, self._nn_buf, self._rows, self._vals,
-                                     self._cnt, self._lim_idx, self._lim_val, self._params)
+        status, index = _step_kernel(M, h, tau, self._state_buf, q, out, self._fbuf, self._ibuf)
         if status > _STATUS_OK:
             self._diverged(status, index, tau)
         # q (+) v_step: wbc.kinematics.integrate (the base along its exact arc), its two parts
         # called directly with the base's indices cached; joints at a stop clamped
         q_new = pin.integrate(model, q, self._v_step)
-        _finish_step(q, q_new, self._nv_buf, self._base_iq, self._base_iv, status,
-                     self._lim_idx, self._lim_val)
+        _finish_step(q, q_new, self._fbuf, self._ibuf, self._base_iq, self._base_iv, status)
         n = self._n
         self._q, self._state_buf = q_new, out
         self._nu, v = out[:n], out[n:]
