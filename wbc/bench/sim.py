@@ -21,10 +21,10 @@ Scenarios (full Fetch model, dt = 1 ms, controllers at 1 kHz, references streame
   (``mj_mulM``) and bias forces; PD on head and fingers; P on the wheel rates; ``mj_step2``.
 
 What each loop does per step beyond its simulator (the comparison is kept as above; where the
-work differs, ours does more): our computed torque runs its own model's dynamics (a CRBA for
-the consistent estimate of the uncontrolled accelerations, then an RNEA), MuJoCo's reuses the
-simulator's M and bias forces (``a_u = 0``); our head and fingers get gravity feed-forward (one
-more Pinocchio call), MuJoCo's a plain PD; our base runs the Kanayama law at 200 Hz and the
+work differs, ours does more): our computed torque runs its own model's dynamics (a CRBA, for
+the consistent estimate of the uncontrolled accelerations and for ``M a``, and a
+nonLinearEffects for ``h``), MuJoCo's reuses the simulator's M and bias forces (``a_u = 0``);
+our head and fingers get gravity feed-forward (one more Pinocchio call), MuJoCo's a plain PD; our base runs the Kanayama law at 200 Hz and the
 wheel PI, MuJoCo's wheels a P on their rates; ours logs at 100 Hz, MuJoCo's not at all. Both
 sample their joint reference through the same :class:`~wbc.control.rate_limited.RateLimited`.
 

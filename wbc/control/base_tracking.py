@@ -56,6 +56,9 @@ __all__ = ["BaseTracker", "HeadingPIDGains", "KanayamaGains", "WheelPIGains", "a
            "kanayama_twist", "tracking_errors"]
 
 LAWS = ("kanayama", "pid")
+#: Ticks of the outer loop sampled per (vectorised) trajectory call: a BaseTrajectory's sample
+#: costs about 0.1 ms for 64 times and 0.3 ms for 1024 (per tick: 1.6 us against 0.3 us).
+_PREFETCH = 1024
 
 
 def _check_gains(obj) -> None:
@@ -186,8 +189,8 @@ class BaseTracker:
                             else WheelPIGains(**dict(wheel_gains)))
         self.rate_hz = float(rate_hz)
         self._finite_rate = math.isfinite(self.rate_hz)
-        self._sampler = (RateLimited(trajectory, rate_hz, "hold") if math.isfinite(rate_hz)
-                         else trajectory)
+        self._sampler = (RateLimited(trajectory, rate_hz, "hold", _PREFETCH)
+                         if self._finite_rate else trajectory)
         self._iq = robot.joint_q(BASE_JOINT).start
         #: The wheel velocity loops (a wheel slip fault sets their ``delivery``).
         self.wheel_loop = WheelVelocityPI(robot, self.wheel_gains.kp, self.wheel_gains.ki)
@@ -200,8 +203,8 @@ class BaseTracker:
         if not hasattr(trajectory, "sample"):
             raise InvalidInputError(f"BaseTracker: trajectory {trajectory!r} has no sample(t)")
         self.trajectory = trajectory
-        self._sampler = (RateLimited(trajectory, self.rate_hz, "hold") if self._finite_rate
-                         else trajectory)
+        self._sampler = (RateLimited(trajectory, self.rate_hz, "hold", _PREFETCH)
+                         if self._finite_rate else trajectory)
         self._tick = None
         self._pid_state[:] = 0.0
         self._pid_t = None

@@ -66,8 +66,9 @@ Actuators, limits, payload
   the state stays the last good one and a log kept by the caller keeps what was recorded.
 
 Speed: the inner step is one Pinocchio CRBA (local convention), one RNEA at zero acceleration
-(h; cheaper than nonLinearEffects), one numba kernel (M_r by index arithmetic on S's sparse
-columns, linearly implicit damping, Cholesky, solve, hard stops, guard) and one pin.integrate:
+(h), one numba kernel (M_r by index arithmetic on S's sparse columns, linearly implicit damping,
+Cholesky, solve, hard stops, guard), one pin.integrate and one small kernel (the base's exact
+arc, joints at a stop clamped):
 about 10 us for Fetch (nv = 17, n_nu = 14; more while stops are engaged) on the benchmark
 machine, against about 25 us for the dense NumPy formulation
 (``S.T @ M @ S``, ``np.linalg.solve``) without hard stops or guard.
