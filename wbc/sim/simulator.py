@@ -349,8 +349,7 @@ class Simulator(PayloadMixin):
 
     _state: State | None  # the current state; None after a reset until first read
     _q: np.ndarray  # configuration (nq,)
-    _state_buf: np.ndarray  # (nu, v) stacked; _nu and _v are views of it
-    _nu: np.ndarray
+    _state_buf: np.ndarray  # (nu, v) stacked; _v is a view of it
     _v: np.ndarray
 
     def __init__(self, robot: Robot, q: np.ndarray | None = None, v: np.ndarray | None = None,
@@ -449,7 +448,7 @@ class Simulator(PayloadMixin):
     @property
     def nu(self) -> np.ndarray:
         """Reduced velocity (v, omega, joint rates)."""
-        return self._nu.copy()
+        return self._state_buf[:self._n].copy()
 
     @property
     def tau_applied(self) -> np.ndarray:
@@ -529,17 +528,16 @@ class Simulator(PayloadMixin):
         _finish_step(q, q_new, self._fbuf, self._ibuf, self._base_iq, self._base_iv, status)
         n = self._n
         self._q, self._state_buf = q_new, out
-        self._nu, v = out[:n], out[n:]
-        self._v = v
+        v = self._v = out[n:]
         self._k += 1
         state = self._state = State(self._t0 + self._k * self._dt, q_new, v)
         return state
 
     def _set_state(self, q: np.ndarray, nu_v: np.ndarray) -> None:
-        """The state: q and the stacked (nu, v) (``_nu`` and ``_v`` are views of it)."""
+        """The state: q and the stacked (nu, v) (``_v`` is a view of it)."""
         n = self._n_buf.shape[1]
         self._q, self._state_buf = q, nu_v
-        self._nu, self._v = nu_v[:n], nu_v[n:]
+        self._v = nu_v[n:]
 
     def _diverged(self, status: int, index: int, tau: np.ndarray) -> None:
         t = self.t
