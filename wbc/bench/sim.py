@@ -24,9 +24,10 @@ What each loop does per step beyond its simulator (the comparison is kept as abo
 work differs, ours does more): our computed torque runs its own model's dynamics (a CRBA, for
 the consistent estimate of the uncontrolled accelerations and for ``M a``, and a
 nonLinearEffects for ``h``), MuJoCo's reuses the simulator's M and bias forces (``a_u = 0``);
-our head and fingers get gravity feed-forward (one more Pinocchio call), MuJoCo's a plain PD; our base runs the Kanayama law at 200 Hz and the
-wheel PI, MuJoCo's wheels a P on their rates; ours logs at 100 Hz, MuJoCo's not at all. Both
-sample their joint reference through the same :class:`~wbc.control.rate_limited.RateLimited`.
+our head and fingers get gravity feed-forward (one more Pinocchio call), MuJoCo's a plain PD;
+our base runs the Kanayama law at 200 Hz and the wheel PI, MuJoCo's wheels a P on their rates;
+ours logs at 100 Hz, MuJoCo's not at all. Both sample their joint reference through the same
+:class:`~wbc.control.rate_limited.RateLimited`.
 
 Run: ``python -m wbc.bench.sim [--json FILE] [--plots DIR]`` (wired as ``wbc bench sim``).
 """
