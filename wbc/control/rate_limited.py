@@ -112,15 +112,18 @@ class RateLimited:
         if self._passthrough:
             return self.reference.sample(t), 0.0
         tick = math.floor(t * self.rate_hz + 1e-9)
-        if tick != self._tick or self._value is None:
-            self._latest(tick)
-        return self._value, t - self._t_sample
+        value = self._value
+        if tick != self._tick or value is None:
+            value = self._latest(tick)
+        return value, t - self._t_sample
 
-    def _latest(self, tick: int) -> None:
-        """Take the sample of a new tick (the last tick at or before the time asked)."""
+    def _latest(self, tick: int) -> tuple:
+        """Take (and return) the sample of a new tick (the last one at or before the time
+        asked)."""
         self._tick = tick
         self._t_sample = tick / self.rate_hz
-        self._value = self._at_tick(tick)
+        value = self._value = self._at_tick(tick)
+        return value
 
     def sample(self, t):
         """The reference as streamed at time t [s]: its sample at the last tick, held or (in
@@ -128,9 +131,9 @@ class RateLimited:
         if self._passthrough:
             return self.reference.sample(t)
         tick = math.floor(t * self.rate_hz + 1e-9)
-        if tick != self._tick or self._value is None:
-            self._latest(tick)
         value = self._value
+        if tick != self._tick or value is None:
+            value = self._latest(tick)
         if self._hold:
             return value
         q, v, a = value
