@@ -58,7 +58,7 @@ def test_the_local_warm_up_loads_the_kernels_the_workers_inherit(short_scenario,
 from wbc.sweep import RunSpec, warm_up
 from wbc.sim import simulator
 from wbc.control import computed_torque, wheel_velocity
-kernels = [simulator._step_kernel, computed_torque._commanded_acceleration,
+kernels = [simulator._step_kernel, computed_torque._computed_torque,
            wheel_velocity._pi_kernel]
 assert not any(k.signatures for k in kernels)
 assert warm_up(RunSpec({str(short_scenario)!r}, 0, 7, ())) > 0
