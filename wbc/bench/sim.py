@@ -340,22 +340,29 @@ def main(argv: list[str] | None = None) -> int:
     _warm_up(robot)
     ct = run_arm_reach(robot, "computed_torque")
     pid = run_arm_reach(robot, "pid")
-    # the speed scenario runs three times (deterministic: same metrics); the best time counts
-    routes = [run_base_route(robot, "kanayama") for _ in range(args.repeats)]
+    # The speed scenario runs three times (deterministic: same metrics); the best time counts.
+    # Each of its runs is followed by one of MuJoCo's loop, so on a shared machine both loops
+    # are timed under the same load (alternating, not one batch after the other).
+    routes, runs = [], []
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        with_mujoco = False
+    else:
+        with_mujoco = not args.no_mujoco
+    for _ in range(args.repeats):
+        routes.append(run_base_route(robot, "kanayama"))
+        if with_mujoco:
+            runs.append(run_mujoco(robot))
     route = max(routes, key=lambda r: r.steps_per_s)
     route_pid = run_base_route(robot, "pid")
     step_rate = max(sim_step_rate(robot) for _ in range(args.repeats))
     mj = None
-    if not args.no_mujoco:
-        try:
-            runs = [run_mujoco(robot) for _ in range(args.repeats)]
-        except ImportError:
-            runs = []
-        if runs:
-            mj = dict(runs[0])
-            mj["steps_per_s"] = max(r["steps_per_s"] for r in runs)
-            mj["mj_step_only_steps_per_s"] = max(r["mj_step_only_steps_per_s"] for r in runs)
-            mj["steps_per_s_runs"] = [r["steps_per_s"] for r in runs]
+    if runs:
+        mj = dict(runs[0])
+        mj["steps_per_s"] = max(r["steps_per_s"] for r in runs)
+        mj["mj_step_only_steps_per_s"] = max(r["mj_step_only_steps_per_s"] for r in runs)
+        mj["steps_per_s_runs"] = [r["steps_per_s"] for r in runs]
     result = {
         "machine": machine_info(_PACKAGES),
         "steps_per_s": route.steps_per_s,
@@ -368,7 +375,9 @@ def main(argv: list[str] | None = None) -> int:
             "base_final_yaw_err_rad": abs(route.metrics["final_yaw_err_rad"]),
             "max_lateral_velocity_mps": route.metrics["max_lateral_velocity_mps"],
         },
-        "mujoco": {"steps_per_s": None if mj is None else mj["steps_per_s"]},
+        "mujoco": {"steps_per_s": None if mj is None else mj["steps_per_s"],
+                   # ours / MuJoCo's comparable loop, best of each (issue 14: >= 1)
+                   "ratio": None if mj is None else route.steps_per_s / mj["steps_per_s"]},
         "details": {
             "speed_scenario": "base route: computed torque (torso+arm hold) + PID (head, "
                               "fingers) + Kanayama base tracking + wheel PI, full robot, dt = 1 "
@@ -427,6 +436,8 @@ def _print_table(result: dict) -> None:
     ]
     if mj is not None:
         rows += [("MuJoCo comparable loop: steps/s", f"{mj['steps_per_s']:.0f}", ""),
+                 ("  ours / MuJoCo's comparable loop", f"{result['mujoco']['ratio']:.2f}x",
+                  ">= 1.0x"),
                  ("MuJoCo mj_step alone: steps/s", f"{mj['mj_step_only_steps_per_s']:.0f}", "")]
     width = max(len(r[0]) for r in rows)
     print(f"{'metric':<{width}}  {'value':>14}  target")
