@@ -18,15 +18,31 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from wbc.robot import Robot
 from wbc.world import GRAVITY, WorldObject
 
-__all__ = ["GRASP_REGION", "GraspCheck", "grasp_check", "pad_gap"]
+__all__ = ["GRASP_REGION", "GraspCheck", "grasp_check", "gripper_links", "pad_gap"]
 
 # An object counts as between the pads when its centre, in the gripper frame, has |x| <= 0.035 m
 # (along the pads), |z| <= 0.02 m, and its half width + |y| fits in half the gap + 0.02 m.
 GRASP_REGION = (0.035, 0.02, 0.02)  # [m]
+
+
+def gripper_links(robot: Robot) -> set[str]:
+    """The end effector's link and frame, and the links its fingers move: the parts that touch
+    what the gripper grasps."""
+    model = robot.model
+    ee = model.frames[model.getFrameId(robot.end_effector)]
+    links = {model.frames[ee.parentFrame].name, robot.end_effector}
+    ee_joint = ee.parentJoint
+    for frame in model.frames:
+        if frame.type == pin.FrameType.BODY and frame.parentJoint != 0:
+            j = frame.parentJoint
+            if j == ee_joint or model.parents[j] == ee_joint:
+                links.add(frame.name)
+    return links
 
 
 def pad_gap(robot: Robot, q: np.ndarray) -> float:

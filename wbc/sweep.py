@@ -223,6 +223,9 @@ def _run_metrics(report) -> dict[str, float]:
     metrics["sim_time_s"] = float(report.sim_time_s)
     if "base_route_m" in report.metrics:
         metrics["base_route_m"] = float(report.metrics["base_route_m"])
+    for kind, c in report.metrics.get("min_clearance_m", {}).items():  # robot/held vs world...
+        if isinstance(c, dict) and "distance_m" in c:
+            metrics[f"min_clearance_{kind}_m"] = float(c["distance_m"])
     metrics["recoveries"] = float(sum(1 for row in report.fsm if row["outcome"] in
                                       ("retry", "replan", "regrasp")))
     return {k: round(v, 6) for k, v in metrics.items() if math.isfinite(v)}

@@ -324,6 +324,24 @@ class World:
                 best = zone.rim
         return best
 
+    def rested(self, name: str, T_world_seen: pin.SE3, within: float) -> pin.SE3:
+        """``T_world_seen`` (a perceived pose of object ``name``) moved vertically onto the
+        surface it rests on: an object at rest sits on a board, a zone's floor, a rim or the
+        floor, so its height is known from the map, not from the look.
+
+        The surface is the highest one under the object's footprint (:meth:`support_below`) at
+        most ``within`` [m] above its seen bottom, and it is used only if it is at most
+        ``within`` below it too; otherwise (it rests on something the map does not hold, e.g.
+        another object) the pose is returned unchanged.
+        """
+        obj = self.objects[name]
+        raised = pin.SE3(T_world_seen.rotation, T_world_seen.translation + [0.0, 0.0, within])
+        probe = replace(obj, T_world_object=raised)
+        dz = self.support_below(probe) - (float(np.min(probe.corners()[:, 2])) - within)
+        if abs(dz) > within:
+            return T_world_seen
+        return pin.SE3(T_world_seen.rotation, T_world_seen.translation + [0.0, 0.0, dz])
+
     def set_object_pose(self, name: str, T_world_object: pin.SE3) -> None:
         """Move object ``name`` to a new pose."""
         if name not in self.objects:

@@ -87,9 +87,9 @@ class Bench:
     """The robot standing still (no gravity), an object between its open pads, the gripper
     closing with 60 N per finger; the runner's schedule (contacts at 200 Hz, and each step)."""
 
-    def __init__(self, robot, shape, size, p_gripper_object, rpy=(0.0, 0.0, 0.0)):
+    def __init__(self, robot, shape, size, p_gripper_object, rpy=(0.0, 0.0, 0.0), q0=None):
         self.robot = robot
-        q0 = robot.pose("ready")
+        q0 = robot.pose("ready") if q0 is None else q0
         self.sim = Simulator(robot, q0, options=SimOptions(gravity=False))
         self.conf = Configuration(robot, q0)
         T_wg = self.conf.frame_placement(robot.end_effector)
@@ -192,3 +192,34 @@ def test_a_missed_grasp_says_where_the_object_was(robot):
     assert not bench.env.in_contact("o")
     problem = bench.env.contact_problem("o")
     assert "miss 'o'" in problem and "(0, 0, 100) mm" in problem
+
+
+def _box_ahead(robot, distance):
+    """A Bench with a box straight ahead of the open gripper (along its x, the approach), placed
+    so that the gripper's closest part is ``distance`` [m] from it (bisection on coal's exact
+    distance)."""
+    from wbc.bench.sim import PREGRASP  # the gripper level, pointing ahead
+    q0 = robot.configuration(PREGRASP, robot.pose("ready"))
+    size = (0.06, 0.2, 0.16)  # wider than the open gap: the fingers' tips meet its face
+    lo, hi = 0.0, 0.4
+    for _ in range(60):
+        x = 0.5 * (lo + hi)
+        bench = Bench(robot, "box", size, (x, 0.0, 0.0), q0=q0)
+        d = bench.env._grip_contact("o")[0]
+        lo, hi = (x, hi) if d < distance else (lo, x)
+    return bench
+
+
+def test_the_gripper_feels_what_it_touches_and_pushes_what_it_enters(robot):
+    """Contact sensing: within TOUCH_SENSE of an object, not beyond. A gripper part inside an
+    object (a tip or the palm, where the pads' model does not reach) pushes it out along the
+    contact normal's horizontal part: no penetration left, its height unchanged."""
+    from wbc.sim.world_sim import TOUCH, TOUCH_SENSE
+    assert not _box_ahead(robot, 2 * TOUCH_SENSE).env.touching("o")
+    assert _box_ahead(robot, 0.5 * TOUCH_SENSE).env.touching("o")
+    bench = _box_ahead(robot, -0.004)  # 4 mm inside
+    z0 = bench.world.objects["o"].T_world_object.translation[2]
+    assert bench.env._grip_contact("o")[0] == pytest.approx(-0.004, abs=1e-6)
+    bench.env.update_contacts()
+    assert bench.env._grip_contact("o")[0] >= -TOUCH - 1e-6
+    assert bench.world.objects["o"].T_world_object.translation[2] == pytest.approx(z0, abs=1e-12)

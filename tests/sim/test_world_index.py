@@ -3,6 +3,7 @@ a storage hall of boxes validates and adds nothing to what a run logs."""
 
 import numpy as np
 import pinocchio as pin
+import pytest
 
 from wbc.bench.storage import storage_document
 from wbc.scenario import parse
@@ -41,3 +42,24 @@ def test_a_storage_hall_validates_and_only_the_task_object_is_logged():
     s = parse(storage_document(2000), "storage")
     assert len(s.objects) == 2001 and sum(n.name.startswith("stored_") for n in s.objects) == 2000
     assert s.movable_objects() == ["box_1"]
+
+
+def test_a_seen_object_is_set_onto_the_surface_it_rests_on():
+    """World.rested: a look up to ``within`` above or below a board puts the object on it;
+    farther off (or resting on something the map does not hold), the look is kept."""
+    from wbc.world import Shelf
+    shelf = Shelf("s", (2.0, 1.0), 0.3, (0.4, 1.0, 1.6), (0.4, 0.8))
+    box = WorldObject("b", "box", (0.05, 0.05, 0.1), 0.3, 0.6,
+                      pin.SE3(np.eye(3), np.array([2.0, 1.0, 0.85])))
+    world = World(size_xy=(5.0, 5.0), shelves={"s": shelf}, objects={"b": box})
+    turned = pin.utils.rpyToMatrix(0.0, 0.0, 0.4)
+    for dz in (-0.02, -0.004, 0.0, 0.013, 0.029):
+        seen = pin.SE3(turned, np.array([2.01, 0.99, 0.85 + dz]))
+        rested = world.rested("b", seen, 0.03)
+        assert rested.translation == pytest.approx([2.01, 0.99, 0.85], abs=1e-12)
+        assert np.array_equal(rested.rotation, turned)  # only the height changes
+    for dz in (0.05, -0.045):  # beyond the tolerance: no surface within it
+        seen = pin.SE3(turned, np.array([2.0, 1.0, 0.85 + dz]))
+        assert world.rested("b", seen, 0.03).translation[2] == pytest.approx(0.85 + dz)
+    on_the_floor = pin.SE3(np.eye(3), np.array([4.0, 4.0, 0.07]))
+    assert world.rested("b", on_the_floor, 0.03).translation[2] == pytest.approx(0.05)

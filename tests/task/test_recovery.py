@@ -5,6 +5,7 @@ from types import SimpleNamespace
 import numpy as np
 import pinocchio as pin
 
+from wbc.planning.base_path import turn_trajectory
 from wbc.references import BaseReference
 from wbc.robot import load_robot
 from wbc.task import pick_place as pp
@@ -137,7 +138,7 @@ def test_a_blocked_approach_tries_other_base_placements_and_directions_then_fail
               T_world=lambda frame: pin.SE3.Identity())
     blocked = ("no collision-free straight motion to the grasp pose: shelf_a board@0.82 blocks "
                "the gripper_link (3 mm deep at t = 0.50 s)")
-    ctx.straight_motion = lambda t, T, speed, label: blocked
+    ctx.straight_motion = lambda t, T, speed, label, kinds: blocked
     state = pp.MoveStraight("pick/approach", {"replace": "pick/plan_base"},
                             lambda ctx: pin.SE3.Identity(), "grasp", replace_base=True)
     events, tried = [], []
@@ -153,7 +154,76 @@ def test_a_blocked_approach_tries_other_base_placements_and_directions_then_fail
     assert "shelf_a board@0.82 blocks the gripper_link" in ctx.reason
     # an unreachable (not blocked) target is not re-placed
     ctx.placement_tries = 0
-    ctx.straight_motion = lambda t, T, speed, label: ("no straight motion to the grasp pose: no "
-                                                      "IK solution along the path at s = 0.50")
+    ctx.straight_motion = lambda t, T, speed, label, kinds: (
+        "no straight motion to the grasp pose: no IK solution along the path at s = 0.50")
     state.enter(ctx, 0.0)
     assert state.update(ctx, 0.0) == "fail"
+
+
+def _navigate_until_event(ctx, pose_at, t_max=30.0, dt=0.01):
+    """Run a Navigate state with the measured pose ``pose_at(t)``; (event, t) of the first
+    event."""
+    state = pp.Navigate("n", {})
+    state.enter(ctx, 0.0)
+    t = 0.0
+    while t < t_max:
+        ctx.base_pose = lambda t=t: pose_at(t)
+        event = state.update(ctx, t)
+        if event is not None:
+            return event, t
+        t += dt
+    return None, t
+
+
+def test_a_base_stopped_turned_off_its_goal_turns_on_the_spot_then_arrives():
+    """At rest within the position tolerance but 0.1 rad off the goal's heading: a turn on the
+    spot to the goal's heading (the base following it), then arrival at the goal's heading."""
+    robot = load_robot("fetch")
+    goal = np.array([1.0, 2.0, 0.5])
+    base = robot.mobile_base()
+
+    def ended_at_goal():  # a trajectory that just ended at the goal (a turn from 0.6 rad)
+        ref = BaseReference(goal)
+        ref.set(turn_trajectory(goal + [0.0, 0.0, 0.1], goal[2], base.limits,
+                                t0=-0.5, axle_offset=base.axle_offset))
+        return ref
+
+    ref = ended_at_goal()
+    ctx = Ctx(base_ref=ref, robot=robot, notes=[], state=SimpleNamespace(v=np.zeros(robot.nv)))
+    stopped = goal + [0.0, 0.0, 0.1]
+    first = ref.trajectory
+
+    def pose_at(t):  # where the reference puts the base once it turns (perfect tracking)
+        return stopped if ref.trajectory is first else np.array(ref.sample(t)[:3])
+
+    event, _ = _navigate_until_event(ctx, pose_at)
+    assert event == "arrived"
+    assert any("0.100 rad off its goal's heading: turning on the spot" in n for n in ctx.notes)
+    assert abs(pp.wrap_angle(ref.pose_final[2] - goal[2])) < 1e-9
+    assert np.allclose(base.axle_pose(ref.pose_final)[:2], base.axle_pose(stopped)[:2],
+                       atol=1e-9)  # turned about the axle's midpoint
+    stuck = Ctx(base_ref=ended_at_goal(), robot=robot, notes=[],
+                state=SimpleNamespace(v=np.zeros(robot.nv)))
+    event, _ = _navigate_until_event(stuck, lambda t: stopped)  # a base that does not turn
+    assert event == "fail" and "0.100 rad from its goal" in stuck.reason
+    assert sum("turning on the spot" in n for n in stuck.notes) == pp.TURN_TRIES
+
+
+def test_a_guarded_approach_stops_where_the_gripper_first_feels_the_object():
+    """The approach ends (event "done", the arm stopped) at the first touch of its object,
+    before the path's end; without a touch it runs on."""
+    stopped = []
+    touch = {"box": False}
+    ctx = Ctx(notes=[], env=SimpleNamespace(touching=lambda name: touch[name]),
+              targets={"grasp": pin.SE3(np.eye(3), np.array([1.0, 0.0, 0.8]))},
+              robot=SimpleNamespace(end_effector="ee"),
+              T_world=lambda f: pin.SE3(np.eye(3), np.array([0.97, 0.0, 0.8])),
+              stop_arm=lambda t: stopped.append(t),
+              arm_ref=SimpleNamespace(t_end=5.0))
+    state = pp.MoveStraight("pick/approach", {}, lambda c: c.targets["grasp"], "grasp",
+                            guard="box")
+    state.problem, state.path = None, None
+    assert state.update(ctx, 1.0) is None and stopped == []  # no touch: the motion goes on
+    touch["box"] = True
+    assert state.update(ctx, 1.2) == "done" and stopped == [1.2]
+    assert "touches 'box' 30 mm short of the grasp pose" in ctx.notes[-1]

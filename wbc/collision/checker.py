@@ -74,6 +74,7 @@ from wbc.collision.allowed_pairs import adjacent
 from wbc.collision.world_parts import WorldPart, object_shape, world_parts
 from wbc.configuration import Configuration
 from wbc.errors import InvalidInputError
+from wbc.grasp import gripper_links
 from wbc.robot import Robot
 from wbc.world import World
 
@@ -201,7 +202,7 @@ class CollisionChecker:
         model = robot.model
         self._link_of = [model.frames[g.parentFrame].name
                          for g in self._robot_geom.geometryObjects]
-        self.grip_links = self._gripper_links()
+        self.grip_links = gripper_links(robot)
         self._scene_margin = float(scene_margin)
         self._static_parts = world_parts(world, objects=False)
         self._static_placed = [_Placed.of(p) for p in self._static_parts]
@@ -224,19 +225,6 @@ class CollisionChecker:
         self._build()
 
     # ------------------------------------------------------------------ building
-    def _gripper_links(self) -> set[str]:
-        """The end effector's link and the links the fingers move (they hold the object)."""
-        model = self.robot.model
-        ee = model.frames[model.getFrameId(self.robot.end_effector)]
-        links = {model.frames[ee.parentFrame].name, self.robot.end_effector}
-        ee_joint = ee.parentJoint
-        for frame in model.frames:
-            if frame.type == pin.FrameType.BODY and frame.parentJoint != 0:
-                j = frame.parentJoint
-                if j == ee_joint or model.parents[j] == ee_joint:
-                    links.add(frame.name)
-        return links
-
     def _build_moving(self) -> None:
         """The moving shapes (the robot's, then the held object's) in a GeometryModel that
         places them (``updateGeometryPlacements``), their bounds' constants and the self pairs

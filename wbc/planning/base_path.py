@@ -83,6 +83,7 @@ __all__ = [
     "plan_base_trajectory",
     "shortcut_polyline",
     "time_parameterise",
+    "turn_trajectory",
 ]
 
 #: Grid-unit tolerance of the closed-square rule (a touch within this counts as a touch).
@@ -844,3 +845,15 @@ def plan_base_trajectory(
     goal = tuple(axle_pose(_pose("pose_goal", pose_goal), axle_offset))
     path = build_path(grid_inflated, start, goal, route, options)
     return time_parameterise(path, limits, t0=t0, ds=ds, axle_offset=axle_offset)
+
+
+def turn_trajectory(pose_start, yaw_goal: float, limits: DiffDriveLimits, t0: float = 0.0,
+                    axle_offset: float = 0.0) -> BaseTrajectory:
+    """A turn in place from base_link's pose ``pose_start`` (x [m], y [m], yaw [rad]) to the
+    heading ``yaw_goal`` [rad], the shorter way round, about the axle's midpoint (where a
+    differential drive turns on the spot), timed by :func:`time_parameterise` from t0 [s]."""
+    x, y, yaw = (float(c) for c in axle_pose(_pose("pose_start", pose_start), axle_offset))
+    turn = float(wrap_angle(finite_scalar("yaw_goal", yaw_goal) - yaw))
+    path = BasePath((x, y, yaw), (x, y, yaw + turn), (TurnInPlace(x, y, yaw, turn),),
+                    np.array([[x, y]]), yaw + turn)
+    return time_parameterise(path, limits, t0=t0, axle_offset=axle_offset)

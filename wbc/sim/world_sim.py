@@ -34,11 +34,13 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import replace
 
+import coal
 import numpy as np
 import pinocchio as pin
 
+from wbc.collision.world_parts import object_shape
 from wbc.configuration import Configuration
-from wbc.grasp import pad_gap
+from wbc.grasp import gripper_links, pad_gap
 from wbc.sim.faults import FaultInjector
 from wbc.sim.fingers import PadSpan, pad_grid, span_along_closing_axis
 from wbc.sim.objects import ObjectMotion
@@ -48,6 +50,7 @@ from wbc.world import World, WorldObject
 __all__ = ["SimulatedWorld"]
 
 TOUCH = 1e-4  # [m] a pad within this of the object's surface touches it
+TOUCH_SENSE = 1e-3  # [m] the gripper feels an object this close (its contact sensing)
 NEAR = 0.25  # [m] objects farther than this from the gripper are not looked at
 
 
@@ -91,6 +94,11 @@ class SimulatedWorld:
         self.candidate: str | None = None
         self._data = self.robot.model.createData()
         self._fid = self.robot.model.getFrameId(self.robot.end_effector)
+        links = gripper_links(self.robot)
+        self._distance_request = coal.DistanceRequest()
+        self._grip_shapes = [(g.parentJoint, g.placement, g.geometry)  # placement in its joint
+                             for g in self.robot.geometry[1].geometryObjects
+                             if model.frames[g.parentFrame].name in links]
 
     # ------------------------------------------------------------------ task interface
     @property
@@ -160,6 +168,29 @@ class SimulatedWorld:
         y_r, y_l = self._pads(self.conf.q)
         return max(y_r - span.s_max, span.s_min - y_l)
 
+    def touching(self, name: str) -> bool:
+        """True when a part of the gripper (palm, fingers: their collision shapes) is within
+        ``TOUCH_SENSE`` of ``name``'s surface at the true state: what the gripper's contact
+        sensing (the wrist's force, the fingers' efforts) reports."""
+        return self._grip_contact(name)[0] <= TOUCH_SENSE
+
+    def _grip_contact(self, name: str) -> tuple[float, np.ndarray]:
+        """(signed distance [m], unit normal from the gripper to the object in the world frame)
+        of the gripper part closest to object ``name`` (coal's exact distance)."""
+        obj = self.world.objects[name]
+        T = obj.T_world_object
+        tf_obj = coal.Transform3s(T.rotation, T.translation)
+        shape = object_shape(obj)
+        best, normal = np.inf, np.zeros(3)
+        for joint, placement, geometry in self._grip_shapes:
+            T_g = self.conf.data.oMi[joint] * placement
+            result = coal.DistanceResult()
+            d = coal.distance(geometry, coal.Transform3s(T_g.rotation, T_g.translation),
+                              shape, tf_obj, self._distance_request, result)
+            if d < best:
+                best, normal = d, np.array(result.normal)
+        return best, normal
+
     def contact_problem(self, name: str) -> str:
         """Why the pads do not both rest on ``name``: what a user would change."""
         T_world_gripper = self.conf.frame_placement(self.robot.end_effector)
@@ -202,6 +233,8 @@ class SimulatedWorld:
         if not self.fingers:
             return
         T_world_gripper = self.conf.frame_placement(self.robot.end_effector)
+        if self.objects.held is None:
+            self._push_out(T_world_gripper.translation)
         q = self.conf.q
         name = self.objects.held or self._between_pads(T_world_gripper, q)
         self.candidate = name
@@ -272,6 +305,26 @@ class SimulatedWorld:
         direction, scale = (horizontal, ds / along) if along > 0.25 else (axis, ds)
         T = self.world.objects[name].T_world_object
         self.world.set_object_pose(name, pin.SE3(T.rotation, T.translation + scale * direction))
+
+    def _push_out(self, p_world_gripper: np.ndarray) -> None:
+        """Objects the gripper's parts entered (the palm or a finger's tip or back, which the
+        pads' contact does not model) slide on their support out of the way, along the
+        horizontal part of the contact normal, by the depth (the object pushed, not passed
+        through). A contact whose normal is nearly vertical moves nothing (the object cannot
+        go into its support)."""
+        for name in self.world.objects_near(p_world_gripper, NEAR):
+            if name in self.objects.falling or name == self.contact_with:
+                continue
+            d, normal = self._grip_contact(name)
+            if d >= -TOUCH:
+                continue
+            horizontal = np.array([normal[0], normal[1], 0.0])
+            along = float(np.linalg.norm(horizontal))
+            if along < 0.25:
+                continue
+            T = self.world.objects[name].T_world_object
+            shift = (-d / along) * horizontal / along
+            self.world.set_object_pose(name, pin.SE3(T.rotation, T.translation + shift))
 
     def _set_stops(self, lower: tuple[float, float] | None) -> None:
         """The fingers' lower bounds [m] (None: their URDF limits)."""

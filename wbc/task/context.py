@@ -17,7 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from wbc.angles import unwrap_near, wrap_angle
-from wbc.collision import CollisionChecker
+from wbc.collision import KINDS, CollisionChecker
 from wbc.configuration import Configuration
 from wbc.control.gripper import GripperController
 from wbc.errors import InvalidInputError
@@ -41,6 +41,7 @@ STRAIGHT_MIN_DURATION = 0.5  # [s] of the shortest straight gripper motion
 JOINT_SCALE = 0.8  # slow-down of free joint motions
 IK_ITERATIONS = 4000  # per IK call (about 20 ms); the answer does not depend on wall time
 IK_TIMEOUT = 10.0  # [s] a safety net only
+REST_WITHIN = 0.03  # [m] a seen object this close above or below a surface rests on it
 
 
 class WorldInterface(Protocol):
@@ -83,6 +84,9 @@ class WorldInterface(Protocol):
 
     def perceive(self, name: str) -> pin.SE3:
         """A fresh look at ``name``: ``T_world_object`` as seen (with perception error)."""
+
+    def touching(self, name: str) -> bool:
+        """True when the gripper feels ``name`` (its palm or fingers touch it)."""
 
 
 class StaticWorld:
@@ -129,6 +133,10 @@ class StaticWorld:
     def perceive(self, name: str) -> pin.SE3:
         """The object's pose, exactly."""
         return self.world.objects[name].T_world_object
+
+    def touching(self, name: str) -> bool:
+        """Nothing is ever touched in a static world."""
+        return False
 
 
 @dataclass
@@ -208,8 +216,11 @@ class TaskContext:
         return self.env.held
 
     def perceive(self, name: str) -> pin.SE3:
-        """Look at object ``name`` again; returns (and keeps) the pose seen."""
-        self.perceived[name] = self.env.perceive(name)
+        """Look at object ``name`` again; returns (and keeps) the pose believed: the pose seen,
+        set onto the surface under it when one is within ``REST_WITHIN`` of its seen bottom
+        (:meth:`World.rested`: the map knows the boards' heights better than a look does)."""
+        seen = self.env.perceive(name)
+        self.perceived[name] = self.world.rested(name, seen, REST_WITHIN)
         return self.perceived[name]
 
     def object_pose(self, name: str) -> pin.SE3:
@@ -326,7 +337,8 @@ class TaskContext:
         return None
 
     def straight_motion(self, t: float, T_world_target: pin.SE3, speed: float,
-                        label: str = "goal") -> GripperPath | str:
+                        label: str = "goal", kinds: tuple[str, ...] = KINDS
+                        ) -> GripperPath | str:
         """The gripper in a straight line to ``T_world_target`` (at its orientation), quintic
         time scaling with peak speed ``speed`` [m/s] (:meth:`GripperPath.line`), from t [s].
 
@@ -336,18 +348,15 @@ class TaskContext:
         trajectory from the joint reference's end, the base and torso held), slowed if it
         would exceed the joints' speed limits. Either way the joint motion that follows the
         path with the base where it is now is checked for collisions (a straight motion is not
-        re-planned: it fails, naming the blocking pair).
+        re-planned: it fails, naming the blocking pair), ``kinds`` of pairs
+        (:data:`wbc.collision.KINDS`, all by default).
 
         Returns:
             The path, or why there is no straight motion.
         """
         robot, ee = self.robot, self.robot.end_effector
-        if self.task_space:
-            q_full = np.array(self.state.q)  # the base and the joints where they are
-            q_tracked = None
-        else:
-            q_tracked = self.arm_ref.q_final
-            q_full = self.q_plan(q_tracked)
+        q_full = self.q_start()
+        q_tracked = None if self.task_space else self.arm_ref.q_final
         T_a = Configuration(robot, q_full).frame_placement(ee)
         v_max, _ = self.arm_limits(1.0)
         chain = tuple(robot.groups["arm"].joints)
@@ -394,7 +403,7 @@ class TaskContext:
                     robot.set_joint(q, j, float(value))
                 return q
 
-            hit = motion_check.first_collision(self.collision, q_of, robot, traj)
+            hit = motion_check.first_collision(self.collision, q_of, robot, traj, kinds=kinds)
             if hit is not None:
                 return (f"no collision-free straight motion to the {label} pose: "
                         f"{hit[1].pair[1]} blocks the {hit[1].pair[0]} "
@@ -412,6 +421,14 @@ class TaskContext:
         """Straight gripper motions go to the whole-body controller as task-space paths
         (``control.arm: whole_body``, a gripper reference to hand them to)."""
         return self.ee_ref is not None and self.scenario.control.arm == "whole_body"
+
+    def stop_arm(self, t: float) -> None:
+        """Stop the arm's motion at time t [s]: a task-space path is left (the joints held where
+        they are), a joint motion holds its reference's position at t."""
+        if self.ee_ref is not None and self.ee_ref.path is not None:
+            self.leave_task_space()
+            return
+        self.arm_ref.hold(np.array(self.arm_ref.sample(t)[0], dtype=float))
 
     def leave_task_space(self) -> None:
         """If the gripper follows a task-space path: hold the joints where they are, the base
@@ -440,9 +457,18 @@ class TaskContext:
         if checker.held != held:
             if held is None:
                 checker.detach()
-            else:
-                checker.attach_at(held, self.conf)
+            else:  # in the gripper as the plans will see it (from where they start)
+                checker.attach_at(held, Configuration(self.robot, self.q_start()))
         checker.sync()
+
+    def q_start(self) -> np.ndarray:
+        """Full q a plan starts from: the state under whole-body control (the QP acts from
+        it), else the references' ends (:meth:`q_plan` of the joint reference's end). A held
+        object is attached at this configuration too, so that a plan's first sample puts it
+        where it is (a noisy measurement would shift it by the encoders' error)."""
+        if self.task_space:
+            return np.array(self.state.q)  # the base and the joints where they are
+        return self.q_plan(self.arm_ref.q_final)
 
     def q_plan(self, q_tracked: np.ndarray) -> np.ndarray:
         """Full q with the tracked joints at ``q_tracked``, the base at its reference's final

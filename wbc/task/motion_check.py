@@ -19,7 +19,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from wbc.collision import Clearance, CollisionChecker
+from wbc.collision import KINDS, Clearance, CollisionChecker
 from wbc.collision.replay import joint_reach
 from wbc.configuration import Configuration
 from wbc.planning.joint_space import plan_joint_path
@@ -69,8 +69,8 @@ def sample_times(robot: Robot, traj: JointTrajectory) -> np.ndarray:
 def first_collision(checker: CollisionChecker, q_of: Callable[[np.ndarray], np.ndarray],
                     robot: Robot, traj: JointTrajectory,
                     margin: float = -PENETRATION_TOLERANCE,
-                    base_at: Callable[[float], tuple] | None = None
-                    ) -> tuple[float, Clearance] | None:
+                    base_at: Callable[[float], tuple] | None = None,
+                    kinds: tuple[str, ...] = KINDS) -> tuple[float, Clearance] | None:
     """The first (time, closest pair) along ``traj`` closer than ``margin``, or None.
 
     Args:
@@ -82,6 +82,7 @@ def first_collision(checker: CollisionChecker, q_of: Callable[[np.ndarray], np.n
         base_at: For an arm motion while the base drives: the base pose (x [m], y [m],
             yaw [rad]) at a time [s] (e.g. the first three of a BaseReference's sample); the
             motion is then also checked every ``BASE_STEP_S`` [s] (at 1 m/s, 5 mm).
+        kinds: Which pairs to check (:data:`wbc.collision.KINDS`, all by default).
     """
     times = sample_times(robot, traj)
     if base_at is not None:  # the base moves too: at least every BASE_STEP_S
@@ -94,7 +95,7 @@ def first_collision(checker: CollisionChecker, q_of: Callable[[np.ndarray], np.n
         if base_at is not None:
             q = robot.with_base_pose(q, *base_at(float(t)))
         conf.update(q)
-        hit = checker.colliding(conf, margin)
+        hit = checker.colliding(conf, margin, kinds)
         if hit is not None:
             return float(t), hit
     return None

@@ -64,10 +64,11 @@ import numpy as np
 import pinocchio as pin
 
 from wbc.angles import unwrap_near, wrap_angle
+from wbc.collision import KINDS
 from wbc.configuration import Configuration
 from wbc.grasp import grasp_check
 from wbc.planning.astar import NoPathError, plan_world
-from wbc.planning.base_path import plan_base_trajectory
+from wbc.planning.base_path import plan_base_trajectory, turn_trajectory
 from wbc.planning.cartesian import GripperPath
 from wbc.planning.placement import NoPlacementError
 from wbc.planning.quintic import JointTrajectory
@@ -89,6 +90,7 @@ MOTION_TOLERANCE = 0.02  # [rad | m] arm joint error at which a motion counts as
 MOTION_GRACE = 3.0  # [s] after the end: give up waiting for the tolerance
 BASE_POS_TOLERANCE = 0.03  # [m]
 BASE_YAW_TOLERANCE = 0.05  # [rad]
+TURN_TRIES = 2  # turns on the spot when the base stopped within position but not heading
 ARRIVAL_SAMPLES = 50  # control ticks of odometry at rest averaged into the pose held
 REST_SPEED, REST_RATE = 0.005, 0.01  # [m/s], [rad/s]: the base counts as at rest below
 OFF_TRACK = 0.20  # [m] base distance from its reference that triggers a replan
@@ -272,17 +274,22 @@ class Navigate(TaskState):
     ``ARRIVAL_SAMPLES`` control ticks), the base holds where it measures itself to be, the mean
     of its odometry over up to ``ARRIVAL_SAMPLES`` ticks at rest, not at the planned goal: the
     arm's plans (:meth:`TaskContext.solve_ik`) then start from where the base really stands,
-    within the tolerances, instead of from where it should have stopped.
+    within the tolerances, instead of from where it should have stopped. At rest within the
+    position tolerance but turned beyond the heading's (the tracking law corrects the heading
+    only while the reference moves), it turns on the spot to the goal's heading
+    (:func:`~wbc.planning.base_path.turn_trajectory`, up to TURN_TRIES times).
     """
 
     def __init__(self, name, transitions):
         super().__init__(name, transitions)
         self.replans = 0
+        self.turns = 0
         self.recent: deque = deque(maxlen=ARRIVAL_SAMPLES)
 
     def enter(self, ctx: TaskContext, t: float) -> None:
-        """Forget the odometry samples of an earlier visit."""
+        """Forget the odometry samples and the corrections of an earlier visit."""
         self.recent.clear()
+        self.turns = 0
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
         """Event ``"arrived"`` within the position/yaw tolerances, ``"replan"`` (with more
@@ -311,10 +318,19 @@ class Navigate(TaskState):
         here = _mean_pose(np.array(self.recent)) if self.recent else pose
         d_pos = float(np.hypot(*(here[:2] - goal[:2])))
         d_yaw = abs(wrap_angle(here[2] - goal[2]))
-        if (at_rest and len(self.recent) >= ARRIVAL_SAMPLES // 2
-                and d_pos <= BASE_POS_TOLERANCE and d_yaw <= BASE_YAW_TOLERANCE):
-            ctx.base_ref.hold(here)
-            return "arrived"
+        if at_rest and len(self.recent) >= ARRIVAL_SAMPLES // 2 and d_pos <= BASE_POS_TOLERANCE:
+            if d_yaw <= BASE_YAW_TOLERANCE:
+                ctx.base_ref.hold(here)
+                return "arrived"
+            if self.turns < TURN_TRIES:  # stopped turned (e.g. wheel slip): turn on the spot
+                self.turns += 1
+                base = ctx.robot.mobile_base()
+                ctx.base_ref.set(turn_trajectory(here, goal[2], base.limits, t0=t,
+                                                 axle_offset=base.axle_offset))
+                ctx.note(t, f"{self.name}: the base stopped {d_yaw:.3f} rad off its goal's "
+                            f"heading: turning on the spot")
+                self.recent.clear()
+                return None
         if t > ctx.base_ref.t_end + MOTION_GRACE:
             return ctx.fail(f"{self.name}: the base stopped {d_pos:.3f} m / {d_yaw:.3f} rad "
                             f"from its goal")
@@ -428,9 +444,10 @@ class MoveStraight(ArmMotion):
     IK. Done ``SETTLE_TIME`` after the path's end with the gripper within
     ``GRIPPER_TOLERANCE`` of the target (task space) or the joints within MOTION_TOLERANCE."""
 
-    def __init__(self, name, transitions, target_fn, label: str, replace_base: bool = False):
+    def __init__(self, name, transitions, target_fn, label: str, replace_base: bool = False,
+                 guard: str | None = None, kinds: tuple[str, ...] = KINDS):
         super().__init__(name, transitions, replace_base=replace_base)
-        self.target_fn, self.label = target_fn, label
+        self.target_fn, self.label, self.guard, self.kinds = target_fn, label, guard, kinds
         self.path: GripperPath | None = None
 
     def enter(self, ctx: TaskContext, t: float) -> None:
@@ -445,7 +462,7 @@ class MoveStraight(ArmMotion):
         T_b = self.target_fn(ctx)
         ctx.targets[self.label] = T_b
         speed = STRAIGHT_SPEED_TASK_SPACE if ctx.task_space else STRAIGHT_SPEED
-        path = ctx.straight_motion(t, T_b, speed, label=self.label)
+        path = ctx.straight_motion(t, T_b, speed, label=self.label, kinds=self.kinds)
         if isinstance(path, str):
             return path
         if ctx.task_space:
@@ -454,7 +471,17 @@ class MoveStraight(ArmMotion):
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
         """As :meth:`ArmMotion.update`; in task space the gripper's error against the path is
-        recorded (``ctx.gripper_errors``) and ends the motion."""
+        recorded (``ctx.gripper_errors``) and ends the motion. A guarded motion (``guard``: an
+        object's name) ends where the gripper first feels that object (a guarded approach: the
+        object is nearer than it was seen): the arm stops there, event ``"done"``."""
+        if self.guard is not None and self.problem is None and ctx.env.touching(self.guard):
+            T_goal = ctx.targets[self.label]
+            short = float(np.linalg.norm(T_goal.translation
+                                         - ctx.T_world(ctx.robot.end_effector).translation))
+            ctx.stop_arm(t)
+            ctx.note(t, f"{self.name}: the gripper touches {self.guard!r} "
+                        f"{short * 1000:.0f} mm short of the {self.label} pose: stopped there")
+            return "done"
         if self.path is None or self.problem is not None:
             return super().update(ctx, t)
         T = ctx.T_world(ctx.robot.end_effector)
@@ -770,8 +797,14 @@ def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = Fals
                    T_pre, "pre_grasp", gripper_open=True, replace_base=True,
                    seed_fn=base_placement.arm_seed if auto else None),
         MoveStraight(f"{p}/approach", {"replace": f"{p}/plan_base"}, T_grasp, "grasp",
-                     replace_base=True),
-        Grasp(f"{p}/grasp", {"regrasp": f"{p}/pre_grasp"}, name, effort),
+                     replace_base=True, guard=name),
+        Grasp(f"{p}/grasp", {"regrasp": f"{p}/back_off", "grasped": f"{p}/lift"}, name, effort),
+        # After a miss: back out along the approach to its start, then look again. The
+        # fingers closed on nothing where the object was believed to be: the gripper's parts
+        # are not checked against the objects (it retraces the approach that was).
+        MoveStraight(f"{p}/back_off", {"done": f"{p}/pre_grasp"},
+                     lambda ctx: ctx.targets["pre_grasp"], "back_off",
+                     kinds=tuple(k for k in KINDS if k != "grip")),
         MoveStraight(f"{p}/lift", {}, T_lift, "lift"),
         MoveStraight(f"{p}/retreat", {}, T_retreat, "retreat"),
         *stow,
