@@ -39,6 +39,7 @@ from wbc.task.context import TaskContext
 from wbc.task.fsm import FAILED, StateMachine
 from wbc.task.pick_place import build_task
 from wbc.wholebody.controller import WholeBodyController
+from wbc.wholebody.rollout import WholeBodyRollout
 
 LEFT_PADS = 1e-3  # [m] a held object with a pad farther than this off its surface is lost
 
@@ -114,7 +115,9 @@ def run(scenario: Scenario, run_dir: Path | None = None, seed: int | None = None
                       arm_joints=arm_joints, arm_ref=arm_ref, base_ref=base_ref,
                       gripper=gripper, rng=np.random.default_rng(scenario.sim.seed),
                       conf=conf, state=sim.state,
-                      collision=checker, ee_ref=ee_ref)
+                      collision=checker, ee_ref=ee_ref,
+                      rollout=(WholeBodyRollout(controller.arm)
+                               if isinstance(controller.arm, WholeBodyController) else None))
     fsm = build_task(ctx)
     ctx.fsm = fsm
     log = RunLog(decimation=max(1, int(round(1.0 / (scenario.sim.log_rate_hz * sim_dt)))),

@@ -138,7 +138,7 @@ def test_a_blocked_approach_tries_other_base_placements_and_directions_then_fail
               T_world=lambda frame: pin.SE3.Identity())
     blocked = ("no collision-free straight motion to the grasp pose: shelf_a board@0.82 blocks "
                "the gripper_link (3 mm deep at t = 0.50 s)")
-    ctx.straight_motion = lambda t, T, speed, label, kinds: blocked
+    ctx.straight_motion = lambda t, T, speed, label, settle=0.0, kinds=None: blocked
     state = pp.MoveStraight("pick/approach", {"replace": "pick/plan_base"},
                             lambda ctx: pin.SE3.Identity(), "grasp", replace_base=True)
     events, tried = [], []
@@ -154,8 +154,8 @@ def test_a_blocked_approach_tries_other_base_placements_and_directions_then_fail
     assert "shelf_a board@0.82 blocks the gripper_link" in ctx.reason
     # an unreachable (not blocked) target is not re-placed
     ctx.placement_tries = 0
-    ctx.straight_motion = lambda t, T, speed, label, kinds: (
-        "no straight motion to the grasp pose: no IK solution along the path at s = 0.50")
+    unreachable = "no straight motion to the grasp pose: no IK solution along the path at s = 0.50"
+    ctx.straight_motion = lambda t, T, speed, label, settle=0.0, kinds=None: unreachable
     state.enter(ctx, 0.0)
     assert state.update(ctx, 0.0) == "fail"
 

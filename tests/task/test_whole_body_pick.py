@@ -80,6 +80,23 @@ def test_straight_motions_are_task_space_paths_tracked_closely(whole_body_pick):
     assert "pick/stow" not in states  # stowed on the way to the bin
 
 
+def _rollout_checked(report) -> list[str]:
+    """The motions the whole-body QP's rollout checked before they ran (report events)."""
+    return [text.split(":")[0] for _, text in report.events
+            if "whole-body QP's rollout" in text and text.endswith("collision free")]
+
+
+def test_every_straight_motion_is_checked_by_the_qps_rollout(whole_body_pick):
+    """All five, the lift and both retreats too, which neither the arm's nor the torso and
+    arm's differential IK follows (the torso at its limit, the elbow at its): none is left
+    to the QP's dampers unchecked."""
+    checked = _rollout_checked(whole_body_pick.report)
+    assert checked == [f"straight motion to the {label} pose"
+                       for label in ("grasp", "lift", "retreat", "place", "retreat_place")]
+    assert not any("left to the whole-body controller" in text
+                   for _, text in whole_body_pick.report.events)
+
+
 @pytest.fixture(scope="module")
 def on_the_move():
     return run(scenario.load(SCENARIOS / "pick_on_the_move.yaml"))
@@ -102,6 +119,15 @@ def test_a_pick_on_the_move_grasps_with_the_base_rolling(on_the_move):
     t0, t1 = fsm["pick/approach"]["t_start"], fsm["pick/retreat"]["t_end"]
     during = (on_the_move.log.t >= t0) & (on_the_move.log.t <= t1)
     assert base[during].min() > 0.05 and t0 < t_grasp < t1
+
+
+def test_every_motion_of_the_pass_is_checked_by_the_qps_rollout(on_the_move):
+    """The pass, the approach (with the grasp's hold), the lift, the retreat and the rest of
+    the pass: every motion while the base drives, checked before it runs."""
+    assert _rollout_checked(on_the_move.report) == [
+        "pass to the pre-grasp", "straight motion to the grasp pose",
+        "straight motion to the lift pose", "straight motion to the retreat pose",
+        "end of the pass"]
 
 
 def test_a_pick_on_the_move_needs_whole_body_control(tmp_path):

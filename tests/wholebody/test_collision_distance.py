@@ -65,3 +65,20 @@ def test_bad_parameters_are_named(setup):
     _, checker = setup
     with pytest.raises(InvalidInputError, match="influence"):
         CollisionDistanceLimit(checker, safety=0.1, influence=0.05)
+
+
+def test_a_held_object_on_its_support_is_kept_from_closing_not_pushed_off():
+    """Grasped where it rests on the board (inside the safety distance): its row forbids it
+    to come closer (h = 0), it does not ask for a jump off the board at recovery speed."""
+    robot = wbc.load_robot("fetch")
+    world = load(SCENARIO).world()
+    checker = CollisionChecker(robot, world)
+    q = robot.with_base_pose(robot.pose("ready"), 9.0, 6.8, np.pi / 2)
+    conf = Configuration(robot, q)
+    T_world_box = world.objects["box_1"].T_world_object
+    checker.attach("box_1", conf.frame_placement(robot.end_effector).actInv(T_world_box))
+    limit = CollisionDistanceLimit(checker, ("held box_1",))
+    G, h = limit.inequalities(conf, 0.005)
+    c = checker.link_clearances(conf, limit.links, ("world",))["held box_1"]
+    assert c.pair[1].startswith("shelf_a board") and abs(c.distance) < 1e-3 < limit.safety
+    assert h[0] == 0.0 and np.linalg.norm(G[0]) > 0.1

@@ -39,7 +39,7 @@ from wbc.configuration import Configuration
 from wbc.robot import BASE_JOINT, Robot
 from wbc.world import World
 
-__all__ = ["ClearanceTrace", "clearance_trace", "joint_reach"]
+__all__ = ["ClearanceTrace", "clearance_trace", "joint_reach", "robot_steps"]
 
 HELD_REACH = 0.3  # [m] bound on a held object's farthest point from the end effector
 COARSE = 25  # frames between the exact checks of the first pass
@@ -186,18 +186,20 @@ def joint_reach(robot: Robot) -> dict[int, float]:
     return reach
 
 
-def _motion_bounds(robot: Robot, q: np.ndarray, object_poses: Mapping[str, np.ndarray],
-                   world: World) -> tuple[np.ndarray, np.ndarray]:
-    """Per frame (from the previous one): the largest fall of a robot-world distance and of a
-    robot-robot distance [m] (module docstring); 0 for the first frame."""
+def robot_steps(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per step between consecutive rows of q (N, nq), (N - 1,) each: the bound on how far any
+    point of the robot (or of a held object) moves, ``|d base_xy| + R |d yaw| + sum_j L_j
+    |dq_j|`` [m] (module docstring; the wheels left out), its joint terms alone [m], and the
+    largest rotation of the base's yaw or of a revolute joint [rad]."""
     n = q.shape[0]
     if n < 2:
-        return np.zeros(n), np.zeros(n)
+        return np.zeros(0), np.zeros(0), np.zeros(0)
     reach = joint_reach(robot)
     x, y, c, s = q[:, robot.joint_q(BASE_JOINT)].T
     d_base = np.hypot(np.diff(x), np.diff(y))
     d_yaw = np.abs(np.angle(np.exp(1j * np.diff(np.arctan2(s, c)))))
-    joints = 0.0
+    joints = np.zeros(n - 1)
+    angle = d_yaw
     wheels = set(robot.groups["base"].joints) if "base" in robot.groups else set()
     for j in robot.joint_names[1:]:
         if j in wheels:  # a wheel turning about its axle occupies the same space
@@ -211,6 +213,19 @@ def _motion_bounds(robot: Robot, q: np.ndarray, object_poses: Mapping[str, np.nd
         prismatic = robot.model.joints[robot.joint_id(j)].shortname() \
             .removeprefix("JointModel").startswith("P")
         joints = joints + (dq if prismatic else reach[robot.joint_id(j)] * dq)
+        if not prismatic:
+            angle = np.maximum(angle, dq)
+    return d_base + reach[1] * d_yaw + joints, joints, angle
+
+
+def _motion_bounds(robot: Robot, q: np.ndarray, object_poses: Mapping[str, np.ndarray],
+                   world: World) -> tuple[np.ndarray, np.ndarray]:
+    """Per frame (from the previous one): the largest fall of a robot-world distance and of a
+    robot-robot distance [m] (module docstring); 0 for the first frame."""
+    n = q.shape[0]
+    if n < 2:
+        return np.zeros(n), np.zeros(n)
+    robot_step, joints, _ = robot_steps(robot, q)
     objects = np.zeros(n - 1)
     for name, poses in object_poses.items():
         obj = world.objects.get(name)
@@ -219,6 +234,6 @@ def _motion_bounds(robot: Robot, q: np.ndarray, object_poses: Mapping[str, np.nd
         d_rot = 2.0 * np.linalg.norm(np.diff(poses[:, 3:], axis=0), axis=1)
         objects += d_p + radius * np.minimum(d_rot, np.pi)
     pad = np.zeros(1)
-    world_step = np.concatenate([pad, d_base + reach[1] * d_yaw + joints + objects])
+    world_step = np.concatenate([pad, robot_step + objects])
     self_step = np.concatenate([pad, joints])
     return world_step * (1.0 + 1e-9), self_step * (1.0 + 1e-9)

@@ -33,6 +33,7 @@ from wbc.scenario import Scenario
 from wbc.state import State
 from wbc.task import motion_check
 from wbc.task.fsm import StateMachine
+from wbc.wholebody.rollout import WholeBodyRollout
 from wbc.world import World
 
 __all__ = ["StaticWorld", "TaskContext", "WorldInterface"]
@@ -42,6 +43,8 @@ JOINT_SCALE = 0.8  # slow-down of free joint motions
 IK_ITERATIONS = 4000  # per IK call (about 20 ms); the answer does not depend on wall time
 IK_TIMEOUT = 10.0  # [s] a safety net only
 REST_WITHIN = 0.03  # [m] a seen object this close above or below a surface rests on it
+ROLLOUT_TOLERANCE = (0.01, 0.05)  # [m], [rad] of the gripper off its path in the QP's rollout
+DAMPER_BAND = 0.005  # [m] beyond a distance damper's safety distance: a link there is held by it
 
 
 class WorldInterface(Protocol):
@@ -159,6 +162,8 @@ class TaskContext:
             (None: no checks, e.g. a robot without collision shapes).
         ee_ref: The gripper's task-space reference the whole-body controller follows (None
             without one).
+        rollout: Predicts the whole-body controller's motion (its QP rolled out), to check a
+            gripper path before it is handed over (None: no whole-body controller).
 
     Attributes:
         fsm: The machine (for ``fail``), set once built.
@@ -184,6 +189,7 @@ class TaskContext:
     state: State
     collision: CollisionChecker | None = None
     ee_ref: FrameReference | None = None
+    rollout: WholeBodyRollout | None = None
     fsm: StateMachine | None = None
     base_plans: list = field(default_factory=list)
     astar_results: list = field(default_factory=list)
@@ -337,19 +343,21 @@ class TaskContext:
         return None
 
     def straight_motion(self, t: float, T_world_target: pin.SE3, speed: float,
-                        label: str = "goal", kinds: tuple[str, ...] = KINDS
-                        ) -> GripperPath | str:
+                        label: str = "goal", settle: float = 0.0,
+                        kinds: tuple[str, ...] = KINDS) -> GripperPath | str:
         """The gripper in a straight line to ``T_world_target`` (at its orientation), quintic
         time scaling with peak speed ``speed`` [m/s] (:meth:`GripperPath.line`), from t [s].
 
         With the whole-body controller (:attr:`task_space`) the path is handed to it through
-        :attr:`ee_ref`, from the gripper's measured pose; otherwise the arm chain follows it by
-        differential IK (:func:`wbc.planning.path_tracking.joint_trajectory_along`: a C2 joint
-        trajectory from the joint reference's end, the base and torso held), slowed if it
-        would exceed the joints' speed limits. Either way the joint motion that follows the
-        path with the base where it is now is checked for collisions (a straight motion is not
-        re-planned: it fails, naming the blocking pair), ``kinds`` of pairs
-        (:data:`wbc.collision.KINDS`, all by default).
+        :attr:`ee_ref`, from the gripper's measured pose, once the rollout of its QP to
+        ``settle`` [s] past the path's end follows it collision free
+        (:meth:`check_whole_body`); otherwise the arm chain follows it by differential IK
+        (:func:`wbc.planning.path_tracking.joint_trajectory_along`: a C2 joint trajectory from
+        the joint reference's end, the base and torso held), checked for collisions with the
+        base where its reference ends. Either way the speed is lowered if the arm's (or torso
+        and arm's) differential IK would exceed the joints' speed limits. A straight motion
+        is not re-planned: it fails, naming the blocking pair. ``kinds``:
+        which pairs are checked (:data:`wbc.collision.KINDS`, all by default).
 
         Returns:
             The path, or why there is no straight motion.
@@ -360,8 +368,8 @@ class TaskContext:
         T_a = Configuration(robot, q_full).frame_placement(ee)
         v_max, _ = self.arm_limits(1.0)
         chain = tuple(robot.groups["arm"].joints)
-        # The whole-body QP also moves the torso: when the arm alone cannot follow the path,
-        # the collision check's prediction lets the torso move too.
+        # Under whole-body control the path's speed is chosen with the arm alone, else torso
+        # and arm (the QP moves the torso too); the motion is checked by the QP's rollout.
         chains = [chain]
         if self.task_space and self.torso_joint is not None:
             chains.append((self.torso_joint, *chain))
@@ -380,11 +388,7 @@ class TaskContext:
             else:
                 if not self.task_space:
                     return f"no straight motion to the {label} pose: {problem}"
-                # The QP also has the base (and joint-limit dampers): no joint motion of the
-                # arm and torso predicts it; its collision dampers guard it, the log is checked.
-                self.note(t, f"straight motion to the {label} pose: the arm and torso alone "
-                             f"{problem}; left to the whole-body controller")
-                break
+                break  # the QP also has the base: its rollout tells whether it follows
             ratio = float(np.max(traj.peaks()[0] / v_max))
             if ratio <= 1.0:
                 break
@@ -392,29 +396,71 @@ class TaskContext:
         else:
             return (f"no straight motion to the {label} pose within the joints' speed limits "
                     f"(near a singularity?)")
-        # With the base driving under it (a pick on the move) the arm alone is no guess of
-        # what the QP does: the run's log is checked instead.
-        driving = self.task_space and self.base_ref.moving and t < self.base_ref.t_end
-        if self.collision is not None and traj is not None and not driving:
+        if self.task_space:
+            why = self.check_whole_body(t, path.t_end + settle,
+                                        f"straight motion to the {label} pose", path, kinds)
+            if why is not None:
+                return why
+            assert self.ee_ref is not None
+            self.ee_ref.set(path)
+            return path
+        assert traj is not None
+        if self.collision is not None:
             self.sync_collision()
-            def q_of(q_tracked: np.ndarray) -> np.ndarray:
-                q = np.array(q_full)
-                for j, value in zip(self.arm_joints, q_tracked, strict=True):
-                    robot.set_joint(q, j, float(value))
-                return q
-
-            hit = motion_check.first_collision(self.collision, q_of, robot, traj, kinds=kinds)
+            hit = motion_check.first_collision(self.collision, self.q_plan, robot, traj,
+                                               kinds=kinds)
             if hit is not None:
                 return (f"no collision-free straight motion to the {label} pose: "
                         f"{hit[1].pair[1]} blocks the {hit[1].pair[0]} "
                         f"({-hit[1].distance * 1000:.0f} mm deep at t = {hit[0]:.2f} s)")
-        if self.task_space:
-            assert self.ee_ref is not None
-            self.ee_ref.set(path)
-        else:
-            assert traj is not None
-            self.arm_ref.set(traj)
+        self.arm_ref.set(traj)
         return path
+
+    def check_whole_body(self, t: float, t_end: float, what: str, path=None,
+                         kinds: tuple[str, ...] = KINDS) -> str | None:
+        """Check a motion of the whole-body controller before it is handed over: the rollout of
+        its QP (:class:`~wbc.wholebody.rollout.WholeBodyRollout`: the same tasks, limits and
+        weights, the base on its reference) from t to t_end [s], the gripper on ``path`` (a
+        gripper path; None: the joint and base references), must keep the gripper within
+        ``ROLLOUT_TOLERANCE`` of the path and be collision free at <= 1 cm / 1 deg
+        (:func:`motion_check.first_collision_along`, the held object attached). Returns None,
+        or why not (``"<part> blocks the <link>"`` when the world is in the way: a collision,
+        or, the gripper off its path, a link or the held object within ``DAMPER_BAND`` of its
+        damper's safety distance from a part; else the limits' rows that bind). Nothing to
+        check without a rollout or a collision checker."""
+        if self.rollout is None or self.collision is None:
+            return None
+        self.sync_collision()
+        pred = self.rollout.predict(self.state.q, t, t_end, path)
+        if pred.infeasible is not None:
+            return f"no {what}: the whole-body QP's rollout stops: {pred.infeasible}"
+        hit = motion_check.first_collision_along(self.collision, self.robot, pred.t, pred.q,
+                                                 kinds=kinds)
+        if hit is not None:
+            return (f"no collision-free {what}: {hit[1].pair[1]} blocks the {hit[1].pair[0]} "
+                    f"({-hit[1].distance * 1000:.0f} mm deep at t = {hit[0]:.2f} s in the "
+                    "whole-body QP's rollout)")
+        k = int(np.argmax(np.maximum(pred.position_error / ROLLOUT_TOLERANCE[0],
+                                     pred.rotation_error / ROLLOUT_TOLERANCE[1])))
+        e_pos, e_rot = float(pred.position_error[k]), float(pred.rotation_error[k])
+        if e_pos <= ROLLOUT_TOLERANCE[0] and e_rot <= ROLLOUT_TOLERANCE[1]:
+            follows = "" if path is None else (
+                f" follows it within {pred.position_error.max() * 1000:.1f} mm / "
+                f"{pred.rotation_error.max():.3f} rad,")
+            self.note(t, f"{what}: the whole-body QP's rollout ({len(pred.t)} ticks){follows} "
+                         "collision free")
+            return None
+        off = (f"the gripper {e_pos * 1000:.0f} mm / {e_rot:.3f} rad off its path at "
+               f"t = {pred.t[k]:.2f} s in the whole-body QP's rollout")
+        o = self.rollout.controller.options
+        if o.collision_avoidance:  # a link held at its damper's safety distance: in the way
+            c = self.collision.colliding(pred.q[k], o.collision_safety + DAMPER_BAND,
+                                         kinds=("world", "held"))
+            if c is not None:
+                return f"no {what}: {c.pair[1]} blocks the {c.pair[0]} ({off})"
+        bound = pred.active[k]
+        held = f", held by {', '.join(bound)}" if bound else ""
+        return f"no {what}: {off}{held}"
 
     @property
     def task_space(self) -> bool:

@@ -8,6 +8,10 @@ no joint moves more than ``STEP_RAD`` (1 deg) and no point of the robot moves mo
 a bound by the triangle inequality; 1 for a prismatic joint). Each sample is checked by the
 collision checker (robot and held object vs the world, robot vs itself) with a margin.
 
+A motion of the whole-body controller is given by the configurations its QP leads to, tick by
+tick (:mod:`wbc.wholebody.rollout`): :func:`first_collision_along` resamples them at the same
+1 deg / 1 cm, the base's motion counted too.
+
 :func:`plan_around` is the avoidance of a free motion whose direct path collides: RRT-Connect in
 the joints that move (:func:`wbc.planning.joint_space.plan_joint_path`), then a trajectory
 through the waypoints within the limits, checked again.
@@ -18,16 +22,17 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+import pinocchio as pin
 
 from wbc.collision import KINDS, Clearance, CollisionChecker
-from wbc.collision.replay import joint_reach
+from wbc.collision.replay import joint_reach, robot_steps
 from wbc.configuration import Configuration
 from wbc.planning.joint_space import plan_joint_path
 from wbc.planning.quintic import JointTrajectory
 from wbc.robot import Robot
 
 __all__ = ["PENETRATION_TOLERANCE", "STEP_M", "STEP_RAD", "first_collision",
-           "plan_around"]
+           "first_collision_along", "plan_around"]
 
 STEP_RAD = np.deg2rad(1.0)  # largest joint step between two checked samples
 STEP_M = 0.01  # [m] largest displacement of any point of the robot between two samples
@@ -98,6 +103,44 @@ def first_collision(checker: CollisionChecker, q_of: Callable[[np.ndarray], np.n
         hit = checker.colliding(conf, margin, kinds)
         if hit is not None:
             return float(t), hit
+    return None
+
+
+def first_collision_along(checker: CollisionChecker, robot: Robot, t: np.ndarray,
+                          q: np.ndarray, margin: float = -PENETRATION_TOLERANCE,
+                          kinds: tuple[str, ...] = KINDS) -> tuple[float, Clearance] | None:
+    """The first (time, closest pair) closer than ``margin`` along a motion given as
+    configurations (N, nq) at times t (N,) [s] (e.g. a rollout of the whole-body QP,
+    :mod:`wbc.wholebody.rollout`), or None.
+
+    The motion is resampled so that between two checked samples no point of the robot moves
+    more than ``STEP_M`` and neither the base's yaw nor a joint more than ``STEP_RAD``
+    (:func:`wbc.collision.replay.robot_steps`: the bounds are additive along the motion, so
+    samples at equal steps of their running sum are that close): the given configurations
+    closer than that are skipped, a longer step between two of them is interpolated
+    (``pinocchio.interpolate``; the base along its SE(2) geodesic). ``kinds``: which pairs
+    are checked (:data:`wbc.collision.KINDS`, all by default).
+    """
+    q = np.asarray(q, dtype=float)
+    t = np.asarray(t, dtype=float)
+    if len(t) == 0:
+        return None
+    point, _, angle = robot_steps(robot, q)
+    s = np.concatenate([[0.0], np.cumsum(np.maximum(point / STEP_M, angle / STEP_RAD))])
+    levels = np.linspace(0.0, s[-1], max(2, int(np.ceil(s[-1])) + 1))
+    conf = Configuration(robot, q[0])
+    for level in levels:
+        i = min(int(np.searchsorted(s, level, side="right")) - 1, len(t) - 1)
+        if i == len(t) - 1 or s[i + 1] <= s[i]:
+            q_k, t_k = q[i], t[i]
+        else:
+            u = (level - s[i]) / (s[i + 1] - s[i])
+            q_k = pin.interpolate(robot.model, q[i], q[i + 1], u)
+            t_k = t[i] + u * (t[i + 1] - t[i])
+        conf.update(q_k)
+        hit = checker.colliding(conf, margin, kinds)
+        if hit is not None:
+            return float(t_k), hit
     return None
 
 

@@ -58,10 +58,13 @@ def side_pose(ctx, T_world_pre: pin.SE3) -> pin.SE3:
     return pin.SE3(T_world_pre.rotation, p_side)
 
 
-def plan_pass(ctx, t: float, T_world_pre: pin.SE3, speed: float, past: float
-              ) -> GripperPath | str:
+def plan_pass(ctx, t: float, T_world_pre: pin.SE3, speed: float, past: float,
+              settle: float = 0.0) -> GripperPath | str:
     """The base's pass and the gripper's way to the pre-grasp (module docstring), set in
-    ``ctx.base_ref`` and ``ctx.ee_ref`` from time t [s]; returns the gripper path, or why not.
+    ``ctx.base_ref`` and ``ctx.ee_ref`` from time t [s] once the whole-body QP's rollout
+    follows them collision free to ``settle`` [s] past the gripper path's end
+    (:meth:`~wbc.task.context.TaskContext.check_whole_body`; the base held where it is if
+    not); returns the gripper path, or why not.
     """
     h = _heading(ctx)
     start = np.array(ctx.base_pose())
@@ -84,11 +87,15 @@ def plan_pass(ctx, t: float, T_world_pre: pin.SE3, speed: float, past: float
     limits = replace(base.limits, v_max=min(speed, base.limits.v_max))
     traj = plan_base_trajectory(grid, start, goal, line, limits, t0=t,
                                 axle_offset=base.axle_offset)
-    ctx.base_ref.set(traj)
-    ctx.base_plans.append(traj)
     T_now = ctx.T_world(ctx.robot.end_effector)
     path = GripperPath(pin.SE3(T_world_pre.rotation, T_now.translation),
                        [Segment(end=tuple(p_pre))], speed=speed, ramp=RAMP, t0=t, timing="ramp")
+    ctx.base_ref.set(traj)  # the rollout's base follows it
+    why = ctx.check_whole_body(t, path.t_end + settle, "pass to the pre-grasp", path)
+    if why is not None:
+        ctx.base_ref.hold(start)
+        return why
+    ctx.base_plans.append(traj)
     ctx.ee_ref.set(path)
     ctx.note(t, f"pass: the base drives {ahead + past:.2f} m at {limits.v_max:.2f} m/s "
                 f"({traj.duration:.1f} s), the gripper reaches the pre-grasp in "

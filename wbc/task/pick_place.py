@@ -442,12 +442,17 @@ class MoveStraight(ArmMotion):
     (:meth:`TaskContext.straight_motion`): a task-space path the whole-body controller tracks
     (``control.arm: whole_body``), else the joint trajectory that follows it by differential
     IK. Done ``SETTLE_TIME`` after the path's end with the gripper within
-    ``GRIPPER_TOLERANCE`` of the target (task space) or the joints within MOTION_TOLERANCE."""
+    ``GRIPPER_TOLERANCE`` of the target (task space) or the joints within MOTION_TOLERANCE.
+    ``hold`` [s]: how long the gripper then holds the path's end while the next state works
+    (a grasp on the move, the base rolling on under it): the whole-body QP's rollout that checks
+    the motion covers it too."""
 
     def __init__(self, name, transitions, target_fn, label: str, replace_base: bool = False,
-                 guard: str | None = None, kinds: tuple[str, ...] = KINDS):
+                 guard: str | None = None, kinds: tuple[str, ...] = KINDS,
+                 hold: float = 0.0):
         super().__init__(name, transitions, replace_base=replace_base)
         self.target_fn, self.label, self.guard, self.kinds = target_fn, label, guard, kinds
+        self.hold = float(hold)
         self.path: GripperPath | None = None
 
     def enter(self, ctx: TaskContext, t: float) -> None:
@@ -462,7 +467,8 @@ class MoveStraight(ArmMotion):
         T_b = self.target_fn(ctx)
         ctx.targets[self.label] = T_b
         speed = STRAIGHT_SPEED_TASK_SPACE if ctx.task_space else STRAIGHT_SPEED
-        path = ctx.straight_motion(t, T_b, speed, label=self.label, kinds=self.kinds)
+        path = ctx.straight_motion(t, T_b, speed, label=self.label,
+                                   settle=SETTLE_TIME + self.hold, kinds=self.kinds)
         if isinstance(path, str):
             return path
         if ctx.task_space:
@@ -514,7 +520,7 @@ class Pass(MoveStraight):
             return "a pick on the move needs the whole-body controller (control.arm: whole_body)"
         T_pre = self.target_fn(ctx)
         ctx.targets[self.label] = T_pre
-        path = on_the_move.plan_pass(ctx, t, T_pre, self.speed, self.past)
+        path = on_the_move.plan_pass(ctx, t, T_pre, self.speed, self.past, settle=SETTLE_TIME)
         if isinstance(path, str):
             return path
         self.path = path
@@ -525,10 +531,22 @@ class FinishPass(Navigate):
     """The end of a pick on the move: the arm holds its pose relative to the base (out of
     task space) while the base ends its pass; done as :class:`Navigate`."""
 
+    problem: str | None = None
+
     def enter(self, ctx: TaskContext, t: float) -> None:
-        """Leave task space (the base keeps its trajectory)."""
+        """Leave task space (the base keeps its trajectory); the rest of the pass is checked
+        by the whole-body QP's rollout (:meth:`TaskContext.check_whole_body`)."""
         super().enter(ctx, t)
         ctx.leave_task_space()
+        self.problem = ctx.check_whole_body(t, ctx.base_ref.t_end + SETTLE_TIME,
+                                            "end of the pass")
+
+    def update(self, ctx: TaskContext, t: float) -> str | None:
+        """As :meth:`Navigate.update`; fails if the rollout found the rest of the pass
+        blocked."""
+        if self.problem is not None:
+            return ctx.fail(f"{self.name}: {self.problem}")
+        return super().update(ctx, t)
 
 
 class MoveJoints(ArmMotion):
@@ -780,7 +798,7 @@ def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = Fals
                        lambda ctx: on_the_move.side_pose(ctx, T_pre(ctx)), "side_pre_grasp",
                        gripper_open=True),
             Pass(f"{p}/pass", {}, T_pre, move["speed"], move["past"]),
-            MoveStraight(f"{p}/approach", {}, T_grasp, "grasp"),
+            MoveStraight(f"{p}/approach", {}, T_grasp, "grasp", hold=Grasp.CLOSE_TIME),
             Grasp(f"{p}/grasp", {}, name, effort, regrasp_tries=0),  # no going back: the
             MoveStraight(f"{p}/lift", {}, T_lift, "lift"),              # base has moved on
             MoveStraight(f"{p}/retreat", {}, T_retreat, "retreat"),

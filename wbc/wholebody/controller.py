@@ -119,6 +119,7 @@ class WholeBodyController:
         nu: The last commanded nu.
         last_problem: The last tick's :class:`~wbc.wholebody.qp.QPProblem`.
         idx_v: The v indices this controller drives (wheels and the reference's joints).
+        gains, collision: The constructor's (a rollout builds its twin from them).
         stability_margin: The zero-moment point's distance inside the support polygon at the
             last tick [m] (NaN without ``base.support_polygon``).
     """
@@ -135,6 +136,7 @@ class WholeBodyController:
         self.arm_ref, self.base_ref = arm_ref, base_ref
         self.ee_reference = None
         gains = dict(gains or {})
+        self.gains, self.collision = gains, collision
         self.joints, cols = joint_columns(robot, tuple(arm_ref.joint_names))
         self.conf = Configuration(robot, robot.neutral())
         n_nu = self.conf.reduced.n
@@ -213,6 +215,17 @@ class WholeBodyController:
         self._margin_due = False
         self.joint_loop.reset()
         self.wheel_loop.reset()
+
+    def continue_from(self, other: WholeBodyController) -> None:
+        """Take up ``other``'s motion where it is: its integrated joint references, last nu and
+        last tick's time, so that this controller's next :meth:`update` is the tick ``other``
+        would run (a rollout of its QP, :mod:`wbc.wholebody.rollout`)."""
+        self.reset()
+        ref, theirs = self._ref, other._ref
+        ref.q, ref.v, ref.a, ref.t_k = (theirs.q.copy(), theirs.v.copy(), theirs.a.copy(),
+                                        theirs.t_k)
+        self.nu = other.nu.copy()
+        self._t_k, self._started = other._t_k, other._started
 
     # ----------------------------------------------------------------- payload
     def set_payload(self, frame: str, inertia: pin.Inertia, T_frame_payload: pin.SE3) -> None:

@@ -14,8 +14,11 @@ avoidance) lets the distance shrink at most exponentially toward a safety distan
     d_dot >= -gain (d - d_s)   <=>   n^T J_p S nu <= gain (d - d_s),
 
 only once the pair is within the influence distance d_i; a row with d > d_i keeps its place
-with a large h (the QP keeps its shape). Inside d_s the row asks the link to back away, no
-faster than ``recovery_speed``.
+with a large h (the QP keeps its shape). Inside d_s the row asks a link to back away, no
+faster than ``recovery_speed``; the held object's row only forbids it to come closer
+(``h = max(gain (d - d_s), 0)``): it is grasped resting on its support, inside d_s by
+design, and a push off it the moment the grasp closes would be a velocity step at the start
+of the lift (the joints' tracking overshoots it: the torso by 8-11 % of its speed limit).
 """
 
 from __future__ import annotations
@@ -77,8 +80,9 @@ class CollisionDistanceLimit(Limit):
         return self._rows
 
     def inequalities(self, conf: Configuration, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """``G nu <= h``: ``n^T J_p S nu <= max(gain (d - d_s), -recovery_speed)`` for the pairs
-        within the influence distance, ``0 nu <= INACTIVE`` for the others."""
+        """``G nu <= h``: ``n^T J_p S nu <= max(gain (d - d_s), -recovery_speed)`` (the held
+        object's: ``max(gain (d - d_s), 0)``) for the pairs within the influence distance,
+        ``0 nu <= INACTIVE`` for the others."""
         n_nu = conf.reduced.n
         G = np.zeros((len(self.links), n_nu))
         h = np.full(len(self.links), INACTIVE)
@@ -95,5 +99,6 @@ class CollisionDistanceLimit(Limit):
             J_p = J[:3] - pin.skew(r) @ J[3:]
             n = c.normal / max(np.linalg.norm(c.normal), 1e-12)
             G[row] = n @ J_p
-            h[row] = max(self.gain * (c.distance - self.safety), -self.recovery_speed)
+            floor = 0.0 if link.startswith("held ") else -self.recovery_speed
+            h[row] = max(self.gain * (c.distance - self.safety), floor)
         return G, h
