@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 import wbc
-from wbc.collision import CollisionChecker
+from wbc.collision import KINDS, CollisionChecker
 from wbc.collision.replay import robot_steps
 from wbc.configuration import Configuration
 from wbc.control.build import build_controller
@@ -120,9 +120,9 @@ class _Recording:
     def __init__(self, checker):
         self.checker, self.q = checker, []
 
-    def colliding(self, conf, margin=0.0):
+    def colliding(self, conf, margin=0.0, kinds=KINDS):
         self.q.append(np.array(conf.q))
-        return self.checker.colliding(conf, margin)
+        return self.checker.colliding(conf, margin, kinds)
 
 
 def test_a_rollout_is_checked_at_a_centimetre_and_a_degree():
