@@ -144,7 +144,7 @@ class _Placed:
         c_local, half = _local_box(part.shape)
         R = part.T_world_part.rotation
         t = part.T_world_part.translation + R @ c_local
-        return _Placed(part, _coal_transform(part.T_world_part), R.T.copy(), R.T @ t, half,
+        return _Placed(part, coal.Transform3s(part.T_world_part), R.T.copy(), R.T @ t, half,
                        isinstance(part.shape, coal.Box))
 
 
@@ -240,6 +240,9 @@ class CollisionChecker:
             geom.addGeometryObject(held_obj)
             moving.append(held_obj.name)
         self._geom, self._data = geom, pin.GeometryData(geom)
+        # references into oMg (updateGeometryPlacements writes through them; coal.distance
+        # takes an SE3 and converts it in C++: no coal.Transform3s per shape and query)
+        self._oMg = list(self._data.oMg)
         self._moving = moving
         self._moving_shape = [g.geometry for g in geom.geometryObjects]
         self._n_moving = len(moving)
@@ -527,22 +530,13 @@ class CollisionChecker:
         self._place_scene(c, grow=self._grow)
         self._grow = None
         pin.updateGeometryPlacements(model, data, self._geom, self._data)
-        self._moving_T: list[coal.Transform3s | None] = [None] * self._n_moving
         lb = np.empty(self._pa.size)
-        _lower_bounds(J, self._centre_col, c, self._box_R, self._box_offset, self._box_half,
-                      self._box_exact, self._radius, self._half, self._pa, self._pb,
-                      self._kind_id, self._n_world, lb)
-        for kind, s in self._slices.items():
-            if kind not in kinds:
-                lb[s] = np.inf
+        enabled = np.array([kind in kinds for kind in KINDS])
+        self._lb_order = _lower_bounds(J, self._centre_col, c, self._box_R, self._box_offset,
+                                       self._box_half, self._box_exact, self._radius,
+                                       self._half, self._pa, self._pb, self._kind_id,
+                                       enabled, self._n_world, lb)
         return lb
-
-    def _placed(self, i: int) -> coal.Transform3s:
-        """The moving shape i's placement in the world (set by the last :meth:`_bounds`)."""
-        T = self._moving_T[i]
-        if T is None:
-            T = self._moving_T[i] = _coal_transform(self._data.oMg[i])
-        return T
 
     def _distance(self, k: int) -> float:
         """Pair k's signed distance [m] (coal's GJK/EPA on the two shapes where they are)."""
@@ -550,23 +544,27 @@ class CollisionChecker:
         if k < self._n_world:
             shape, T = self._part_shape[j], self._part_T[j]
         else:
-            shape, T = self._moving_shape[j], self._placed(j)
+            shape, T = self._moving_shape[j], self._oMg[j]
         result = coal.DistanceResult()
-        coal.distance(self._moving_shape[i], self._placed(i), shape, T, DISTANCE_REQUEST, result)
+        coal.distance(self._moving_shape[i], self._oMg[i], shape, T, DISTANCE_REQUEST, result)
         self._results[k] = result
         return result.min_distance
 
     def _closest_of(self, lb: np.ndarray, subset: np.ndarray | None = None) -> Clearance:
-        """The closest pair among ``subset`` (pair indexes; default all) with finite bounds:
-        the narrow phase in the order of the bounds until the next bound is above the best."""
+        """The closest pair among ``subset`` (pair indexes; default all, ``lb`` then being
+        the last :meth:`_bounds`' answer, whose pass found its smallest and second smallest
+        bound) with finite bounds: the narrow phase in the order of the bounds until the next
+        bound is above the best."""
         lb_s = lb if subset is None else lb[subset]
         if lb_s.size == 0:
             return NO_PAIR
-        first = int(lb_s.argmin())
+        first = self._lb_order[0] if subset is None else int(lb_s.argmin())
         if lb_s[first] == np.inf:
             return NO_PAIR
         best_k = first if subset is None else int(subset[first])
         best = self._distance(best_k)
+        if subset is None and self._lb_order[1] > best + TIE_TOLERANCE:
+            return self._clearance(best_k)  # no other pair can be as close
         near = np.flatnonzero(lb_s <= best + TIE_TOLERANCE)
         if near.size > 1:
             for i in near[lb_s[near].argsort(kind="stable")]:
@@ -728,43 +726,46 @@ def _centres(J, col, n):
 
 @numba.njit(cache=True)
 def _lower_bounds(J, col, c, box_R, box_offset, box_half, box_exact, radius, half, pa, pb,
-                  kind, n_world, out):
-    """Every pair's lower bound into ``out`` (module docstring).
+                  kind, enabled, n_world, out):
+    """Every pair's lower bound into ``out`` (module docstring), +inf for the pairs of the
+    kinds not ``enabled`` (by kind index); returns (the pair with the smallest bound, the
+    second smallest bound).
 
     The moving shape s has its centre c[s] (:func:`_centres`) and its axes R in the angular
     rows of the spatial Jacobian J, columns col + 3 s .. + 2.
 
     First every pair's sphere bound (pairs < n_world: shape pa vs box pb; the others: shape pa
-    vs shape pb), and for shape-box pairs also the separation along the box's face normals.
-    The centre of a shape is inside it, so each kind's best distance is at most the smallest
-    distance of a shape's centre to an exact box (or to another shape's centre); only the
-    pairs whose bound is below that are refined with the separation along all six face
-    normals of the two oriented boxes (:func:`_box_gap`).
+    vs shape pb: three dot products a pair). The centre of a shape is inside it, so each
+    kind's best distance is at most the smallest distance of a shape's centre to an exact box
+    (or to another shape's centre); only the pairs whose bound is below that are refined with
+    the separation along all six face normals of the two oriented boxes (:func:`_box_gap`).
+    A pair left unrefined has a bound at or above its kind's best distance: a weaker bound
+    can only cost narrow-phase calls, never a wrong answer.
     """
     upper = np.full(4, np.inf)
     for p in range(n_world):
+        if not enabled[kind[p]]:
+            out[p] = np.inf
+            continue
         i, j = pa[p], pb[p]
-        k0 = col + 3 * i
-        outside, inside, faces = 0.0, -np.inf, -np.inf
+        outside, inside = 0.0, -np.inf
         for a in range(3):
-            u0, u1, u2 = box_R[j, a, 0], box_R[j, a, 1], box_R[j, a, 2]
-            x = u0 * c[i, 0] + u1 * c[i, 1] + u2 * c[i, 2] - box_offset[j, a]
+            x = (box_R[j, a, 0] * c[i, 0] + box_R[j, a, 1] * c[i, 1]
+                 + box_R[j, a, 2] * c[i, 2] - box_offset[j, a])
             gap = abs(x) - box_half[j, a]
             if gap > 0.0:
                 outside += gap * gap
             if gap > inside:
                 inside = gap
-            for k in range(3):
-                gap -= half[i, k] * abs(u0 * J[3, k0 + k] + u1 * J[4, k0 + k]
-                                        + u2 * J[5, k0 + k])
-            if gap > faces:
-                faces = gap
         centre = np.sqrt(outside) if outside > 0.0 else inside
         if box_exact[j] and centre < upper[kind[p]]:
             upper[kind[p]] = max(centre, 0.0)
-        out[p] = max(centre - radius[i], faces)
+        out[p] = centre - radius[i]
     t = np.empty(3)
     for p in range(n_world, out.size):
+        if not enabled[kind[p]]:
+            out[p] = np.inf
+            continue
         i, j = pa[p], pb[p]
         for a in range(3):
             t[a] = c[j, a] - c[i, a]
@@ -794,8 +795,10 @@ def _lower_bounds(J, col, c, box_R, box_offset, box_half, box_exact, radius, hal
                 for b in range(3):
                     Rj[a, b] = J[3 + a, kj + b]
             out[p] = max(out[p], _box_gap(J, col + 3 * i, half[i], Rj, half[j], t))
-
-
-def _coal_transform(T: pin.SE3) -> coal.Transform3s:
-    """A placement as coal's transform (the same rotation and translation)."""
-    return coal.Transform3s(T.rotation, T.translation)
+    first, second = 0, np.inf
+    for p in range(out.size):
+        if out[p] < out[first]:
+            first, second = p, out[first]
+        elif p != first and out[p] < second:
+            second = out[p]
+    return first, second
