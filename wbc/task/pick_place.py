@@ -566,7 +566,8 @@ class Grasp(TaskState):
     """Close the gripper with the step's effort; check the fingers touch the object and that
     friction holds its weight (2 mu F >= margin m g)."""
 
-    CLOSE_TIME = 1.5  # [s] at most to close
+    CLOSE_TIME = 2.0  # [s] at most to close: Fetch's full stroke at 0.05 m/s takes 1 s, the
+    # squeeze then builds to 60 N in 0.4 s (wbc.control.gripper)
 
     def __init__(self, name, transitions, obj_name: str, effort: float,
                  regrasp_tries: int = REGRASP_TRIES):
@@ -581,13 +582,13 @@ class Grasp(TaskState):
         self.t0 = t
 
     def update(self, ctx: TaskContext, t: float) -> str | None:
-        """Once the fingers stopped (or CLOSE_TIME [s] passed): event ``"grasped"`` (the object
-        is attached) if both pads rest on it and friction holds it, ``"regrasp"`` or
-        ``"fail"`` (with where the object was in the gripper)."""
-        v = ctx.state.v
+        """Once the gripper has settled (:meth:`GripperController.settled`: closed, or stalled
+        on the object with the step's effort; at most CLOSE_TIME [s]): event ``"grasped"``
+        (the object is attached) if both pads rest on it and friction holds it, ``"regrasp"``
+        or ``"fail"`` (with where the object was in the gripper)."""
         gripper = ctx.require_gripper()
-        finger_speed = float(np.max(np.abs(v[gripper.idx_v])))
-        if t - self.t0 < 0.2 or (finger_speed > 1e-3 and t - self.t0 < self.CLOSE_TIME):
+        if t - self.t0 < 0.2 or (not gripper.settled(ctx.state)
+                                 and t - self.t0 < self.CLOSE_TIME):
             return None
         obj = ctx.world.objects[self.obj_name]
         if not ctx.env.in_contact(self.obj_name):
