@@ -25,15 +25,16 @@ def _blocked(robot, gap):
 
 
 def test_closing_saturates_at_the_commanded_effort_once_the_setpoint_has_run_in(robot):
-    g = GripperController(robot)
+    g = GripperController(robot, kp=3000.0)
+    assert np.allclose(g.speed, 0.99 * 0.05)  # the setpoint: 99 % of the URDF's finger speed
     state = _blocked(robot, 0.06)
     g.close(max_effort=25.0)
     tau = g.command(0.0, state(0.0))
     assert np.allclose(tau[g.idx_v], 0.0)  # the setpoint starts at the fingers
     assert not g.settled(state(0.0))
-    # after 0.1 s the setpoint is 5 mm in (0.05 m/s): 3000 N/m x 5 mm = 15 N, not yet 25 N
+    # after 0.1 s the setpoint is 4.95 mm in: 3000 N/m x 4.95 mm = 14.85 N, not yet 25 N
     tau = g.command(0.1, state(0.1))
-    assert np.allclose(tau[g.idx_v], -15.0)
+    assert np.allclose(tau[g.idx_v], -3000.0 * 0.0495 * 0.1)
     assert not g.settled(state(0.1))
     tau = g.command(0.3, state(0.3))
     assert np.allclose(tau[g.idx_v], -25.0)  # both fingers press inward with the limit
@@ -58,7 +59,7 @@ def test_a_stalled_finger_opens_at_once_without_wound_up_setpoint(robot):
     tau = g.command(3.0, state(3.0))
     assert np.allclose(tau[g.idx_v], 0.0)  # restarted at the fingers: the squeeze is off
     tau = g.command(3.02, state(3.02))
-    assert np.allclose(tau[g.idx_v], 3000.0 * 0.05 * 0.02)  # and they move outward at once
+    assert np.allclose(tau[g.idx_v], g.kp * g.speed * 0.02)  # and they move outward at once
 
 
 def test_free_fingers_close_at_their_velocity_limit(robot):
@@ -77,11 +78,12 @@ def test_free_fingers_close_at_their_velocity_limit(robot):
             t_settled = state.t
     v_max = robot.velocity_limit[g.idx_v]
     assert max(speeds) <= np.min(v_max) * (1 + 1e-6)  # the URDF's 0.05 m/s, no overshoot
-    assert max(speeds) > 0.95 * np.min(v_max)
+    assert max(speeds) > 0.98 * np.min(v_max)
     # the whole stroke from the ready pose's gap to closed at 0.05 m/s, then the tail of the PD
-    # loop against the joint's damping (time constant (kd + 100 N s/m) / kp = 47 ms)
+    # loop against the joint's damping (time constant (kd + 100 N s/m) / kp = 6 ms)
     stroke = 0.5 * g.gap(q0)
-    assert stroke / np.min(v_max) <= t_settled <= stroke / np.min(v_max) + 0.3
+    assert g.stroke_time == pytest.approx(stroke / (0.99 * np.min(v_max)))
+    assert g.stroke_time <= t_settled <= g.stroke_time + 0.1
     assert g.gap(state.q) < 1e-3
 
 

@@ -104,7 +104,7 @@ def test_navigation_arrives_at_rest_and_holds_the_mean_measured_pose():
 def test_a_missed_grasp_looks_again_before_each_regrasp_then_fails():
     obj = SimpleNamespace(width_across=lambda axis: 0.06)
     gripper = SimpleNamespace(idx_v=np.array([0]), close=lambda effort: None,
-                              open=lambda: None, gap=lambda q: 0.0)
+                              open=lambda: None, gap=lambda q: 0.0, settled=lambda state: True)
     ctx = Ctx(state=SimpleNamespace(q=np.zeros(3), v=np.zeros(3)), gripper=gripper,
               world=SimpleNamespace(objects={"box": obj}), notes=[],
               robot=SimpleNamespace(end_effector="ee"), T_world=lambda f: pin.SE3.Identity(),

@@ -3,15 +3,15 @@
 Command semantics follow control_msgs/GripperCommand as Fetch uses it: ``position`` is the gap
 between the finger pads [m] (0 closed, 0.1 open), ``max_effort`` the largest force each finger
 may push with [N] (at most the hardware's 60 N). Each finger runs a PD position loop, saturated
-at ``max_effort``, toward a setpoint r_i that moves to half the commanded gap at no more than the
-finger's velocity limit v_max (the URDF's, 0.05 m/s on Fetch), as the servo of a real gripper
-does:
+at ``max_effort``, toward a setpoint r_i that moves to half the commanded gap at v_max, 99 % of
+the finger's velocity limit (the URDF's 0.05 m/s on Fetch), as the servo of a real gripper does:
 
     r_i <- r_i + clip(gap/2 - r_i, -v_max dt, v_max dt),  r_i in [q_i - e, q_i + e],
     F_i = clip(kp (r_i - q_i) - kd q_i_dot, -max_effort, max_effort),   e = max_effort / kp.
 
 The band e keeps a finger that an object stops from winding its setpoint up: it pushes with the
-saturated force and moves off at once when the command turns. A new commanded position restarts
+saturated force (reached e / v_max = 0.06 s after it stopped, with kp = 20,000 N/m) and moves off
+at once when the command turns. A new commanded position restarts
 the setpoint at the fingers' measured positions.
 
 A finger pressed against an object pushes with the saturated force F; whether friction then
@@ -48,7 +48,7 @@ class GripperController:
         kd: Velocity gain [N s/m].
     """
 
-    def __init__(self, robot: Robot, kp: float = 3000.0, kd: float = 40.0):
+    def __init__(self, robot: Robot, kp: float = 20000.0, kd: float = 20.0):
         if robot.gripper is None:
             raise InvalidInputError(f"robot {robot.name!r} has no gripper")
         if kp <= 0 or kd < 0:
@@ -61,7 +61,9 @@ class GripperController:
         lo, hi = robot.position_limits
         self.max_gap = 2.0 * float(np.min(hi[self.idx_q]))
         self.limit = robot.gripper.max_effort  # [N] per finger, from robot.yaml
-        self.speed = robot.velocity_limit[self.idx_v].copy()  # [m/s] per finger
+        # [m/s] per finger: the setpoint runs at 99 % of the velocity limit, the margin the PD
+        # loop's tracking needs to keep the fingers within it while the arm moves the gripper
+        self.speed = 0.99 * robot.velocity_limit[self.idx_v]
         self.cmd = GripperCommand(self.max_gap, self.limit)
         self.last_force = np.zeros(len(self.idx_v))  # [N] per finger, + opens
         self._setpoint: np.ndarray | None = None  # [m] per finger; None: restart at q
@@ -112,6 +114,11 @@ class GripperController:
         force = np.clip(force, -self.cmd.max_effort, self.cmd.max_effort)
         self.last_force = force
         tau[self.idx_v] += force
+
+    @property
+    def stroke_time(self) -> float:
+        """[s] from fully open to closed at the fingers' velocity limit."""
+        return 0.5 * self.max_gap / float(np.min(self.speed))
 
     def settled(self, state: State, speed_tol: float = 1e-3) -> bool:
         """Whether the command has finished, as control_msgs/GripperCommand reports it: every

@@ -5,7 +5,7 @@ starts at rest beside the shelf's open face, heading along it, before the object
 (:mod:`wbc.task.pick_place`) are
 
     raise_torso -> pre_grasp (at rest: the gripper at the pre-grasp pose shifted back along the
-    heading, ``LEAD`` ahead of base_link) -> pass (:func:`plan_pass`) -> approach -> grasp ->
+    heading, :func:`lead` ahead of base_link) -> pass (:func:`plan_pass`) -> approach -> grasp ->
     lift -> retreat -> finish_pass (the arm holds its pose relative to the base, which stops at
     the pass's end) -> stow (at rest)
 
@@ -21,6 +21,16 @@ starts at rest beside the shelf's open face, heading along it, before the object
   the grasp (the gripper held still in the world while the fingers close), the lift and the
   retreat follow while the base keeps rolling under the arm.
 
+The lead: while the gripper is at the shelf (the approach, the grasp, the lift and the retreat,
+``window`` [s]) the base rolls ``v window`` on under it, and ``v RAMP / 2`` more while the gripper
+slows to rest at the pre-grasp. The gripper waits ahead of base_link by
+
+    lead = x_s + v (RAMP + window) / 2,
+
+x_s the arm's first joint (shoulder pan) ahead of base_link: the object then passes from ahead
+of the shoulder to behind it symmetrically, the arm reaching as far forward at the approach as
+back at the retreat.
+
 Frames: world (REP-103); the pass's heading ``h = (cos yaw, sin yaw)`` of the base at the start.
 """
 
@@ -34,9 +44,8 @@ import pinocchio as pin
 from wbc.planning.base_path import plan_base_trajectory
 from wbc.planning.cartesian import GripperPath, Segment
 
-__all__ = ["LEAD", "RAMP", "plan_pass", "side_pose"]
+__all__ = ["RAMP", "lead", "plan_pass", "side_pose"]
 
-LEAD = 0.20  # [m] the gripper ahead of base_link along the heading at the pass's start
 CLEAR = 0.10  # [m] the gripper back from the pre-grasp along its approach axis before the pass
 RAMP = 1.0  # [s] of the gripper's speed ramps on its way to the pre-grasp
 
@@ -46,33 +55,42 @@ def _heading(ctx) -> np.ndarray:
     return np.array([np.cos(yaw), np.sin(yaw), 0.0])
 
 
-def side_pose(ctx, T_world_pre: pin.SE3) -> pin.SE3:
-    """The pre-grasp pose moved back along the base's heading to ``LEAD`` ahead of base_link
-    and ``CLEAR`` back along its approach axis (clear of the shelves it rides past): where the
-    gripper waits, relative to the base, before the pass (not moved along the heading when the
-    object is not that far ahead: :func:`plan_pass` then says so)."""
+def lead(ctx, speed: float, window: float) -> float:
+    """[m] ahead of base_link along the heading where the gripper waits before a pass at
+    ``speed`` [m/s] that keeps it ``window`` [s] at the shelf (module docstring)."""
+    shoulder = ctx.T_world(ctx.robot.groups["arm"].joints[0]).translation
+    x_s = float(_heading(ctx) @ (shoulder - np.r_[ctx.base_pose()[:2], 0.0]))
+    return x_s + 0.5 * speed * (RAMP + window)
+
+
+def side_pose(ctx, T_world_pre: pin.SE3, lead_m: float) -> pin.SE3:
+    """The pre-grasp pose moved back along the base's heading to ``lead_m`` [m] ahead of
+    base_link (:func:`lead`) and ``CLEAR`` back along its approach axis (clear of the shelves
+    it rides past): where the gripper waits, relative to the base, before the pass (not moved
+    along the heading when the object is not that far ahead: :func:`plan_pass` then says so)."""
     h = _heading(ctx)
     p = T_world_pre.translation
-    back = float(h @ (p - np.r_[ctx.base_pose()[:2], 0.0])) - LEAD
+    back = float(h @ (p - np.r_[ctx.base_pose()[:2], 0.0])) - lead_m
     p_side = p - max(back, 0.0) * h - CLEAR * T_world_pre.rotation[:, 0]
     return pin.SE3(T_world_pre.rotation, p_side)
 
 
-def plan_pass(ctx, t: float, T_world_pre: pin.SE3, speed: float, past: float,
+def plan_pass(ctx, t: float, T_world_pre: pin.SE3, speed: float, past: float, lead_m: float,
               settle: float = 0.0) -> GripperPath | str:
     """The base's pass and the gripper's way to the pre-grasp (module docstring), set in
     ``ctx.base_ref`` and ``ctx.ee_ref`` from time t [s] once the whole-body QP's rollout
     follows them collision free to ``settle`` [s] past the gripper path's end
     (:meth:`~wbc.task.context.TaskContext.check_whole_body`; the base held where it is if
-    not); returns the gripper path, or why not.
+    not); returns the gripper path, or why not. ``lead_m``: :func:`lead`.
     """
     h = _heading(ctx)
     start = np.array(ctx.base_pose())
     p_pre = T_world_pre.translation
     ahead = float(h @ (p_pre - np.r_[start[:2], 0.0]))
-    if ahead <= LEAD:
-        return (f"the pre-grasp is {ahead:.2f} m ahead of the base: a pick on the move needs "
-                f"it more than {LEAD:.2f} m ahead along the base's heading")
+    if ahead <= lead_m:
+        return (f"the pre-grasp is {ahead:.2f} m ahead of the base: a pick on the move at "
+                f"{speed:.2f} m/s needs it more than {lead_m:.2f} m ahead along the base's "
+                "heading")
     goal = start.copy()
     goal[:2] += (ahead + past) * h[:2]
     grid = ctx.grid_inflated()

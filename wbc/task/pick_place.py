@@ -75,7 +75,7 @@ from wbc.planning.quintic import JointTrajectory
 from wbc.robot import BASE_JOINT
 from wbc.scenario import Step
 from wbc.task import base_placement, motion_check, on_the_move, targets
-from wbc.task.context import JOINT_SCALE, TaskContext
+from wbc.task.context import JOINT_SCALE, STRAIGHT_MIN_DURATION, TaskContext
 from wbc.task.fsm import DONE, StateMachine, TaskState
 from wbc.task.gripper_path import FollowGripperPath
 from wbc.world import WorldObject
@@ -514,13 +514,29 @@ class Pass(MoveStraight):
         super().__init__(name, transitions, target_fn, "pre_grasp")
         self.speed, self.past = speed, past
 
+    @staticmethod
+    def window(ctx: TaskContext) -> float:
+        """[s] the gripper stays at the shelf after the pass: the approach, the lift and the
+        retreat (quintic straight motions at STRAIGHT_SPEED_TASK_SPACE, each settling
+        SETTLE_TIME) and the grasp (at most the fingers' full stroke)."""
+        m = ctx.robot.manipulation
+        straight = sum(max(1.875 * d / STRAIGHT_SPEED_TASK_SPACE, STRAIGHT_MIN_DURATION)
+                       + SETTLE_TIME
+                       for d in (m.pre_grasp_distance, m.lift_height, m.retreat_distance))
+        return straight + ctx.require_gripper().stroke_time
+
+    def lead(self, ctx: TaskContext) -> float:
+        """[m] the gripper ahead of base_link before the pass (:func:`on_the_move.lead`)."""
+        return on_the_move.lead(ctx, self.speed, self.window(ctx))
+
     def plan(self, ctx: TaskContext, t: float) -> str | None:
         """The pass from time t [s]; None, or why there is none."""
         if not ctx.task_space:
             return "a pick on the move needs the whole-body controller (control.arm: whole_body)"
         T_pre = self.target_fn(ctx)
         ctx.targets[self.label] = T_pre
-        path = on_the_move.plan_pass(ctx, t, T_pre, self.speed, self.past, settle=SETTLE_TIME)
+        path = on_the_move.plan_pass(ctx, t, T_pre, self.speed, self.past, self.lead(ctx),
+                                     settle=SETTLE_TIME)
         if isinstance(path, str):
             return path
         self.path = path
@@ -566,8 +582,8 @@ class Grasp(TaskState):
     """Close the gripper with the step's effort; check the fingers touch the object and that
     friction holds its weight (2 mu F >= margin m g)."""
 
-    CLOSE_TIME = 2.0  # [s] at most to close: Fetch's full stroke at 0.05 m/s takes 1 s, the
-    # squeeze then builds to 60 N in 0.4 s (wbc.control.gripper)
+    CLOSE_TIME = 1.5  # [s] at most to close: Fetch's full stroke at 0.05 m/s takes 1 s, the
+    # squeeze then builds to 60 N in 0.06 s (wbc.control.gripper)
 
     def __init__(self, name, transitions, obj_name: str, effort: float,
                  regrasp_tries: int = REGRASP_TRIES):
@@ -793,12 +809,13 @@ def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = Fals
 
     if "on_the_move" in step.args:  # the base rolls past the shelf during the grasp
         move = step.args["on_the_move"]
+        the_pass = Pass(f"{p}/pass", {}, T_pre, move["speed"], move["past"])
         return [
             MoveJoints(f"{p}/raise_torso", {}, torso_height),
             MoveToPose(f"{p}/pre_grasp", {"retry": f"{p}/pre_grasp"},
-                       lambda ctx: on_the_move.side_pose(ctx, T_pre(ctx)), "side_pre_grasp",
-                       gripper_open=True),
-            Pass(f"{p}/pass", {}, T_pre, move["speed"], move["past"]),
+                       lambda ctx: on_the_move.side_pose(ctx, T_pre(ctx), the_pass.lead(ctx)),
+                       "side_pre_grasp", gripper_open=True),
+            the_pass,
             MoveStraight(f"{p}/approach", {}, T_grasp, "grasp", hold=Grasp.CLOSE_TIME),
             Grasp(f"{p}/grasp", {}, name, effort, regrasp_tries=0),  # no going back: the
             MoveStraight(f"{p}/lift", {}, T_lift, "lift"),              # base has moved on
