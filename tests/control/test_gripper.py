@@ -25,7 +25,8 @@ def _blocked(robot, gap):
 
 
 def test_closing_saturates_at_the_commanded_effort_once_the_setpoint_has_run_in(robot):
-    g = GripperController(robot, kp=3000.0)
+    g = GripperController(robot)
+    assert g.kp == 3000.0
     assert np.allclose(g.speed, 0.99 * 0.05)  # the setpoint: 99 % of the URDF's finger speed
     state = _blocked(robot, 0.06)
     g.close(max_effort=25.0)
@@ -80,10 +81,11 @@ def test_free_fingers_close_at_their_velocity_limit(robot):
     assert max(speeds) <= np.min(v_max) * (1 + 1e-6)  # the URDF's 0.05 m/s, no overshoot
     assert max(speeds) > 0.98 * np.min(v_max)
     # the whole stroke from the ready pose's gap to closed at 0.05 m/s, then the tail of the PD
-    # loop against the joint's damping (time constant (kd + 100 N s/m) / kp = 6 ms)
+    # loop against the joint's damping (time constant (kd + 100 N s/m) / kp = 47 ms)
     stroke = 0.5 * g.gap(q0)
-    assert g.stroke_time == pytest.approx(stroke / (0.99 * np.min(v_max)))
-    assert g.stroke_time <= t_settled <= g.stroke_time + 0.1
+    t_stroke = stroke / (0.99 * np.min(v_max))
+    assert t_stroke <= t_settled <= t_stroke + 0.3
+    assert g.close_time == pytest.approx(t_stroke + 60.0 / 3000.0 / (0.99 * np.min(v_max)))
     assert g.gap(state.q) < 1e-3
 
 

@@ -7,9 +7,11 @@ import numpy as np
 import pytest
 
 from wbc import scenario
+from wbc.configuration import Configuration
 from wbc.errors import InvalidInputError
 from wbc.kinematics import ReducedCoordinates
 from wbc.runner import run
+from wbc.task import pick_place as pp
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
@@ -128,6 +130,42 @@ def test_every_motion_of_the_pass_is_checked_by_the_qps_rollout(on_the_move):
         "pass to the pre-grasp", "straight motion to the grasp pose",
         "straight motion to the lift pose", "straight motion to the retreat pose",
         "end of the pass"]
+
+
+def test_the_pass_leaves_the_shelf_with_the_object_beside_the_shoulder(on_the_move):
+    """The lead (wbc.task.on_the_move.lead) puts the object ``v window`` ahead of the shoulder
+    pan axis when the approach starts and beside it when the retreat ends."""
+    ctx = on_the_move.context
+    robot, log = ctx.robot, on_the_move.log
+    fsm = {row["state"]: row for row in on_the_move.report.fsm}
+    p_box = ctx.scenario.objects[0].T_world_object.translation[:2]  # where it stood
+
+    def box_ahead_of_shoulder(t):
+        q = log.q[int(np.searchsorted(log.t, t))]
+        conf = Configuration(robot, q)
+        yaw = robot.base_pose(q)[2]
+        h = np.array([np.cos(yaw), np.sin(yaw)])
+        return float(h @ (p_box - conf.frame_placement("shoulder_pan_joint").translation[:2]))
+
+    window = pp.Pass.window(ctx)
+    speed = 0.1
+    assert box_ahead_of_shoulder(fsm["pick/approach"]["t_start"]) == pytest.approx(
+        speed * window, abs=0.06)
+    assert box_ahead_of_shoulder(fsm["pick/retreat"]["t_end"]) == pytest.approx(0.0, abs=0.06)
+
+
+def test_a_pass_too_fast_for_the_arm_fails_before_the_base_moves(tmp_path):
+    text = (SCENARIOS / "pick_on_the_move.yaml").read_text(encoding="utf-8")
+    path = tmp_path / "fast.yaml"
+    path.write_text(text.replace("speed: 0.1 ", "speed: 0.3 "), encoding="utf-8")
+    result = run(scenario.load(path))
+    report = result.report
+    assert not report.success
+    # 0.3 m/s x (RAMP + window) is more run-up than the 1.1 m the scenario gives the pass
+    assert report.failure_reason.startswith(
+        "pick/pre_grasp: the pre-grasp is 1.10 m ahead of the base: a pick on the move at "
+        "0.30 m/s needs it more than"), report.failure_reason
+    assert _base_speed(result).max() < 1e-3  # nothing drove
 
 
 def test_a_pick_on_the_move_needs_whole_body_control(tmp_path):

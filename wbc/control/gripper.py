@@ -10,8 +10,10 @@ the finger's velocity limit (the URDF's 0.05 m/s on Fetch), as the servo of a re
     F_i = clip(kp (r_i - q_i) - kd q_i_dot, -max_effort, max_effort),   e = max_effort / kp.
 
 The band e keeps a finger that an object stops from winding its setpoint up: it pushes with the
-saturated force (reached e / v_max = 0.06 s after it stopped, with kp = 20,000 N/m) and moves off
-at once when the command turns. A new commanded position restarts
+saturated force (reached e / v_max = 0.4 s after it stopped, with kp = 3000 N/m) and moves off
+at once when the command turns. kp is no stiffer so that encoder noise (``faults.joint_noise``,
+1 mm) moves the squeeze by a few newtons, not tens; kd makes the loop overdamped (no speed
+overshoot past v_max). A new commanded position restarts
 the setpoint at the fingers' measured positions.
 
 A finger pressed against an object pushes with the saturated force F; whether friction then
@@ -48,7 +50,7 @@ class GripperController:
         kd: Velocity gain [N s/m].
     """
 
-    def __init__(self, robot: Robot, kp: float = 20000.0, kd: float = 20.0):
+    def __init__(self, robot: Robot, kp: float = 3000.0, kd: float = 40.0):
         if robot.gripper is None:
             raise InvalidInputError(f"robot {robot.name!r} has no gripper")
         if kp <= 0 or kd < 0:
@@ -116,9 +118,10 @@ class GripperController:
         tau[self.idx_v] += force
 
     @property
-    def stroke_time(self) -> float:
-        """[s] from fully open to closed at the fingers' velocity limit."""
-        return 0.5 * self.max_gap / float(np.min(self.speed))
+    def close_time(self) -> float:
+        """[s] from fully open to closed (at the setpoint's speed), then to the full squeeze
+        (the setpoint running the band max_effort / kp into a stalled finger)."""
+        return (0.5 * self.max_gap + self.limit / self.kp) / float(np.min(self.speed))
 
     def settled(self, state: State, speed_tol: float = 1e-3) -> bool:
         """Whether the command has finished, as control_msgs/GripperCommand reports it: every

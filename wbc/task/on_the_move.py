@@ -22,14 +22,17 @@ starts at rest beside the shelf's open face, heading along it, before the object
   retreat follow while the base keeps rolling under the arm.
 
 The lead: while the gripper is at the shelf (the approach, the grasp, the lift and the retreat,
-``window`` [s]) the base rolls ``v window`` on under it, and ``v RAMP / 2`` more while the gripper
-slows to rest at the pre-grasp. The gripper waits ahead of base_link by
+``window`` [s]) the base rolls ``v window`` on under it; the gripper also falls ``v RAMP`` behind
+the base on its way to the pre-grasp (``v RAMP / 2`` as it speeds up, as much again as it slows
+to rest; the base is at speed within v / a_max). The gripper waits ahead of base_link by
 
-    lead = x_s + v (RAMP + window) / 2,
+    lead = x_s + v (RAMP + window),
 
-x_s the arm's first joint (shoulder pan) ahead of base_link: the object then passes from ahead
-of the shoulder to behind it symmetrically, the arm reaching as far forward at the approach as
-back at the retreat.
+x_s the arm's first joint (shoulder pan) ahead of base_link: the object is then ``v window``
+ahead of the shoulder when the approach starts and beside it when the retreat ends. Fetch's pan
+turns at most 92 deg, so the arm reaches along the shelf far ahead of the shoulder but hardly
+behind it. At a speed whose lead is beyond the arm's reach the pre-grasp pose before the pass
+has no IK solution, and the pick fails there, before anything moves.
 
 Frames: world (REP-103); the pass's heading ``h = (cos yaw, sin yaw)`` of the base at the start.
 """
@@ -60,18 +63,30 @@ def lead(ctx, speed: float, window: float) -> float:
     ``speed`` [m/s] that keeps it ``window`` [s] at the shelf (module docstring)."""
     shoulder = ctx.T_world(ctx.robot.groups["arm"].joints[0]).translation
     x_s = float(_heading(ctx) @ (shoulder - np.r_[ctx.base_pose()[:2], 0.0]))
-    return x_s + 0.5 * speed * (RAMP + window)
+    return x_s + speed * (RAMP + window)
 
 
-def side_pose(ctx, T_world_pre: pin.SE3, lead_m: float) -> pin.SE3:
+def _short_run_up(ctx, T_world_pre: pin.SE3, speed: float, lead_m: float) -> str | None:
+    """Why the pre-grasp is too little ahead of the base for a pass, or None."""
+    ahead = float(_heading(ctx) @ (T_world_pre.translation - np.r_[ctx.base_pose()[:2], 0.0]))
+    if ahead > lead_m:
+        return None
+    return (f"the pre-grasp is {ahead:.2f} m ahead of the base: a pick on the move at "
+            f"{speed:.2f} m/s needs it more than {lead_m:.2f} m ahead along the base's heading")
+
+
+def side_pose(ctx, T_world_pre: pin.SE3, speed: float, lead_m: float) -> pin.SE3 | str:
     """The pre-grasp pose moved back along the base's heading to ``lead_m`` [m] ahead of
-    base_link (:func:`lead`) and ``CLEAR`` back along its approach axis (clear of the shelves
-    it rides past): where the gripper waits, relative to the base, before the pass (not moved
-    along the heading when the object is not that far ahead: :func:`plan_pass` then says so)."""
+    base_link (:func:`lead` at ``speed`` [m/s]) and ``CLEAR`` back along its approach axis
+    (clear of the shelves it rides past): where the gripper waits, relative to the base, before
+    the pass; or why there is none (the object not that far ahead)."""
+    why = _short_run_up(ctx, T_world_pre, speed, lead_m)
+    if why is not None:
+        return why
     h = _heading(ctx)
     p = T_world_pre.translation
     back = float(h @ (p - np.r_[ctx.base_pose()[:2], 0.0])) - lead_m
-    p_side = p - max(back, 0.0) * h - CLEAR * T_world_pre.rotation[:, 0]
+    p_side = p - back * h - CLEAR * T_world_pre.rotation[:, 0]
     return pin.SE3(T_world_pre.rotation, p_side)
 
 
@@ -83,14 +98,13 @@ def plan_pass(ctx, t: float, T_world_pre: pin.SE3, speed: float, past: float, le
     (:meth:`~wbc.task.context.TaskContext.check_whole_body`; the base held where it is if
     not); returns the gripper path, or why not. ``lead_m``: :func:`lead`.
     """
+    why = _short_run_up(ctx, T_world_pre, speed, lead_m)
+    if why is not None:
+        return why
     h = _heading(ctx)
     start = np.array(ctx.base_pose())
     p_pre = T_world_pre.translation
     ahead = float(h @ (p_pre - np.r_[start[:2], 0.0]))
-    if ahead <= lead_m:
-        return (f"the pre-grasp is {ahead:.2f} m ahead of the base: a pick on the move at "
-                f"{speed:.2f} m/s needs it more than {lead_m:.2f} m ahead along the base's "
-                "heading")
     goal = start.copy()
     goal[:2] += (ahead + past) * h[:2]
     grid = ctx.grid_inflated()

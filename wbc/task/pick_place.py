@@ -406,7 +406,8 @@ class ArmMotion(TaskState):
 
 
 class MoveToPose(ArmMotion):
-    """Free joint motion (IK, then a quintic) to a world gripper pose from ``target_fn``."""
+    """Free joint motion (IK, then a quintic) to a world gripper pose from ``target_fn`` (or
+    the reason it returns instead of a pose)."""
 
     retry_ik = True
 
@@ -421,6 +422,8 @@ class MoveToPose(ArmMotion):
         chain, when given; a random seed on retries), then a quintic joint motion to the
         solution."""
         T = self.target_fn(ctx)
+        if isinstance(T, str):  # no such pose, and why
+            return T
         ctx.targets[self.label] = T
         if self.tries > 0 or self.seed_fn is None:
             result = ctx.solve_ik(T, random_seed=self.tries > 0)
@@ -518,12 +521,12 @@ class Pass(MoveStraight):
     def window(ctx: TaskContext) -> float:
         """[s] the gripper stays at the shelf after the pass: the approach, the lift and the
         retreat (quintic straight motions at STRAIGHT_SPEED_TASK_SPACE, each settling
-        SETTLE_TIME) and the grasp (at most the fingers' full stroke)."""
+        SETTLE_TIME) and the grasp (at most the fingers' full stroke and squeeze)."""
         m = ctx.robot.manipulation
         straight = sum(max(1.875 * d / STRAIGHT_SPEED_TASK_SPACE, STRAIGHT_MIN_DURATION)
                        + SETTLE_TIME
                        for d in (m.pre_grasp_distance, m.lift_height, m.retreat_distance))
-        return straight + ctx.require_gripper().stroke_time
+        return straight + ctx.require_gripper().close_time
 
     def lead(self, ctx: TaskContext) -> float:
         """[m] the gripper ahead of base_link before the pass (:func:`on_the_move.lead`)."""
@@ -582,8 +585,8 @@ class Grasp(TaskState):
     """Close the gripper with the step's effort; check the fingers touch the object and that
     friction holds its weight (2 mu F >= margin m g)."""
 
-    CLOSE_TIME = 1.5  # [s] at most to close: Fetch's full stroke at 0.05 m/s takes 1 s, the
-    # squeeze then builds to 60 N in 0.06 s (wbc.control.gripper)
+    CLOSE_TIME = 2.0  # [s] at most to close: Fetch's full stroke at 0.05 m/s takes 1 s, the
+    # squeeze then builds to 60 N in 0.4 s (GripperController.close_time)
 
     def __init__(self, name, transitions, obj_name: str, effort: float,
                  regrasp_tries: int = REGRASP_TRIES):
@@ -813,7 +816,8 @@ def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = Fals
         return [
             MoveJoints(f"{p}/raise_torso", {}, torso_height),
             MoveToPose(f"{p}/pre_grasp", {"retry": f"{p}/pre_grasp"},
-                       lambda ctx: on_the_move.side_pose(ctx, T_pre(ctx), the_pass.lead(ctx)),
+                       lambda ctx: on_the_move.side_pose(ctx, T_pre(ctx), the_pass.speed,
+                                                         the_pass.lead(ctx)),
                        "side_pre_grasp", gripper_open=True),
             the_pass,
             MoveStraight(f"{p}/approach", {}, T_grasp, "grasp", hold=Grasp.CLOSE_TIME),
