@@ -23,11 +23,38 @@ import pinocchio as pin
 from wbc.robot import Robot
 from wbc.world import GRAVITY, WorldObject
 
-__all__ = ["GRASP_REGION", "GraspCheck", "grasp_check", "gripper_links", "pad_gap"]
+__all__ = ["GRASP_REGION", "GraspCheck", "grasp_check", "gripper_links", "pad_gap",
+           "palm_front"]
 
 # An object counts as between the pads when its centre, in the gripper frame, has |x| <= 0.035 m
 # (along the pads), |z| <= 0.02 m, and its half width + |y| fits in half the gap + 0.02 m.
 GRASP_REGION = (0.035, 0.02, 0.02)  # [m]
+
+
+def palm_front(robot: Robot) -> float:
+    """[m] along the end effector frame's x (the approach axis) where its link's collision
+    shapes end: the palm, which an object between the pads must not reach. The largest x of
+    their local bounding boxes' corners in the end effector frame (negative: behind it)."""
+    model = robot.model
+    ee = model.frames[model.getFrameId(robot.end_effector)]
+    link = model.frames[ee.parentFrame].name
+    _, collision = robot.geometry
+    front = -np.inf
+    for g in collision.geometryObjects:
+        if (g.parentJoint != ee.parentJoint
+                or model.frames[g.parentFrame].name not in (link, robot.end_effector)):
+            continue
+        g.geometry.computeLocalAABB()
+        box = g.geometry.aabb_local
+        lo, hi = np.asarray(box.min_), np.asarray(box.max_)
+        corners = np.array([[(lo, hi)[i][0], (lo, hi)[j][1], (lo, hi)[k][2]]
+                            for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+        T_ee_geometry = ee.placement.actInv(g.placement)  # both relative to the same joint
+        front = max(front, float(np.max(corners @ T_ee_geometry.rotation.T[:, 0]
+                                        + T_ee_geometry.translation[0])))
+    if not np.isfinite(front):
+        raise ValueError(f"robot {robot.name!r}: no collision shape on {link!r}")
+    return front
 
 
 def gripper_links(robot: Robot) -> set[str]:

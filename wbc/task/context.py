@@ -43,6 +43,7 @@ JOINT_SCALE = 0.8  # slow-down of free joint motions
 IK_ITERATIONS = 4000  # per IK call (about 20 ms); the answer does not depend on wall time
 IK_TIMEOUT = 10.0  # [s] a safety net only
 REST_WITHIN = 0.03  # [m] a seen object this close above or below a surface rests on it
+DRIVE_SAMPLE_S = 0.05  # [s] between the configurations of a drive handed to the 1 cm / 1 deg check
 ROLLOUT_TOLERANCE = (0.01, 0.05)  # [m], [rad] of the gripper off its path in the QP's rollout
 DAMPER_BAND = 0.005  # [m] beyond a distance damper's safety distance: a link there is held by it
 
@@ -415,6 +416,22 @@ class TaskContext:
                         f"({-hit[1].distance * 1000:.0f} mm deep at t = {hit[0]:.2f} s)")
         self.arm_ref.set(traj)
         return path
+
+    def drive_collision(self, traj, t: float):
+        """The first (time [s], closest pair) at which the robot collides while the base
+        follows ``traj`` (a base trajectory) from t [s] to its end, the arm on its reference
+        (held where that ends), or None; checked at <= 1 cm / 1 deg
+        (:func:`motion_check.first_collision_along`, the held object attached). None without a
+        collision checker."""
+        if self.collision is None:
+            return None
+        self.sync_collision()
+        times = np.append(np.arange(t, traj.t_end, DRIVE_SAMPLE_S), max(traj.t_end, t))
+        x, y, yaw = (np.atleast_1d(a) for a in traj.sample(times)[:3])
+        q_arm = np.atleast_2d(self.arm_ref.sample(times)[0])
+        q = np.array([self.robot.with_base_pose(self.q_plan(qa), xk, yk, yawk)
+                      for qa, xk, yk, yawk in zip(q_arm, x, y, yaw, strict=True)])
+        return motion_check.first_collision_along(self.collision, self.robot, times, q)
 
     def check_whole_body(self, t: float, t_end: float, what: str, path=None,
                          kinds: tuple[str, ...] = KINDS) -> str | None:

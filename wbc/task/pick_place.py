@@ -66,7 +66,7 @@ import pinocchio as pin
 from wbc.angles import unwrap_near, wrap_angle
 from wbc.collision import KINDS
 from wbc.configuration import Configuration
-from wbc.grasp import grasp_check
+from wbc.grasp import grasp_check, palm_front
 from wbc.planning.astar import NoPathError, plan_world
 from wbc.planning.base_path import plan_base_trajectory, turn_trajectory
 from wbc.planning.cartesian import GripperPath
@@ -174,11 +174,44 @@ class PlanBase(TaskState):
         ctx.base_ref.set(traj)
         if ctx.task_space and (self.arm_start or self.arm_end):
             traj = _arm_while_driving(ctx, t, traj, drive, self.arm_start, self.arm_end)
+        traj = _clear_drive(ctx, t, traj, drive)
+        if isinstance(traj, str):
+            return ctx.fail(f"{self.name}: {traj}")
         ctx.base_plans.append(traj)
         ctx.astar_results.append(result)
         ctx.note(t, f"base route planned: {result.cost_m:.2f} m, {traj.duration:.1f} s, "
                     f"{result.nodes_expanded} nodes expanded")
         return "planned"
+
+
+def _clear_drive(ctx: TaskContext, t: float, traj, drive):
+    """The drive ``traj`` (set in ``ctx.base_ref``) checked with the arm on its reference
+    (:meth:`TaskContext.drive_collision`). When that collides (an arm left out at a shelf after
+    a failed approach, say, as the base turns away), the arm first goes to the stow pose
+    (:func:`_stow_pose`, a checked joint motion, planned around if need be) with the base at
+    rest, and the drive (``drive(t0)``: the same planned from t0 [s]) starts once it is there.
+    Returns the base trajectory, or why there is no collision-free drive."""
+    hit = ctx.drive_collision(traj, t)
+    if hit is None:
+        return traj
+    here = ctx.base_pose()
+    ctx.base_ref.hold(here)
+    ctx.arm_ref.hold(np.asarray(ctx.arm_ref.sample(t)[0]))  # drop motions planned for the drive
+    collides = (f"the drive collides with the arm as it is ({hit[1].describe()} at "
+                f"t = {hit[0]:.2f} s)")
+    goal = _ik_goal(ctx, _stow_pose(ctx), "stow")
+    why = goal if isinstance(goal, str) else ctx.move_joints(t, goal, label="stow pose")
+    if why is not None:
+        return f"{collides} and the arm cannot stow first: {why}"
+    traj = drive(ctx.arm_ref.t_end)
+    ctx.base_ref.set(traj)
+    hit = ctx.drive_collision(traj, t)
+    if hit is not None:
+        ctx.base_ref.hold(here)
+        return (f"no collision-free drive: {hit[1].pair[1]} blocks the {hit[1].pair[0]} "
+                f"({hit[1].describe()} at t = {hit[0]:.2f} s, the arm stowed)")
+    ctx.note(t, f"{collides}: the arm stows first, the base waits")
+    return traj
 
 
 def _arm_while_driving(ctx: TaskContext, t: float, traj, drive, arm_start, arm_end):
@@ -325,8 +358,16 @@ class Navigate(TaskState):
             if self.turns < TURN_TRIES:  # stopped turned (e.g. wheel slip): turn on the spot
                 self.turns += 1
                 base = ctx.robot.mobile_base()
-                ctx.base_ref.set(turn_trajectory(here, goal[2], base.limits, t0=t,
-                                                 axle_offset=base.axle_offset))
+                turn = turn_trajectory(here, goal[2], base.limits, t0=t,
+                                       axle_offset=base.axle_offset)
+                hit = ctx.drive_collision(turn, t)
+                if hit is not None:  # the arm would sweep into something: stay as it is
+                    ctx.base_ref.hold(here)
+                    ctx.note(t, f"{self.name}: the base stopped {d_yaw:.3f} rad off its "
+                                f"goal's heading; turning on the spot would collide "
+                                f"({hit[1].describe()}): it stays")
+                    return "arrived"
+                ctx.base_ref.set(turn)
                 ctx.note(t, f"{self.name}: the base stopped {d_yaw:.3f} rad off its goal's "
                             f"heading: turning on the spot")
                 self.recent.clear()
@@ -760,11 +801,19 @@ def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = Fals
         p = obj.T_world_object.translation[:2] + n * ctx.manipulation.reach_distance
         return np.array([p[0], p[1], np.arctan2(-n[1], -n[0])])
 
+    def grasp_at(ctx: TaskContext) -> pin.SE3:
+        """The grasp pose at the object believed (:func:`targets.grasp_point`)."""
+        d = approach_dir(ctx)
+        obj = replace(ctx.world.objects[name], T_world_object=ctx.object_pose(name))
+        reach = 0.5 * ctx.robot.gripper.pad_size[0]  # the object's centre still on the pads
+        p = targets.grasp_point(obj, d, palm_front(ctx.robot), reach)
+        return targets.grasp_frame(p, d)
+
     def T_grasp(ctx: TaskContext) -> pin.SE3:
         if name in ctx.look_again:  # after a miss: look again from the pre-grasp pose
             ctx.look_again.discard(name)
             ctx.perceive(name)
-        return targets.grasp_frame(ctx.object_pose(name).translation, approach_dir(ctx))
+        return grasp_at(ctx)
 
     def T_pre(ctx: TaskContext) -> pin.SE3:
         return targets.offset(T_grasp(ctx), [-ctx.manipulation.pre_grasp_distance, 0.0, 0.0])
@@ -793,7 +842,7 @@ def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = Fals
         first: NoPlacementError | None = None
         for yaw in yaws:
             ctx.approach_yaw = yaw
-            T = targets.grasp_frame(ctx.object_pose(name).translation, approach_dir(ctx))
+            T = grasp_at(ctx)
             try:
                 pose = base_placement.pick_placement(ctx, T)
             except NoPlacementError as exc:
@@ -825,10 +874,10 @@ def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = Fals
             MoveStraight(f"{p}/lift", {}, T_lift, "lift"),              # base has moved on
             MoveStraight(f"{p}/retreat", {}, T_retreat, "retreat"),
             FinishPass(f"{p}/finish_pass", {}),
-            MoveToPose(f"{p}/stow", {"retry": f"{p}/stow"}, _stow_pose, "stow"),
+            Stow(f"{p}/stow", {"retry": f"{p}/stow"}),
         ]
     stow = [] if stow_driving else [
-        MoveToPose(f"{p}/stow", {"retry": f"{p}/stow"}, _stow_pose, "stow")]
+        Stow(f"{p}/stow", {"retry": f"{p}/stow"})]
     return [
         PlanBase(f"{p}/plan_base", {}, base_goal, arm_end=pre_grasp_goal),
         Navigate(f"{p}/navigate", {"replan": f"{p}/plan_base"}),
@@ -885,15 +934,43 @@ def _pre_goal(ctx: TaskContext, T_world_pre: pin.SE3, label: str, torso_height, 
     return {**torso, **ctx.chain_goal(result.q)}
 
 
-def _stow_pose(ctx: TaskContext) -> pin.SE3:
+def _stow_pose(ctx: TaskContext, lower: float = 0.0) -> pin.SE3:
     """Carry pose: the gripper level at the robot's ``p_base_stow`` in base_link, raised with
-    the torso lift (for Fetch about as close in as the arm folds with a level gripper)."""
+    the torso lift (for Fetch about as close in as the arm folds with a level gripper), and
+    ``lower`` [m] below that."""
     x, y, yaw = ctx.base_ref.pose_final
     T_world_base = pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, yaw), np.array([x, y, 0.0]))
     torso = (ctx.arm_ref.q_final[ctx.arm_joints.index(ctx.torso_joint)]
              if ctx.torso_joint is not None else 0.0)
-    p_base_stow = np.array(ctx.manipulation.p_base_stow) + np.array([0.0, 0.0, torso])
+    p_base_stow = np.array(ctx.manipulation.p_base_stow) + np.array([0.0, 0.0, torso - lower])
     return T_world_base * pin.SE3(np.eye(3), p_base_stow)
+
+
+STOW_LOWER = (0.0, 0.1, 0.2)  # [m] the stow pose lowered when a part blocks it (Stow)
+
+
+class Stow(MoveToPose):
+    """The carry pose (:func:`_stow_pose`); when a part of the world blocks it (a held object
+    against the board above, the base still close to a low board's shelf), the same lowered
+    by ``STOW_LOWER`` before new IK seeds are tried."""
+
+    def __init__(self, name, transitions):
+        super().__init__(name, transitions, _stow_pose, "stow")
+
+    def plan(self, ctx: TaskContext, t: float) -> str | None:
+        """The first of the stow poses (STOW_LOWER) with a collision-free motion to it."""
+        first = None
+        for lower in STOW_LOWER:
+            self.target_fn = lambda ctx, lower=lower: _stow_pose(ctx, lower)
+            problem = super().plan(ctx, t)
+            if problem is None:
+                if lower > 0.0:
+                    ctx.note(t, f"{self.name}: {first}; stowing {lower:.2f} m lower")
+                return None
+            if "blocks the" not in problem:
+                return problem
+            first = first or problem
+        return first
 
 
 def _ik_goal(ctx: TaskContext, T_world_target: pin.SE3, label: str) -> dict[str, float] | str:

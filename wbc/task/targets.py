@@ -30,6 +30,29 @@ def grasp_frame(p_world_target: np.ndarray, approach_world: np.ndarray) -> pin.S
     return pin.SE3(np.column_stack([x, y, z]), np.asarray(p_world_target, dtype=float))
 
 
+PALM_MARGIN = 0.002  # [m] the palm off the near face of an object it grasps
+
+
+def grasp_point(obj: WorldObject, approach_world: np.ndarray, palm_front: float,
+                reach: float) -> np.ndarray:
+    """Where the gripper frame goes to grasp ``obj`` [m, world].
+
+    The object's centre c, moved back along the horizontal approach d so that the palm (its
+    front ``palm_front`` [m] along the gripper's x, :func:`wbc.grasp.palm_front`) stays
+    ``PALM_MARGIN`` off the object's near face,
+
+        p = c - s d,   s = clip(h + PALM_MARGIN + palm_front, 0, reach),
+
+    h the object's half extent along d (the support of its hull), ``reach`` [m] the most the
+    object's centre may be ahead of the gripper frame (half the pads' length: still on them).
+    An object deeper than that still puts the palm into it: the approach's check says so."""
+    d = np.array([approach_world[0], approach_world[1], 0.0], dtype=float)
+    d /= np.linalg.norm(d)
+    c = obj.T_world_object.translation
+    h = float(np.max((obj.corners() - c) @ d))
+    return c - float(np.clip(h + PALM_MARGIN + palm_front, 0.0, reach)) * d
+
+
 def offset(T_world_frame: pin.SE3, d_frame: npt.ArrayLike) -> pin.SE3:
     """The frame moved by a displacement expressed in its own axes [m]."""
     return pin.SE3(T_world_frame.rotation,
