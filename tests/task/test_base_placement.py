@@ -76,13 +76,17 @@ def test_a_pick_reaches_every_board_in_every_shelf_orientation(tmp_path, shelf_y
     assert torso[0] <= placement.torso <= torso[1]
 
 
-def test_a_place_after_a_pick_from_the_lowest_board_succeeds(tmp_path):
+def test_a_place_after_a_pick_from_the_lowest_board_is_not_driven_through_the_bin_wall(tmp_path):
+    """The base's route to the bin keeps its footprint clear, not the box stowed 0.55 m ahead
+    of it: turning in beside the bin that box would sweep through the bin's wall (15 mm deep
+    in the log before drives were checked, the run reported a success). The drive's check
+    refuses it and names the wall; planning the route with the load is not done."""
     result = run(_layout(tmp_path, 0, BOARDS[0], place=True))
     report = result.report
-    assert report.success, report.failure_reason
-    assert report.objects["box_1"]["in_zone"] == "bin_1"
-    states = _states(report)
-    assert states.index("place/raise_torso") == states.index("place/navigate") + 1
+    assert not report.success
+    assert report.failure_reason.startswith("place/plan_base: the drive collides with the arm "
+                                            "as it is (held box_1 - bin_1 wall")
+    assert report.metrics["min_clearance_m"]["held"]["distance_m"] >= -1e-3
     # the place stood where its own placement said, with its own torso
     notes = [text for _, text in report.events if text.startswith("base placement")]
     assert len(notes) == 2

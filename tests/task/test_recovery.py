@@ -189,7 +189,8 @@ def test_a_base_stopped_turned_off_its_goal_turns_on_the_spot_then_arrives():
         return ref
 
     ref = ended_at_goal()
-    ctx = Ctx(base_ref=ref, robot=robot, notes=[], state=SimpleNamespace(v=np.zeros(robot.nv)))
+    ctx = Ctx(base_ref=ref, robot=robot, notes=[], state=SimpleNamespace(v=np.zeros(robot.nv)),
+              drive_collision=lambda traj, t: None)
     stopped = goal + [0.0, 0.0, 0.1]
     first = ref.trajectory
 
@@ -203,7 +204,7 @@ def test_a_base_stopped_turned_off_its_goal_turns_on_the_spot_then_arrives():
     assert np.allclose(base.axle_pose(ref.pose_final)[:2], base.axle_pose(stopped)[:2],
                        atol=1e-9)  # turned about the axle's midpoint
     stuck = Ctx(base_ref=ended_at_goal(), robot=robot, notes=[],
-                state=SimpleNamespace(v=np.zeros(robot.nv)))
+                state=SimpleNamespace(v=np.zeros(robot.nv)), drive_collision=lambda traj, t: None)
     event, _ = _navigate_until_event(stuck, lambda t: stopped)  # a base that does not turn
     assert event == "fail" and "0.100 rad from its goal" in stuck.reason
     assert sum("turning on the spot" in n for n in stuck.notes) == pp.TURN_TRIES

@@ -199,19 +199,26 @@ def _clear_drive(ctx: TaskContext, t: float, traj, drive):
     ctx.arm_ref.hold(np.asarray(ctx.arm_ref.sample(t)[0]))  # drop motions planned for the drive
     collides = (f"the drive collides with the arm as it is ({hit[1].describe()} at "
                 f"t = {hit[0]:.2f} s)")
-    goal = _ik_goal(ctx, _stow_pose(ctx), "stow")
-    why = goal if isinstance(goal, str) else ctx.move_joints(t, goal, label="stow pose")
-    if why is not None:
-        return f"{collides} and the arm cannot stow first: {why}"
-    traj = drive(ctx.arm_ref.t_end)
-    ctx.base_ref.set(traj)
-    hit = ctx.drive_collision(traj, t)
-    if hit is not None:
+    q_arm = np.asarray(ctx.arm_ref.q_final)
+    why = None
+    for lower in DRIVE_STOW_LOWER:
+        ctx.arm_ref.hold(q_arm)
+        goal = _ik_goal(ctx, _stow_pose(ctx, lower), "stow")
+        why = goal if isinstance(goal, str) else ctx.move_joints(t, goal, label="stow pose")
+        if why is not None:
+            continue
+        traj = drive(ctx.arm_ref.t_end)
+        ctx.base_ref.set(traj)
+        hit_stowed = ctx.drive_collision(traj, t)
         ctx.base_ref.hold(here)
-        return (f"no collision-free drive: {hit[1].pair[1]} blocks the {hit[1].pair[0]} "
-                f"({hit[1].describe()} at t = {hit[0]:.2f} s, the arm stowed)")
-    ctx.note(t, f"{collides}: the arm stows first, the base waits")
-    return traj
+        if hit_stowed is None:
+            ctx.base_ref.set(traj)
+            ctx.note(t, f"{collides}: the arm stows first ({-lower:+.2f} m), the base waits")
+            return traj
+        why = (f"{hit_stowed[1].pair[1]} blocks the {hit_stowed[1].pair[0]} "
+               f"({hit_stowed[1].describe()} at t = {hit_stowed[0]:.2f} s, the arm stowed)")
+    ctx.arm_ref.hold(q_arm)
+    return f"{collides}; no collision-free drive with the arm stowed: {why}"
 
 
 def _arm_while_driving(ctx: TaskContext, t: float, traj, drive, arm_start, arm_end):
@@ -563,11 +570,10 @@ class Pass(MoveStraight):
         """[s] the gripper stays at the shelf after the pass: the approach, the lift and the
         retreat (quintic straight motions at STRAIGHT_SPEED_TASK_SPACE, each settling
         SETTLE_TIME) and the grasp (at most the fingers' full stroke and squeeze)."""
-        m = ctx.robot.manipulation
-        straight = sum(max(1.875 * d / STRAIGHT_SPEED_TASK_SPACE, STRAIGHT_MIN_DURATION)
-                       + SETTLE_TIME
-                       for d in (m.pre_grasp_distance, m.lift_height, m.retreat_distance))
-        return straight + ctx.require_gripper().close_time
+        m = ctx.manipulation
+        d = np.array([m.pre_grasp_distance, m.lift_height, m.retreat_distance])
+        straight = np.maximum(1.875 * d / STRAIGHT_SPEED_TASK_SPACE, STRAIGHT_MIN_DURATION)
+        return float(np.sum(straight + SETTLE_TIME)) + ctx.require_gripper().close_time
 
     def lead(self, ctx: TaskContext) -> float:
         """[m] the gripper ahead of base_link before the pass (:func:`on_the_move.lead`)."""
@@ -805,7 +811,7 @@ def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = Fals
         """The grasp pose at the object believed (:func:`targets.grasp_point`)."""
         d = approach_dir(ctx)
         obj = replace(ctx.world.objects[name], T_world_object=ctx.object_pose(name))
-        reach = 0.5 * ctx.robot.gripper.pad_size[0]  # the object's centre still on the pads
+        reach = 0.5 * ctx.require_gripper().pad_length  # the object's centre on the pads
         p = targets.grasp_point(obj, d, palm_front(ctx.robot), reach)
         return targets.grasp_frame(p, d)
 
@@ -947,6 +953,9 @@ def _stow_pose(ctx: TaskContext, lower: float = 0.0) -> pin.SE3:
 
 
 STOW_LOWER = (0.0, 0.1, 0.2)  # [m] the stow pose lowered when a part blocks it (Stow)
+# [m] the stow poses a drive that collides with the arm as it is tries (_clear_drive): the stow,
+# raised (a held object over a bin's wall at the drive's end), lowered (under a board)
+DRIVE_STOW_LOWER = (0.0, -0.1, -0.2, 0.1, 0.2)
 
 
 class Stow(MoveToPose):
