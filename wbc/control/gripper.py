@@ -63,7 +63,6 @@ class GripperController:
         lo, hi = robot.position_limits
         self.max_gap = 2.0 * float(np.min(hi[self.idx_q]))
         self.limit = robot.gripper.max_effort  # [N] per finger, from robot.yaml
-        self.pad_length = robot.gripper.pad_size[0]  # [m] along the gripper's x
         # [m/s] per finger: the setpoint runs at 99 % of the velocity limit, the margin the PD
         # loop's tracking needs to keep the fingers within it while the arm moves the gripper
         self.speed = 0.99 * robot.velocity_limit[self.idx_v]

@@ -811,7 +811,8 @@ def _pick_states(step: Step, p: str, ctx: TaskContext, stow_driving: bool = Fals
         """The grasp pose at the object believed (:func:`targets.grasp_point`)."""
         d = approach_dir(ctx)
         obj = replace(ctx.world.objects[name], T_world_object=ctx.object_pose(name))
-        reach = 0.5 * ctx.require_gripper().pad_length  # the object's centre on the pads
+        spec = ctx.robot.gripper  # (a plan alone has no gripper controller)
+        reach = 0.5 * spec.pad_size[0] if spec is not None else 0.0  # the centre on the pads
         p = targets.grasp_point(obj, d, palm_front(ctx.robot), reach)
         return targets.grasp_frame(p, d)
 
