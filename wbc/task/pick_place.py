@@ -213,7 +213,8 @@ def _clear_drive(ctx: TaskContext, t: float, traj, drive):
         ctx.base_ref.hold(here)
         if hit_stowed is None:
             ctx.base_ref.set(traj)
-            ctx.note(t, f"{collides}: the arm stows first ({-lower:+.2f} m), the base waits")
+            how = f" {abs(lower):.2f} m {'lower' if lower > 0 else 'higher'}" if lower else ""
+            ctx.note(t, f"{collides}: the arm stows first{how}, the base waits")
             return traj
         why = (f"{hit_stowed[1].pair[1]} blocks the {hit_stowed[1].pair[0]} "
                f"({hit_stowed[1].describe()} at t = {hit_stowed[0]:.2f} s, the arm stowed)")
