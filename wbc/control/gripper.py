@@ -13,8 +13,8 @@ The band e keeps a finger that an object stops from winding its setpoint up: it 
 saturated force (reached e / v_max = 0.4 s after it stopped, with kp = 3000 N/m) and moves off
 at once when the command turns. kp is no stiffer so that encoder noise (``faults.joint_noise``,
 1 mm) moves the squeeze by a few newtons, not tens; kd makes the loop overdamped (no speed
-overshoot past v_max). A new commanded position restarts
-the setpoint at the fingers' measured positions.
+overshoot past v_max). A new commanded position restarts the setpoint at the fingers' measured
+positions.
 
 A finger pressed against an object pushes with the saturated force F; whether friction then
 holds the object is :func:`wbc.grasp.grasp_check`.

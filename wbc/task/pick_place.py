@@ -194,12 +194,10 @@ def _clear_drive(ctx: TaskContext, t: float, traj, drive):
     hit = ctx.drive_collision(traj, t)
     if hit is None:
         return traj
-    here = ctx.base_pose()
-    ctx.base_ref.hold(here)
-    ctx.arm_ref.hold(np.asarray(ctx.arm_ref.sample(t)[0]))  # drop motions planned for the drive
+    ctx.base_ref.hold(ctx.base_pose())  # the stow is planned and checked with the base at rest
+    q_arm = np.asarray(ctx.arm_ref.sample(t)[0])  # without the motions planned for the drive
     collides = (f"the drive collides with the arm as it is ({hit[1].describe()} at "
                 f"t = {hit[0]:.2f} s)")
-    q_arm = np.asarray(ctx.arm_ref.q_final)
     why = None
     for lower in DRIVE_STOW_LOWER:
         ctx.arm_ref.hold(q_arm)
@@ -208,9 +206,7 @@ def _clear_drive(ctx: TaskContext, t: float, traj, drive):
         if why is not None:
             continue
         traj = drive(ctx.arm_ref.t_end)
-        ctx.base_ref.set(traj)
         hit_stowed = ctx.drive_collision(traj, t)
-        ctx.base_ref.hold(here)
         if hit_stowed is None:
             ctx.base_ref.set(traj)
             how = f" {abs(lower):.2f} m {'lower' if lower > 0 else 'higher'}" if lower else ""
@@ -572,9 +568,11 @@ class Pass(MoveStraight):
         retreat (quintic straight motions at STRAIGHT_SPEED_TASK_SPACE, each settling
         SETTLE_TIME) and the grasp (at most the fingers' full stroke and squeeze)."""
         m = ctx.manipulation
-        d = np.array([m.pre_grasp_distance, m.lift_height, m.retreat_distance])
-        straight = np.maximum(1.875 * d / STRAIGHT_SPEED_TASK_SPACE, STRAIGHT_MIN_DURATION)
-        return float(np.sum(straight + SETTLE_TIME)) + ctx.require_gripper().close_time
+        straight = sum(GripperPath.line(pin.SE3.Identity(), pin.SE3(np.eye(3), np.array([d, 0, 0])),
+                                        STRAIGHT_SPEED_TASK_SPACE,
+                                        min_duration=STRAIGHT_MIN_DURATION).duration + SETTLE_TIME
+                       for d in (m.pre_grasp_distance, m.lift_height, m.retreat_distance))
+        return float(straight) + ctx.require_gripper().close_time
 
     def lead(self, ctx: TaskContext) -> float:
         """[m] the gripper ahead of base_link before the pass (:func:`on_the_move.lead`)."""
